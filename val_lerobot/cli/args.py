@@ -371,7 +371,7 @@ def run_cli(
     except HelpRequested:
         print(help_text(cls, prog, description))
         return 0
-    except ArgsError as e:
+    except UserError as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     try:

@@ -1,0 +1,1 @@
+"""Looking at data: contact sheets (PNG) and rerun recordings (.rrd) of dataset episodes."""
