@@ -47,3 +47,14 @@ ENV_OBS_ENV_STATE = "env_state"
 
 GYM_ENV_ID = "val_lerobot/SawyerAffordance-v0"
 """Registered gymnasium id of the simulated scene."""
+
+# --- Latent RL batches (policy val_awac, val_lerobot/rl) -----------------------------------
+# Goal and next-state keys start with "observation." so LeRobot's processor pipelines keep them.
+OBS_LATENT = "observation.latent"
+"""z = phi(s): the VQ-VAE's continuous quantized latent of the current frame, float32 (720,)."""
+NEXT_OBS_LATENT = "observation.next_latent"
+"""z' = phi(s'): latent of the next frame of a transition, float32 (720,)."""
+GOAL_LATENT = "observation.goal_latent"
+"""z_g: latent of the goal, float32 (720,)."""
+GOAL_IMAGE = "observation.images.goal"
+"""Goal image, uint8 HxWx3 (or float CxHxW in [0, 1] in a policy batch), encoded by the VQ-VAE."""
