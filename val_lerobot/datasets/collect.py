@@ -1,0 +1,452 @@
+"""Generate scripted trajectories in parallel workers into a LeRobotDataset v3.0 (`val-collect`).
+
+One scene per episode: episode i runs in scene seed `seed_start + i` (policies that skip scenes,
+e.g. an expert whose task a scene does not afford, take the next seeds in order). Each worker
+process owns one env (and so one renderer) and turns finished episodes into encoded frames; the
+parent is the only writer and commits episodes in seed order, so the same command always writes
+the same dataset. Every committed episode survives Ctrl-C or SIGKILL (see writer.py), and
+rerunning the command resumes after the last committed episode.
+"""
+
+from __future__ import annotations
+
+import collections
+import concurrent.futures as cf
+import ctypes
+import dataclasses
+import json
+import logging
+import multiprocessing as mp
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from val_lerobot.constants import GYM_ENV_ID, IMAGE_SIZE
+from val_lerobot.errors import ArgsError, UserError
+
+log = logging.getLogger(__name__)
+
+MANIFEST = "meta/val_collect.json"
+"""Options a dataset was collected with; a rerun resumes only when they match."""
+ROBOT_TYPE = "sawyer_sim"
+RESUME_KEYS = ("env_id", "split", "seed_start", "policy", "noise", "seed", "max_steps", "image_size", "video")
+"""Options that define the content of a dataset (num_episodes may grow; workers do not matter)."""
+
+
+@dataclass
+class CollectConfig:
+    """Options of val-collect."""
+
+    num_episodes: int = 100
+    """Number of episodes the dataset should hold when done."""
+    split: Literal["train", "heldout"] = "train"
+    """Scene-seed split the scenes come from (sim/splits.py)."""
+    seed_start: int | None = None
+    """First scene seed; default: the first seed of the split. Episode i uses seed seed_start + i."""
+    policy: str = "play"
+    """Behaviour: 'play' (scripted play), 'expert:<task>' (scripted expert; scenes that do not afford the task are skipped) or 'random' (smoothed random actions)."""
+    noise: float | None = None
+    """Action noise of the play/expert policy; none = the policy's default."""
+    seed: int = 0
+    """Base seed of the policies' randomness; the policy of each episode is seeded from (seed, scene seed)."""
+    max_steps: int = 75
+    """Control steps per episode at most (the episode has max_steps + 1 frames)."""
+    repo_id: str = "local/val_play"
+    """Dataset repo id (as LeRobotDataset(repo_id, root=...) takes it)."""
+    root: Path | None = None
+    """Dataset folder; default: $HF_LEROBOT_HOME/<repo_id> (LeRobot's default location)."""
+    workers: int = 2
+    """Worker processes; each owns one env and renderer. The parent process only writes."""
+    image_size: int = IMAGE_SIZE
+    """Camera image height and width in pixels."""
+    video: bool = False
+    """Store frames as mp4 video (lossy, needs pyav to decode) instead of lossless PNG images."""
+    overwrite: bool = False
+    """Delete an existing dataset at root (one collected with other options, or not by val-collect) and start again."""
+    env_id: str = GYM_ENV_ID
+    """Gymnasium id of the env (any env following the sim contract)."""
+
+    def __post_init__(self) -> None:
+        if self.num_episodes < 1:
+            raise ArgsError(f"num_episodes must be >= 1, got {self.num_episodes}")
+        if self.workers < 1:
+            raise ArgsError(f"workers must be >= 1, got {self.workers}")
+        if self.max_steps < 1:
+            raise ArgsError(f"max_steps must be >= 1, got {self.max_steps}")
+        if self.image_size < 8 or self.image_size > 1024:
+            raise ArgsError(f"image_size must be in 8..1024, got {self.image_size}")
+        if self.noise is not None and not (0.0 <= self.noise <= 10.0):
+            raise ArgsError(f"noise must be in [0, 10], got {self.noise}")
+        if "/" not in self.repo_id or self.repo_id.startswith("/") or self.repo_id.endswith("/"):
+            raise ArgsError(f"repo_id must look like 'namespace/name', got {self.repo_id!r}")
+        check_policy_name(self.policy)
+
+
+@dataclass
+class CollectResult:
+    """What a collection run did."""
+
+    root: Path
+    num_episodes: int
+    """Episodes in the dataset now."""
+    new_episodes: int
+    """Episodes this run added."""
+    num_frames: int
+    seconds: float
+    """Wall time of the collection loop (workers started to last commit)."""
+    new_frames: int = 0
+
+
+# --------------------------------------------------------------------------- options
+
+
+def check_policy_name(name: str) -> None:
+    """ArgsError unless `name` is play, random or expert:<known task>."""
+    if name in ("play", "random"):
+        return
+    if name.startswith("expert:"):
+        task = name.split(":", 1)[1]
+        try:
+            from val_lerobot.sim.tasks import TASKS
+        except ImportError:  # tasks not importable: the worker will report a bad task name
+            return
+        if task not in TASKS:
+            raise ArgsError(f"invalid value {name!r} for 'policy': unknown task {task!r}; tasks are {', '.join(TASKS)}")
+        return
+    raise ArgsError(f"invalid value {name!r} for 'policy': accepted values are play, random, expert:<task>")
+
+
+def episode_label(policy: str) -> str:
+    """The per-episode label stored as LeRobot's task string."""
+    return policy
+
+
+def split_range(split: str) -> range:
+    from val_lerobot.sim.splits import HELDOUT_SEEDS, TRAIN_SEEDS
+
+    return {"train": TRAIN_SEEDS, "heldout": HELDOUT_SEEDS}[split]
+
+
+def resolve_seed_start(cfg: CollectConfig) -> int:
+    """The first scene seed; ArgsError if the seeds of the episodes leave the split."""
+    seeds = split_range(cfg.split)
+    start = seeds.start if cfg.seed_start is None else cfg.seed_start
+    last = start + cfg.num_episodes - 1
+    if start not in seeds or last not in seeds:
+        raise ArgsError(
+            f"scene seeds {start}..{last} are outside split '{cfg.split}' "
+            f"(seeds {seeds.start}..{seeds.stop - 1}); change seed_start or num_episodes"
+        )
+    return start
+
+
+def default_root(repo_id: str) -> Path:
+    from lerobot.utils.constants import HF_LEROBOT_HOME
+
+    return Path(HF_LEROBOT_HOME) / repo_id
+
+
+def manifest_of(cfg: CollectConfig, seed_start: int) -> dict[str, Any]:
+    opts = {k: getattr(cfg, k) for k in RESUME_KEYS}
+    opts["seed_start"] = seed_start
+    return {"tool": "val-collect", "format": 1, "options": opts, "num_episodes": cfg.num_episodes}
+
+
+# --------------------------------------------------------------------------- policies
+
+
+class RandomPolicy:
+    """Smoothed random actions (an AR(1) process in [-1, 1]); follows the policy protocol."""
+
+    def __init__(self, seed: int, smoothing: float = 0.8):
+        self.rng = np.random.default_rng(seed)
+        self.smoothing = smoothing
+        self.a = np.zeros(4, np.float32)
+
+    def reset(self, obs: dict, info: dict) -> None:
+        self.a = self.rng.uniform(-1, 1, 4).astype(np.float32)
+
+    def act(self, obs: dict, info: dict) -> np.ndarray:
+        fresh = self.rng.uniform(-1, 1, 4)
+        self.a = np.clip(self.smoothing * self.a + (1 - self.smoothing) * fresh, -1, 1).astype(np.float32)
+        return self.a
+
+
+def policy_seed(base: int, scene_seed: int) -> int:
+    """Seed of one episode's policy, from the run's base seed and the scene seed."""
+    return int(np.random.SeedSequence([base, scene_seed]).generate_state(1)[0])
+
+
+def make_policy(name: str, env: Any, seed: int, noise: float | None):
+    """A policy following the rollout protocol for one episode."""
+    kwargs = {} if noise is None else {"noise": noise}
+    if name == "random":
+        return RandomPolicy(seed)
+    if name == "play":
+        from val_lerobot.sim.play import PlayPolicy
+
+        return PlayPolicy(env, seed=seed, **kwargs)
+    if name.startswith("expert:"):
+        from val_lerobot.sim.experts import make_expert
+
+        expert = make_expert(name.split(":", 1)[1], env, seed)
+        if noise is not None and hasattr(expert, "noise"):
+            expert.noise = noise
+        return expert
+    raise ArgsError(f"unknown policy {name!r}")
+
+
+# --------------------------------------------------------------------------- worker process
+
+
+class _Worker:
+    """State of one worker process: its env and the options."""
+
+    env: Any = None
+    cfg: CollectConfig | None = None
+    features: dict | None = None
+    parent: int = 0
+    error: Exception | None = None
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when the parent dies (so a killed run leaves no orphans)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except OSError:
+        pass
+
+
+def env_state_names(env: Any) -> list[str]:
+    """Names of the env-state vector: the env's own, else sim/state.py's."""
+    names = getattr(env.unwrapped, "env_state_names", None)
+    if names is None:
+        from val_lerobot.sim.state import ENV_STATE_NAMES
+
+        names = ENV_STATE_NAMES
+    return list(names)
+
+
+def _make_env(cfg: CollectConfig) -> Any:
+    import gymnasium as gym
+
+    for module in ("val_lerobot.sim", "val_lerobot.sim.env", "val_lerobot.testing.fake_env"):
+        if cfg.env_id in gym.registry:
+            break
+        try:
+            __import__(module)
+        except ImportError:
+            pass
+    if cfg.env_id not in gym.registry:
+        raise UserError(f"invalid value {cfg.env_id!r} for 'env_id': no gymnasium env is registered under that id")
+    return gym.make(cfg.env_id, image_size=cfg.image_size, disable_env_checker=True)
+
+
+def _worker_init(cfg: CollectConfig, parent_pid: int) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops us
+    _die_with_parent()
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+    from val_lerobot.datasets.features import collect_features
+
+    _Worker.cfg = cfg
+    _Worker.parent = parent_pid
+    try:
+        _Worker.env = _make_env(cfg)
+        _Worker.features = collect_features(cfg.image_size, env_state_names(_Worker.env), cfg.video)
+    except Exception as e:  # reported by the first task, with its message, instead of a broken pool
+        _Worker.error = e
+
+
+def _worker_probe() -> dict[str, Any]:
+    if _Worker.error is not None:
+        raise _Worker.error
+    return {"features": _Worker.features, "pid": os.getpid()}
+
+
+def _worker_episode(scene_seed: int) -> tuple[int, Any]:
+    """Run one episode in scene `scene_seed`; (seed, PackedEpisode), or (seed, None) if skipped."""
+    from val_lerobot.datasets.features import FPS, episode_columns
+    from val_lerobot.datasets.writer import pack_episode
+    from val_lerobot.rollout import rollout
+    from val_lerobot.sim.splits import split_of
+
+    if _Worker.error is not None:
+        raise _Worker.error
+    cfg, env = _Worker.cfg, _Worker.env
+    if os.getppid() != _Worker.parent:
+        os._exit(1)
+    if cfg.policy.startswith("expert:"):
+        _, info = env.reset(options={"scene_seed": scene_seed})
+        if cfg.policy.split(":", 1)[1] not in info.get("tasks", []):
+            return scene_seed, None
+    policy = make_policy(cfg.policy, env, policy_seed(cfg.seed, scene_seed), cfg.noise)
+    episode = rollout(env, policy, cfg.max_steps, scene_seed)
+    cols = episode_columns(episode, split_of(scene_seed), _Worker.features)
+    return scene_seed, pack_episode(cols, _Worker.features, episode_label(cfg.policy), FPS)
+
+
+# --------------------------------------------------------------------------- the dataset folder
+
+
+def _read_manifest(root: Path) -> dict | None:
+    path = root / MANIFEST
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError:
+        return None
+
+
+def prepare_root(cfg: CollectConfig, root: Path, manifest: dict) -> str:
+    """Decide what to do with `root`: 'create', 'resume' or 'done'; UserError if it must be kept."""
+    from val_lerobot.datasets.writer import remove_dataset, write_json_atomic
+
+    if root.exists() and not root.is_dir():
+        raise UserError(f"{root} exists and is not a folder; choose another root")
+    if root.exists() and any(root.iterdir()):
+        old = _read_manifest(root)
+        if cfg.overwrite:
+            log.warning("overwrite=true: deleting %s", root)
+            remove_dataset(root)
+        elif old is None:
+            raise UserError(
+                f"{root} already exists and was not written by val-collect; "
+                "pass overwrite=true to replace it, or choose another root"
+            )
+        else:
+            diff = [
+                f"{k}: {old['options'].get(k)!r} there, {v!r} now"
+                for k, v in manifest["options"].items()
+                if old["options"].get(k) != v
+            ]
+            if diff:
+                raise UserError(
+                    f"dataset at {root} was collected with other options ({'; '.join(diff)}); "
+                    "pass overwrite=true to replace it, or choose another root"
+                )
+            info_path = root / "meta" / "info.json"
+            done = json.loads(info_path.read_text())["total_episodes"] if info_path.is_file() else 0
+            if done > cfg.num_episodes:
+                raise UserError(
+                    f"dataset at {root} already holds {done} episodes, more than num_episodes={cfg.num_episodes}; "
+                    "pass overwrite=true to replace it, or choose another root"
+                )
+            write_json_atomic(root / MANIFEST, manifest)  # records the (possibly larger) target
+            if not info_path.is_file():  # killed before its first episode: start the folder again
+                for p in sorted(root.rglob("*"), reverse=True):
+                    if p != root / MANIFEST and p != root / "meta":
+                        p.unlink() if p.is_file() else p.rmdir()
+                return "create"
+            return "done" if done == cfg.num_episodes else "resume"
+    if root.exists():
+        root.rmdir()
+    return "create"
+
+
+# --------------------------------------------------------------------------- the collection loop
+
+
+def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
+    procs = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.kill()
+    for p in procs:
+        p.join(timeout=5)
+
+
+def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
+    """Collect `cfg.num_episodes` episodes into the dataset at `cfg.root` (create or resume)."""
+    from tqdm import tqdm
+
+    from val_lerobot.datasets.features import FPS
+    from val_lerobot.datasets.writer import DatasetWriter, write_json_atomic
+
+    check_policy_name(cfg.policy)
+    seed_start = resolve_seed_start(cfg)
+    root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
+    manifest = manifest_of(cfg, seed_start)
+    mode = prepare_root(cfg, root, manifest)
+    if mode == "done":
+        info = json.loads((root / "meta" / "info.json").read_text())
+        log.info("%s already holds all %d episodes; nothing to do", root, info["total_episodes"])
+        return CollectResult(root, info["total_episodes"], 0, info["total_frames"], 0.0)
+
+    t0 = time.perf_counter()
+    ctx = mp.get_context("spawn")  # fork is unsafe with EGL contexts and torch threads
+    pool = cf.ProcessPoolExecutor(cfg.workers, mp_context=ctx, initializer=_worker_init, initargs=(cfg, os.getpid()))
+    bar = None
+    writer = None
+    added = added_frames = 0
+    try:
+        features = pool.submit(_worker_probe).result()["features"]
+        if mode == "create":
+            root.parent.mkdir(parents=True, exist_ok=True)
+            writer = DatasetWriter.create(root, features, FPS, robot_type=ROBOT_TYPE)
+            write_json_atomic(root / MANIFEST, manifest)
+        else:
+            writer = DatasetWriter.open(root)
+            stored = {k: v for k, v in writer.features.items() if k in features}
+            if json.loads(json.dumps(stored, default=list)) != json.loads(json.dumps(features, default=list)):
+                raise UserError(
+                    f"cannot resume {root}: the env's features changed since it was started "
+                    "(e.g. the environment-state names); pass overwrite=true to start again"
+                )
+        done = writer.num_episodes
+        next_seed = seed_start if done == 0 else _last_seed(writer) + 1
+        seeds = split_range(cfg.split)
+        bar = tqdm(total=cfg.num_episodes, initial=done, desc=f"val-collect {root.name}", unit="ep", disable=not progress, file=sys.stderr)
+        window: collections.deque = collections.deque()
+        depth = 2 * cfg.workers  # tasks in flight: keeps workers busy, bounds memory
+        may_skip = cfg.policy.startswith("expert:")
+        while writer.num_episodes < cfg.num_episodes:
+            wanted = depth if may_skip else min(depth, cfg.num_episodes - writer.num_episodes)
+            while len(window) < wanted and next_seed in seeds:
+                window.append(pool.submit(_worker_episode, next_seed))
+                next_seed += 1
+            if not window:
+                raise UserError(
+                    f"ran out of scene seeds in split '{cfg.split}' after {writer.num_episodes} episodes "
+                    f"(the last seed is {seeds.stop - 1})"
+                )
+            _, packed = window.popleft().result()
+            if packed is None:
+                continue
+            writer.append(packed)
+            added += 1
+            added_frames += packed.length
+            bar.update(1)
+    except KeyboardInterrupt:
+        n = writer.num_episodes if writer is not None else 0
+        print(
+            f"\nval-collect: interrupted; {n} complete episodes are saved in {root}. "
+            "Rerun the same command to resume.",
+            file=sys.stderr,
+        )
+        raise
+    except cf.process.BrokenProcessPool as e:
+        raise UserError(f"a collection worker died ({e}); {writer.num_episodes if writer else 0} episodes are saved in {root}") from e
+    finally:
+        if bar is not None:
+            bar.close()
+        _stop_workers(pool)
+    return CollectResult(root, writer.num_episodes, added, writer.num_frames, time.perf_counter() - t0, added_frames)
+
+
+def _last_seed(writer: Any) -> int:
+    """Scene seed of the last committed episode."""
+    from val_lerobot.constants import SCENE_SEED
+
+    table = writer._data_table
+    return int(table.column(SCENE_SEED)[-1].as_py())
