@@ -1,0 +1,336 @@
+"""The simulated Sawyer affordance scene as a gymnasium env (`constants.GYM_ENV_ID`).
+
+Control: 5 Hz; an action (dx, dy, dz, gripper) in [-1, 1] moves the mocap target of the end
+effector by up to ACTION_SCALE m per axis (orientation fixed, gripper pointing down), clipped to
+the workspace box, and sets the finger target (-1 fully open, +1 fully closed). The target is
+moved in a few increments within the control step (smooth motion; SUBSTEPS physics steps in all).
+The env has no goal: reward is 0.0 and episodes only truncate, after max_episode_steps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from val_lerobot.constants import (
+    ACTION_SCALE,
+    CAMERA,
+    CONTROL_HZ,
+    ENV_OBS_ENV_STATE,
+    ENV_OBS_IMAGE,
+    ENV_OBS_STATE,
+    IMAGE_SIZE,
+)
+from val_lerobot.sim import arm
+from val_lerobot.sim.scene import (
+    BUTTON_PRESS_DEPTH,
+    BUTTON_TOP,
+    DRAWER_FLOOR_TOP,
+    DRAWER_FLOOR_X,
+    DRAWER_TRAVEL,
+    EE_HOME,
+    HANDLE_X,
+    HANDLE_Z,
+    SUBSTEPS,
+    TIMESTEP,
+    WORKSPACE_HIGH,
+    WORKSPACE_LOW,
+    SceneSpec,
+    compile_scene,
+    home_arm_qpos,
+    sample_scene,
+)
+from val_lerobot.sim.state import ENV_STATE_DIM, IDX
+from val_lerobot.sim.tasks import possible_tasks
+
+MOCAP_INCREMENTS = 5
+"""Physics runs in this many chunks per control step; the mocap target moves between chunks."""
+MOCAP_RAMP = 3
+"""The target reaches its new position after this many chunks and rests for the others, so the
+end effector arrives within the control step."""
+MAX_LEAD = 0.06
+"""The target never leads the end effector by more than this per axis (m): no wind-up when blocked."""
+
+assert SUBSTEPS % MOCAP_INCREMENTS == 0
+assert abs(SUBSTEPS * TIMESTEP - 1.0 / CONTROL_HZ) < 1e-9
+
+
+@dataclass
+class Privileged:
+    """Ground truth for scripted policies ONLY (never shown to a learner). World frame, metres.
+
+    Absent items have `*_present = False` and zero vectors.
+    """
+
+    ee_pos: np.ndarray
+    """End-effector (grasp point between the fingertips) position."""
+    gripper: float
+    """Gripper opening in [0, 1] (1 = fully open)."""
+    ee_target: np.ndarray
+    """Current mocap target of the end effector."""
+    object_present: bool
+    object_pos: np.ndarray
+    """Object frame origin: centre of its footprint on its bottom face."""
+    object_quat: np.ndarray
+    object_height: float
+    """Height of the object's top above its bottom face."""
+    object_geometry: int
+    handle_drawer_present: bool
+    handle_pos: np.ndarray
+    """Centre of the handle bar."""
+    handle_drawer_axis: np.ndarray
+    """Unit vector (world) along which the handle drawer slides out."""
+    handle_drawer_opening: float
+    handle_drawer_interior: np.ndarray
+    """Centre of the handle drawer's floor (top surface)."""
+    button_present: bool
+    button_pos: np.ndarray
+    """Centre of the button's top face (moves down as it is pressed)."""
+    button_pressed: bool
+    button_drawer_present: bool
+    button_drawer_axis: np.ndarray
+    button_drawer_opening: float
+    button_drawer_interior: np.ndarray
+    box_present: bool
+    box_centre: np.ndarray
+    """Centre of the box floor (top surface)."""
+    box_yaw: float
+    drawer_travel: float = DRAWER_TRAVEL
+
+
+def _rot_z(yaw: float, v) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+
+
+class SawyerAffordanceEnv(gym.Env):
+    """Sawyer arm, two drawers, a button, a box and an object; randomized by a scene seed.
+
+    Args:
+        scene_seed: the scene (layout, colours, object) to build; `reset(options={"scene_seed": s})`
+            switches scenes.
+        image_size: side of the square camera image (pixels).
+        max_episode_steps: truncation horizon (control steps).
+        render: render a camera image per step; if False the image is all zeros (faster, for
+            scripted policies that only read `privileged()`).
+        render_mode: gymnasium render mode; only "rgb_array" (returns the last camera image).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": CONTROL_HZ}
+
+    def __init__(
+        self,
+        scene_seed: int = 0,
+        image_size: int = IMAGE_SIZE,
+        max_episode_steps: int = 75,
+        render: bool = True,
+        render_mode: str | None = None,
+    ):
+        super().__init__()
+        self.image_size = int(image_size)
+        self.max_episode_steps = int(max_episode_steps)
+        self.render_enabled = bool(render)
+        self.render_mode = render_mode
+        self.observation_space = gym.spaces.Dict(
+            {
+                ENV_OBS_IMAGE: gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), np.uint8),
+                ENV_OBS_STATE: gym.spaces.Box(-np.inf, np.inf, (4,), np.float32),
+                ENV_OBS_ENV_STATE: gym.spaces.Box(-np.inf, np.inf, (ENV_STATE_DIM,), np.float32),
+            }
+        )
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
+        self._renderer = None
+        self.model: mujoco.MjModel | None = None
+        self.data: mujoco.MjData | None = None
+        self.scene: SceneSpec | None = None
+        self._image = np.zeros((self.image_size, self.image_size, 3), np.uint8)
+        self._load_scene(int(scene_seed))
+
+    # --- scene ---------------------------------------------------------------------------------
+    def _load_scene(self, seed: int) -> None:
+        spec = sample_scene(seed)
+        model = compile_scene(spec, framebuffer=max(256, self.image_size))
+        self.scene, self.model = spec, model
+        self.data = mujoco.MjData(model)
+        m = model
+        self._ee_sid = m.site(arm.EE_SITE).id
+        self._mocap = m.body(arm.MOCAP_BODY).mocapid[0]
+        self._arm_qadr = arm.arm_qpos_adr(m)
+        self._finger_qadr = np.array([m.jnt_qposadr[m.joint(n).id] for n in arm.FINGER_JOINTS])
+        self._finger_act = np.array([m.actuator("finger_l_act").id, m.actuator("finger_r_act").id])
+        self._home = home_arm_qpos(m)
+
+        def qadr(joint):
+            return int(m.jnt_qposadr[m.joint(joint).id])
+
+        self._hd_q = qadr("handle_drawer_slide") if spec.handle_drawer else -1
+        self._bd_q = qadr("button_drawer_slide") if spec.button_drawer else -1
+        self._bd_act = m.actuator("button_drawer_act").id if spec.button_drawer else -1
+        self._btn_q = qadr("button_slide") if spec.button else -1
+        self._obj_q = qadr("object_free") if spec.object else -1
+        # Static part of the environment state (presence flags and item poses).
+        s = np.zeros(ENV_STATE_DIM, dtype=np.float32)
+        for name in ("handle_drawer", "button", "button_drawer", "box"):
+            p = getattr(spec, name)
+            if p is not None:
+                s[IDX[f"{name}_present"]] = 1.0
+                s[IDX[f"{name}_x"]], s[IDX[f"{name}_y"]] = p.x, p.y
+                if f"{name}_yaw" in IDX:
+                    s[IDX[f"{name}_yaw"]] = p.yaw
+        s[IDX["object_present"]] = 1.0 if spec.object else 0.0
+        self._state_static = s
+        if self.render_enabled:
+            if self._renderer is None:
+                from val_lerobot.sim.render import SceneRenderer
+
+                self._renderer = SceneRenderer(model, self.image_size, self.image_size, CAMERA)
+            else:
+                self._renderer.set_model(model)
+
+    # --- gymnasium API ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        scene_seed = (options or {}).get("scene_seed", self.scene.seed)
+        if int(scene_seed) != self.scene.seed:
+            self._load_scene(int(scene_seed))
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._arm_qadr] = self._home
+        if self._hd_q >= 0:
+            d.qpos[self._hd_q] = self.scene.handle_drawer_opening
+        d.mocap_pos[self._mocap] = EE_HOME
+        d.mocap_quat[self._mocap] = (1.0, 0.0, 0.0, 0.0)
+        d.ctrl[self._finger_act] = arm.FINGER_TRAVEL
+        mujoco.mj_forward(m, d)
+        mujoco.mj_step(m, d, nstep=SUBSTEPS)  # let contacts settle
+        self._target = EE_HOME.copy()
+        self._steps = 0
+        self._pressed = False
+        obs = self._observe()
+        self._tasks = possible_tasks(obs[ENV_OBS_ENV_STATE])
+        return obs, self._info()
+
+    def step(self, action):
+        a = np.clip(np.nan_to_num(np.asarray(action, dtype=np.float64).reshape(4)), -1.0, 1.0)
+        m, d = self.model, self.data
+        ee = d.site_xpos[self._ee_sid]
+        target = np.clip(self._target + a[:3] * ACTION_SCALE, WORKSPACE_LOW, WORKSPACE_HIGH)
+        target = np.clip(np.clip(target, ee - MAX_LEAD, ee + MAX_LEAD), WORKSPACE_LOW, WORKSPACE_HIGH)
+        d.ctrl[self._finger_act] = (1.0 - a[3]) * 0.5 * arm.FINGER_TRAVEL
+        start = self._target
+        k = SUBSTEPS // MOCAP_INCREMENTS
+        for i in range(1, MOCAP_INCREMENTS + 1):
+            d.mocap_pos[self._mocap] = start + (target - start) * min(1.0, i / MOCAP_RAMP)
+            mujoco.mj_step(m, d, nstep=k)
+        self._target = target
+        if self._btn_q >= 0 and not self._pressed and -d.qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
+            self._pressed = True  # the press latches and opens the button drawer
+            if self._bd_act >= 0:
+                d.ctrl[self._bd_act] = DRAWER_TRAVEL
+        self._steps += 1
+        obs = self._observe()
+        truncated = self._steps >= self.max_episode_steps
+        return obs, 0.0, False, truncated, self._info()
+
+    def render(self):
+        return self._image.copy()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # --- observations ----------------------------------------------------------------------------
+    def gripper_opening(self) -> float:
+        q = self.data.qpos[self._finger_qadr]
+        return float(np.clip(q.mean() / arm.FINGER_TRAVEL, 0.0, 1.0))
+
+    def env_state(self) -> np.ndarray:
+        """The ground-truth environment state vector (float32, layout `state.ENV_STATE_NAMES`)."""
+        s = self._state_static.copy()
+        q = self.data.qpos
+        if self._hd_q >= 0:
+            s[IDX["handle_drawer_opening"]] = q[self._hd_q]
+        if self._bd_q >= 0:
+            s[IDX["button_drawer_opening"]] = q[self._bd_q]
+        if self._btn_q >= 0:
+            s[IDX["button_depth"]] = -q[self._btn_q]
+            s[IDX["button_pressed"]] = 1.0 if self._pressed else 0.0
+        if self._obj_q >= 0:
+            s[IDX["object_x"] : IDX["object_qz"] + 1] = q[self._obj_q : self._obj_q + 7]
+        return s
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        d = self.data
+        state = np.empty(4, dtype=np.float32)
+        state[:3] = d.site_xpos[self._ee_sid]
+        state[3] = self.gripper_opening()
+        if self._renderer is not None and self.render_enabled:
+            self._image = self._renderer.render(d)
+        return {ENV_OBS_IMAGE: self._image.copy(), ENV_OBS_STATE: state, ENV_OBS_ENV_STATE: self.env_state()}
+
+    def _info(self) -> dict[str, Any]:
+        return {"scene_seed": self.scene.seed, "split": self.scene.split, "tasks": list(self._tasks)}
+
+    # --- ground truth for scripted policies ------------------------------------------------------
+    def privileged(self) -> Privileged:
+        """Ground-truth positions for scripted policies ONLY."""
+        spec, d = self.scene, self.data
+        s = self.env_state()
+        zero = np.zeros(3)
+
+        def drawer(name, p):
+            if p is None:
+                return zero.copy(), 0.0, zero.copy(), zero.copy()
+            opening = float(s[IDX[f"{name}_opening"]])
+            base = np.array([p.x, p.y, 0.0])
+            axis = _rot_z(p.yaw, (1.0, 0.0, 0.0))
+            handle = base + _rot_z(p.yaw, (HANDLE_X + opening, 0.0, HANDLE_Z))
+            interior = base + _rot_z(p.yaw, (DRAWER_FLOOR_X + opening, 0.0, DRAWER_FLOOR_TOP))
+            return axis, opening, interior, handle
+
+        hd_axis, hd_open, hd_in, handle = drawer("handle_drawer", spec.handle_drawer)
+        bd_axis, bd_open, bd_in, _ = drawer("button_drawer", spec.button_drawer)
+        if spec.button is not None:
+            button = np.array([spec.button.x, spec.button.y, BUTTON_TOP - float(s[IDX["button_depth"]])])
+        else:
+            button = zero.copy()
+        if spec.object is not None:
+            from val_lerobot.sim.objects import geometry
+
+            obj_pos = s[IDX["object_x"] : IDX["object_z"] + 1].astype(np.float64)
+            obj_quat = s[IDX["object_qw"] : IDX["object_qz"] + 1].astype(np.float64)
+            obj_h, obj_g = geometry(spec.object.geometry_id).height, spec.object.geometry_id
+        else:
+            obj_pos, obj_quat, obj_h, obj_g = zero.copy(), np.array([1.0, 0, 0, 0]), 0.0, -1
+        box = np.array([spec.box.x, spec.box.y, 0.006]) if spec.box else zero.copy()
+        return Privileged(
+            ee_pos=d.site_xpos[self._ee_sid].copy(),
+            gripper=self.gripper_opening(),
+            ee_target=self._target.copy(),
+            object_present=spec.object is not None,
+            object_pos=obj_pos,
+            object_quat=obj_quat,
+            object_height=float(obj_h),
+            object_geometry=int(obj_g),
+            handle_drawer_present=spec.handle_drawer is not None,
+            handle_pos=handle,
+            handle_drawer_axis=hd_axis,
+            handle_drawer_opening=hd_open,
+            handle_drawer_interior=hd_in,
+            button_present=spec.button is not None,
+            button_pos=button,
+            button_pressed=self._pressed,
+            button_drawer_present=spec.button_drawer is not None,
+            button_drawer_axis=bd_axis,
+            button_drawer_opening=bd_open,
+            button_drawer_interior=bd_in,
+            box_present=spec.box is not None,
+            box_centre=box,
+            box_yaw=float(spec.box.yaw) if spec.box else 0.0,
+        )
