@@ -1,0 +1,1 @@
+"""Helpers for tests and benchmarks (importable by spawned worker processes, unlike tests/)."""
