@@ -59,12 +59,11 @@ GOAL_LATENT = "observation.goal_latent"
 GOAL_IMAGE = "observation.images.goal"
 """Goal image, uint8 HxWx3 (or float CxHxW in [0, 1] in a policy batch), encoded by the VQ-VAE."""
 
-# --- Latent batch keys (representation models, latent cache, RL) --------------------------
-LATENT_Z = "latent.z"
-"""Continuous quantized VQ-VAE latent of a frame, float32 (720,) = (5, 12, 12) channel-first."""
-LATENT_CODES = "latent.codes"
+# --- Latent batch keys (representation models, latent cache) ------------------------------
+# The continuous latent of a frame is OBS_LATENT above; code indices live beside it.
+LATENT_CODES = "observation.latent_codes"
 """VQ-VAE code indices of a frame, int64 (12, 12)."""
-LATENT_CODES_0 = "latent.codes_0"
+LATENT_CODES_0 = "observation.latent_codes_0"
 """Code indices of the first frame of the episode (PixelCNN conditioning), int64 (12, 12)."""
-LATENT_CODES_T = "latent.codes_t"
+LATENT_CODES_T = "observation.latent_codes_t"
 """Code indices of the frame to model given the first one (PixelCNN target), int64 (12, 12)."""
