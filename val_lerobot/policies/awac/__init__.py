@@ -1,0 +1,5 @@
+"""Goal-conditioned AWAC on VQ-VAE latents, LeRobot policy type `val_awac`."""
+
+from val_lerobot.policies.awac.configuration_awac import AWACConfig
+
+__all__ = ["AWACConfig"]

@@ -1,0 +1,337 @@
+"""Goal-conditioned AWAC (`val_awac`): Gaussian policy pi(a | z, z_g), twin critics Q(z, a, z_g).
+
+The loss is composed of small functions below (`bellman_target`, `critic_loss`,
+`advantage_weights`, `policy_loss`); `AWACPolicy.loss_terms` holds the whole update on one screen.
+One `backward()` of `loss = L_Q + L_pi` trains both: the two terms touch disjoint parameters
+(the target and the advantage weights are computed under `torch.no_grad()`), so this equals the
+two separate optimiser steps of the authors' code, which both use the pre-update critics.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Mapping
+
+import torch
+from torch import Tensor, nn
+
+from lerobot.policies.pretrained import PreTrainedPolicy
+
+from val_lerobot.constants import (
+    ACTION,
+    DONE,
+    GOAL_IMAGE,
+    GOAL_LATENT,
+    NEXT_OBS_LATENT,
+    OBS_LATENT,
+    REWARD,
+)
+from val_lerobot.errors import UserError
+from val_lerobot.policies.awac.configuration_awac import AWACConfig
+from val_lerobot.policies.common import AtomicSaveMixin, check_finite
+
+LOG_2PI = math.log(2.0 * math.pi)
+
+
+def float32_region():
+    """Turn CPU autocast off: small output heads and all loss arithmetic stay in float32."""
+    return torch.autocast("cpu", enabled=False)
+
+
+# ============================================================================ the math
+
+
+def gaussian_log_prob(a: Tensor, mu: Tensor, log_std: Tensor) -> Tensor:
+    """log N(a; mu, diag(exp(log_std)^2)) summed over action dims: (B, A) -> (B,)."""
+    return (-0.5 * ((a - mu) * torch.exp(-log_std)) ** 2 - log_std - 0.5 * LOG_2PI).sum(-1)
+
+
+def sample_gaussian(mu: Tensor, log_std: Tensor) -> Tensor:
+    """a = mu + sigma * eps, eps ~ N(0, I)."""
+    return mu + torch.randn_like(mu) * log_std.exp()
+
+
+def bellman_target(reward: Tensor, done: Tensor, min_q_next_target: Tensor, discount: float) -> Tensor:
+    """y = r + gamma (1 - d) min_j Qbar_j(s', a'). Call under no_grad."""
+    return reward + discount * (1.0 - done) * min_q_next_target
+
+
+def critic_loss(q: Tensor, y: Tensor) -> Tensor:
+    """Sum over the twins of each one's mean squared TD error: q (2, B), y (B,) -> scalar."""
+    return ((q - y) ** 2).mean(dim=1).sum()
+
+
+def advantage_weights(advantage: Tensor, beta: float, clip: float | None) -> Tensor:
+    """w = B * softmax_batch(min(A, clip) / beta): (B,) -> (B,), mean 1. Call under no_grad.
+
+    The weighting choices, stated here: the advantage A itself (in Q units) is clipped from above
+    at `clip` before dividing by beta (no lower clip); the normalisation is a softmax over the
+    batch (not a per-sample exp), rescaled by the batch size so that the weights average to one.
+    """
+    score = advantage if clip is None else advantage.clamp(max=clip)
+    return torch.softmax(score / beta, dim=0) * score.shape[0]
+
+
+def policy_loss(log_pi: Tensor, weights: Tensor) -> Tensor:
+    """L_pi = -E[w log pi(a | s)]; no entropy term."""
+    return -(weights * log_pi).mean()
+
+
+# ============================================================================ networks
+
+
+def _uniform_(w: Tensor, fan_in: int) -> None:
+    bound = 1.0 / math.sqrt(fan_in)  # the default init of nn.Linear (weights and biases)
+    nn.init.uniform_(w, -bound, bound)
+
+
+class GaussianPolicy(nn.Module):
+    """pi(a | s) = N(mu(s), diag(sigma^2)): mu an MLP, log sigma one learned vector, clamped."""
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int], log_std_min: float,
+                 log_std_max: float, log_std_init: float):
+        super().__init__()
+        layers: list[nn.Module] = []
+        width = obs_dim
+        for h in hidden:
+            layers += [nn.Linear(width, h), nn.ReLU()]
+            width = h
+        self.trunk = nn.Sequential(*layers)
+        self.mean_head = nn.Linear(width, action_dim)
+        self.log_std = nn.Parameter(torch.full((action_dim,), float(log_std_init)))
+        self.log_std_min, self.log_std_max = log_std_min, log_std_max
+
+    def forward(self, s: Tensor) -> tuple[Tensor, Tensor]:
+        """s (B, obs_dim) -> mu (B, A) float32, log_std (A,) clamped to [min, max]."""
+        h = self.trunk(s)
+        with float32_region():  # Note: a 4-wide head costs nothing in float32 and keeps mu unrounded
+            mu = self.mean_head(h.float())
+        return mu, self.log_std.clamp(self.log_std_min, self.log_std_max)
+
+
+class TwinQ(nn.Module):
+    """Q_1 and Q_2 as one batched computation: each layer's weights are stacked on an axis of 2.
+
+    Layer 1 is split into an observation and an action part, s @ W_s + a @ W_a + b, and W_s of both
+    twins is one (obs_dim, 2H) matrix: `obs_features(s)` is 97% of a critic's FLOPs and is shared
+    by every Q(s, .) at the same s (the data action and the policy's action in the advantage).
+    """
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int], q_max: float | None):
+        super().__init__()
+        h0 = hidden[0]
+        fan_in = obs_dim + action_dim
+        self.w_obs = nn.Parameter(torch.empty(obs_dim, 2 * h0))
+        self.w_act = nn.Parameter(torch.empty(action_dim, 2 * h0))
+        self.b_in = nn.Parameter(torch.empty(2 * h0))
+        for p in (self.w_obs, self.w_act, self.b_in):
+            _uniform_(p, fan_in)
+        self.weights = nn.ParameterList()
+        self.biases = nn.ParameterList()
+        for h_in, h_out in zip(hidden, hidden[1:] + [1]):
+            w, b = torch.empty(2, h_in, h_out), torch.empty(2, 1, h_out)
+            _uniform_(w, h_in)
+            _uniform_(b, h_in)
+            self.weights.append(nn.Parameter(w))
+            self.biases.append(nn.Parameter(b))
+        self.h0 = h0
+        self.q_max = q_max
+
+    def obs_features(self, s: Tensor) -> Tensor:
+        """s (B, obs_dim) -> s @ W_s + b (B, 2H): the action-independent part of layer 1."""
+        return torch.addmm(self.b_in, s, self.w_obs)
+
+    def from_features(self, s_features: Tensor, a: Tensor) -> Tensor:
+        """(B, 2H) features and actions (B, A) -> Q values (2, B), clamped to <= q_max."""
+        B = s_features.shape[0]
+        h = torch.relu(torch.addmm(s_features, a, self.w_act))  # (B, 2H)
+        h = h.view(B, 2, self.h0).transpose(0, 1)  # (2, B, H): twin-major
+        n = len(self.weights)
+        for i, (w, b) in enumerate(zip(self.weights, self.biases)):
+            if i < n - 1:
+                h = torch.relu(torch.baddbmm(b, h, w))  # (2, B, H_i+1)
+            else:
+                with float32_region():  # Note: 1-wide output in float32: Q differences feed exp()
+                    h = torch.baddbmm(b, h.float(), w)  # (2, B, 1)
+        q = h.squeeze(-1)  # (2, B)
+        return q if self.q_max is None else q.clamp(max=self.q_max)
+
+    def forward(self, s: Tensor, a: Tensor) -> Tensor:
+        """Q_1(s, a), Q_2(s, a) stacked: (2, B)."""
+        return self.from_features(self.obs_features(s), a)
+
+
+# ============================================================================ the policy
+
+
+class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
+    """Goal-conditioned AWAC on latents: `forward(batch) -> (loss, stats)`, `select_action(batch)`.
+
+    Training batches hold OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A),
+    REWARD and DONE (B,) (see val_lerobot.rl.TransitionSampler). `select_action` takes the current
+    frame as a latent (OBS_LATENT) or an image (config.image_key) and the goal as GOAL_LATENT or
+    GOAL_IMAGE; images are encoded by the VQ-VAE at `config.vqvae_path`.
+    After each optimiser step call `update()` (LeRobot's trainer does) to move the target critics.
+    """
+
+    config_class = AWACConfig
+    name = "val_awac"
+
+    def __init__(self, config: AWACConfig, dataset_stats=None, dataset_meta=None, **kwargs):
+        super().__init__(config)
+        config.validate_features()
+        self.config: AWACConfig = config
+        c = config
+        self.pi = GaussianPolicy(c.obs_dim, c.action_dim, list(c.policy_hidden), c.log_std_min,
+                                 c.log_std_max, c.log_std_init)
+        self.q = TwinQ(c.obs_dim, c.action_dim, list(c.q_hidden), c.q_max)
+        self.q_target = TwinQ(c.obs_dim, c.action_dim, list(c.q_hidden), c.q_max)
+        self.q_target.load_state_dict(self.q.state_dict())
+        self.q_target.requires_grad_(False)
+        self.set_encoder(None)  # the VQ-VAE, loaded on first use
+
+    # ------------------------------------------------------------------ LeRobot API
+    def get_optim_params(self) -> list[dict]:
+        c = self.config
+        return [
+            {"params": list(self.pi.parameters()), "lr": c.policy_lr, "weight_decay": c.policy_weight_decay},
+            {"params": list(self.q.parameters()), "lr": c.q_lr, "weight_decay": c.q_weight_decay},
+        ]
+
+    def reset(self) -> None:
+        pass
+
+    def autocast(self):
+        """CPU (or CUDA) bfloat16 autocast when config.bf16, else a no-op context."""
+        if not self.config.bf16:
+            return contextlib.nullcontext()
+        device = "cuda" if str(self.config.device).startswith("cuda") else "cpu"
+        return torch.autocast(device, dtype=torch.bfloat16)
+
+    def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict]:
+        loss, stats = self.loss_terms(batch)
+        return loss, {k: float(v) for k, v in stats.items()}
+
+    def loss_terms(self, batch: Mapping[str, Tensor]) -> tuple[Tensor, dict[str, Tensor]]:
+        """The AWAC update's loss L_Q + L_pi, and detached statistics (tensors, for cheap logging)."""
+        c = self.config
+        z, z_next, z_g, a, r, d = self._transition(batch)
+        s = torch.cat([z, z_g], dim=-1)  # (B, 2D)
+        s_next = torch.cat([z_next, z_g], dim=-1)  # (B, 2D)
+        with self.autocast():
+            # --- Bellman target, no gradient ------------------------------------------------------
+            with torch.no_grad():
+                mu_next, log_std_next = self.pi(s_next)
+                a_next = mu_next if c.target_action == "mean" else sample_gaussian(mu_next, log_std_next)
+                q1_next_target, q2_next_target = self.q_target(s_next, a_next)
+                min_q_next_target = torch.min(q1_next_target, q2_next_target)
+                y = bellman_target(r, d, min_q_next_target, c.discount)  # (B,)
+            # --- critic: both twins regress on y --------------------------------------------------
+            s_features = self.q.obs_features(s)  # (B, 2H), shared with V(s) below
+            q = self.q.from_features(s_features, a)  # (2, B)
+            loss_q = critic_loss(q, y)
+            # --- actor: weighted log-likelihood of the data actions -----------------------------
+            mu, log_std = self.pi(s)
+            with torch.no_grad():
+                a_pi = mu if c.value_action == "mean" else sample_gaussian(mu, log_std)
+                v = self.q.from_features(s_features, a_pi).min(dim=0).values  # V(s) = min_i Q_i(s, mu(s))
+                advantage = q.min(dim=0).values - v  # A = min_i Q_i(s, a) - V(s)
+                w = advantage_weights(advantage, c.beta, c.advantage_clip)
+            log_pi = gaussian_log_prob(a, mu, log_std)
+            loss_pi = policy_loss(log_pi, w)
+        stats = {
+            "loss_q": loss_q.detach(), "loss_pi": loss_pi.detach(), "q_mean": q.detach().mean(),
+            "target_mean": y.mean(), "advantage_mean": advantage.mean(), "weight_max": w.max(),
+            "log_pi_mean": log_pi.detach().mean(), "log_std_mean": log_std.detach().mean(),
+        }
+        return loss_q + loss_pi, stats
+
+    @torch.no_grad()
+    def update(self) -> None:
+        """Polyak step of the target critics: Qbar <- Qbar + tau (Q - Qbar)."""
+        torch._foreach_lerp_(list(self.q_target.parameters()), list(self.q.parameters()), self.config.tau)
+
+    @torch.no_grad()
+    def select_action(self, batch: dict[str, Tensor], deterministic: bool | None = None, **kwargs) -> Tensor:
+        """(B, A) actions in [action_low, action_high] for the current frame and goal in `batch`.
+
+        deterministic=None returns the mean in eval mode (`policy.eval()`) and a sample of pi in
+        train mode (online exploration: the stochastic policy is the only exploration noise).
+        """
+        c = self.config
+        z = self._latent(batch, OBS_LATENT, c.image_key)
+        z_g = self._latent(batch, GOAL_LATENT, GOAL_IMAGE)
+        if z.shape[0] != z_g.shape[0]:
+            raise UserError(f"the batch holds {z.shape[0]} current frame(s) but {z_g.shape[0]} goal(s)")
+        with self.autocast():
+            mu, log_std = self.pi(torch.cat([z, z_g], dim=-1))
+        if deterministic is None:
+            deterministic = not self.training
+        a = mu if deterministic else sample_gaussian(mu, log_std)
+        return a.float().clamp(c.action_low, c.action_high)
+
+    def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
+        return self.select_action(batch, **kwargs)[:, None, :]  # (B, 1, A)
+
+    # ------------------------------------------------------------------ inputs
+    def _transition(self, batch: Mapping[str, Tensor]) -> tuple[Tensor, ...]:
+        D, A = self.config.latent_dim, self.config.action_dim
+        for key, width in ((OBS_LATENT, D), (NEXT_OBS_LATENT, D), (GOAL_LATENT, D), (ACTION, A)):
+            if key not in batch:
+                raise UserError(f"AWAC training batch has no key '{key}' (keys: {sorted(batch)}); "
+                                f"expected a (B, {width}) tensor (see val_lerobot.rl.TransitionSampler)")
+            x = batch[key]
+            if x.ndim != 2 or x.shape[1] != width:
+                raise UserError(f"AWAC training batch key '{key}' has shape {tuple(x.shape)}; expected (B, {width})")
+        for key in (REWARD, DONE):
+            if key not in batch:
+                raise UserError(f"AWAC training batch has no key '{key}'; expected a (B,) tensor")
+        r = batch[REWARD].reshape(-1).float()
+        d = batch[DONE].reshape(-1).float()
+        return batch[OBS_LATENT], batch[NEXT_OBS_LATENT], batch[GOAL_LATENT], batch[ACTION], r, d
+
+    def set_encoder(self, encoder) -> None:
+        """Use `encoder` (anything with `encode(images) -> (B, latent_dim)`) for image inputs.
+
+        Stored outside the module tree: the encoder is not part of this policy's state dict.
+        """
+        object.__setattr__(self, "_encoder", encoder)
+
+    def encoder(self):
+        """The VQ-VAE that turns images into latents, loaded from config.vqvae_path on first use."""
+        if self._encoder is None:
+            if not self.config.vqvae_path:
+                raise UserError(
+                    "val_awac was given an image but has no encoder: set policy.vqvae_path to a val_vqvae "
+                    f"checkpoint, or pass latents under '{OBS_LATENT}' and '{GOAL_LATENT}'"
+                )
+            from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+
+            vqvae = VQVAEPolicy.from_pretrained(self.config.vqvae_path)
+            if vqvae.config.latent_dim != self.config.latent_dim:
+                raise UserError(
+                    f"VQ-VAE at {self.config.vqvae_path} gives {vqvae.config.latent_dim}-d latents; this "
+                    f"policy expects policy.latent_dim={self.config.latent_dim}"
+                )
+            self.set_encoder(vqvae)
+        return self._encoder
+
+    def _latent(self, batch: Mapping[str, Tensor], latent_key: str, image_key: str) -> Tensor:
+        """(B, D) float32 latent from `batch[latent_key]`, else the encoded `batch[image_key]`."""
+        D = self.config.latent_dim
+        if latent_key in batch:
+            z = torch.as_tensor(batch[latent_key]).float()
+            z = z[None] if z.ndim == 1 else z
+            if z.ndim != 2 or z.shape[1] != D:
+                raise UserError(f"batch key '{latent_key}' has shape {tuple(batch[latent_key].shape)}; "
+                                f"expected ({D},) or (B, {D})")
+            check_finite(latent_key, z)
+        elif image_key in batch:
+            images = torch.as_tensor(batch[image_key])
+            single = images.ndim == 3
+            z = self.encoder().encode(images[None] if single else images).float()
+        else:
+            raise UserError(f"batch needs '{latent_key}' (a latent) or '{image_key}' (an image); "
+                            f"it has keys {sorted(batch)}")
+        return z.to(self.pi.log_std.device)

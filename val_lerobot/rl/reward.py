@@ -1,0 +1,39 @@
+"""The sparse latent goal-reaching reward r = -1[ ||z' - z_g||_2 > eps ] and episode ends."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+
+@dataclass
+class RewardConfig:
+    """Sparse reward on the VQ-VAE latent (VAL Sec. IV-C)."""
+
+    epsilon: float = 4.0
+    """Distance threshold eps on the 720-d latent. The paper gives no value; the authors' runs used
+    3.5-4.0 (their code's default 1.0 is not what ran). Its scale depends on the VQ-VAE: check the
+    distribution of ||z' - z_g|| on the prior data before changing the representation."""
+    terminate_on_goal: bool = False
+    """Treat reaching the goal (r = 0) as terminal (done = 1). Off: the authors' envs never terminate;
+    time-limit ends are not terminal, so the Bellman target bootstraps through them."""
+
+    def __post_init__(self) -> None:
+        if not self.epsilon > 0:
+            raise ValueError(f"reward epsilon must be > 0, got {self.epsilon}")
+
+
+def latent_reward(z_next: Tensor, z_goal: Tensor, epsilon: float) -> Tensor:
+    """r = -1[ ||z_next - z_goal||_2 > epsilon ] in {-1, 0}: (B, D), (B, D) -> (B,) float32."""
+    dist = torch.linalg.vector_norm(z_next - z_goal, dim=-1)
+    return -(dist > epsilon).float()
+
+
+def episode_done(reward: Tensor, terminal: Tensor, terminate_on_goal: bool) -> Tensor:
+    """d = env terminal, or (with terminate_on_goal) the goal reached: (B,) float32 in {0, 1}."""
+    done = terminal.bool()
+    if terminate_on_goal:
+        done = done | (reward == 0)
+    return done.float()

@@ -1,0 +1,126 @@
+"""The AWAC update loop: one optimiser step per batch, the offline phase and the online phase.
+
+`AWACUpdater.step(batch)` is the hot path: fused Adam over both param groups (policy with weight
+decay, critics without), gradients freed with `set_to_none`, the loss under the policy's bf16
+autocast, then the Polyak step of the target critics with one `_foreach_lerp_`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+from tqdm.auto import tqdm
+
+from val_lerobot.policies.awac.modeling_awac import AWACPolicy
+from val_lerobot.rl.relabel import TransitionSampler
+from val_lerobot.rl.replay_buffer import LatentReplayBuffer
+
+log = logging.getLogger(__name__)
+
+
+class AWACUpdater:
+    """Owns the optimiser of an `AWACPolicy` and applies one AWAC update per `step`."""
+
+    def __init__(self, policy: AWACPolicy, fused: bool = True):
+        self.policy = policy
+        # Note: torch.optim.Adam's coupled L2 `weight_decay`, as the authors' code (not AdamW).
+        self.optimizer = torch.optim.Adam(policy.get_optim_params(), fused=fused)
+        self.num_updates = 0
+
+    def step(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
+        """One gradient step on `batch`; returns detached statistics (tensors: no sync, no .item())."""
+        self.policy.train()
+        self.optimizer.zero_grad(set_to_none=True)
+        loss, stats = self.policy.loss_terms(batch)
+        loss.backward()
+        self.optimizer.step()
+        self.policy.update()
+        self.num_updates += 1
+        return stats
+
+    def state_dict(self) -> dict:
+        return {"optimizer": self.optimizer.state_dict(), "num_updates": self.num_updates}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.num_updates = int(state["num_updates"])
+
+
+def run_updates(updater: AWACUpdater, sampler: TransitionSampler, n: int, *, log_every: int = 1000,
+                on_log: Callable[[int, dict[str, float]], None] | None = None, desc: str = "AWAC updates",
+                progress: bool = True) -> dict[str, float]:
+    """n updates on batches from `sampler`; every `log_every` updates, the running means go to `on_log`
+    (and the log). Returns the means over the last logging window."""
+    sums: dict[str, Tensor] = {}
+    count, last = 0, {}
+    for i in tqdm(range(n), desc=desc, disable=not progress or n < 2, leave=False):
+        stats = updater.step(sampler.sample())
+        for k, v in stats.items():
+            sums[k] = sums[k] + v if k in sums else v.clone()
+        count += 1
+        if count == log_every or i == n - 1:
+            last = {k: float(v) / count for k, v in sums.items()}
+            sums, count = {}, 0
+            if on_log is not None:
+                on_log(updater.num_updates, last)
+            log.debug("update %d: %s", updater.num_updates, last)
+    return last
+
+
+def train_offline(updater: AWACUpdater, sampler: TransitionSampler, steps: int = 25_000, **kwargs) -> dict[str, float]:
+    """Offline phase: `steps` updates on the prior data in the buffer (paper: 25,000)."""
+    log.info("offline AWAC: %d updates on %d transitions", steps, sampler.buffer.num_transitions)
+    return run_updates(updater, sampler, steps, desc="offline AWAC", **kwargs)
+
+
+@dataclass
+class EpisodeLatents:
+    """One rollout in latent form, ready for the replay buffer."""
+
+    z: Tensor
+    """(T, D) latents of the T frames s_0 .. s_{T-1}."""
+    actions: Tensor
+    """(T, A) action taken at each frame (the last frame's is unused)."""
+    goal: Tensor | None = None
+    """(D,) the goal the rollout was asked to reach (kept by the "keep" relabelling)."""
+    terminals: Tensor | None = None
+    """(T,) env termination flags (time limits are not terminations)."""
+
+
+@dataclass
+class OnlineConfig:
+    """The online phase: collect an episode, store it, update; repeat."""
+
+    env_steps: int = 150_000
+    """Environment steps to practise for (the paper's sim: up to 150k)."""
+    updates_per_env_step: float = 1.0
+    """Gradient updates per collected transition (paper: 1 training batch per env step)."""
+
+
+def train_online(updater: AWACUpdater, buffer: LatentReplayBuffer, sampler: TransitionSampler,
+                 collect_episode: Callable[[], EpisodeLatents], config: OnlineConfig | None = None,
+                 on_episode: Callable[[int, EpisodeLatents, dict[str, float]], None] | None = None,
+                 progress: bool = True) -> int:
+    """Online phase: `collect_episode()` (the caller rolls the policy out towards an affordance goal),
+    append it to `buffer` (shared with the prior data), then run updates_per_env_step updates per
+    new transition. Returns the environment steps taken."""
+    config = config or OnlineConfig()
+    env_steps, owed = 0, 0.0
+    bar = tqdm(total=config.env_steps, desc="online AWAC", disable=not progress, leave=False)
+    while env_steps < config.env_steps:
+        ep = collect_episode()
+        buffer.add_episode(ep.z, ep.actions, ep.terminals, ep.goal)
+        n_new = ep.z.shape[0] - 1
+        env_steps += n_new
+        owed += n_new * config.updates_per_env_step
+        stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
+        owed -= int(owed)
+        bar.update(n_new)
+        if on_episode is not None:
+            on_episode(env_steps, ep, stats)
+    bar.close()
+    return env_steps
