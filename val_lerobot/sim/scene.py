@@ -357,7 +357,7 @@ def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
     fb = max(int(framebuffer), 64)
     return f"""<mujoco model="val_sawyer_scene_{spec.seed}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{TIMESTEP}" integrator="implicitfast"/>
+  <option timestep="{TIMESTEP}" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <visual>
     <quality shadowsize="0" offsamples="0"/>
     <global offwidth="{fb}" offheight="{fb}"/>
