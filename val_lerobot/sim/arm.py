@@ -169,7 +169,7 @@ def arm_extras(kp_finger: float = 400.0, finger_force: float = 20.0) -> str:
     """Mocap target, the weld, finger actuators and contact exclusions (MJCF top-level children)."""
     return f"""
   <equality>
-    <weld name="ee_weld" site1="{MOCAP_BODY}_site" site2="{EE_SITE}" solref="0.02 1" solimp="0.95 0.99 0.001"/>
+    <weld name="ee_weld" site1="{MOCAP_BODY}_site" site2="{EE_SITE}" solref="0.04 1" solimp="0.9 0.95 0.001"/>
   </equality>
   <contact>
     <exclude body1="finger_l_link" body2="finger_r_link"/>

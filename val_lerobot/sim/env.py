@@ -50,10 +50,10 @@ from val_lerobot.sim.tasks import possible_tasks
 
 MOCAP_INCREMENTS = 5
 """Physics runs in this many chunks per control step; the mocap target moves between chunks."""
-MOCAP_RAMP = 3
+MOCAP_RAMP = 2
 """The target reaches its new position after this many chunks and rests for the others, so the
 end effector arrives within the control step."""
-MAX_LEAD = 0.06
+MAX_LEAD = 0.05
 """The target never leads the end effector by more than this per axis (m): no wind-up when blocked."""
 
 assert SUBSTEPS % MOCAP_INCREMENTS == 0
@@ -79,6 +79,8 @@ class Privileged:
     object_quat: np.ndarray
     object_height: float
     """Height of the object's top above its bottom face."""
+    object_grasp_height: float
+    """Suggested grasp height above the object's bottom face (middle of its base part)."""
     object_geometry: int
     handle_drawer_present: bool
     handle_pos: np.ndarray
@@ -305,9 +307,10 @@ class SawyerAffordanceEnv(gym.Env):
 
             obj_pos = s[IDX["object_x"] : IDX["object_z"] + 1].astype(np.float64)
             obj_quat = s[IDX["object_qw"] : IDX["object_qz"] + 1].astype(np.float64)
-            obj_h, obj_g = geometry(spec.object.geometry_id).height, spec.object.geometry_id
+            g = geometry(spec.object.geometry_id)
+            obj_h, obj_grasp, obj_g = g.height, g.grasp_z, spec.object.geometry_id
         else:
-            obj_pos, obj_quat, obj_h, obj_g = zero.copy(), np.array([1.0, 0, 0, 0]), 0.0, -1
+            obj_pos, obj_quat, obj_h, obj_grasp, obj_g = zero.copy(), np.array([1.0, 0, 0, 0]), 0.0, 0.0, -1
         box = np.array([spec.box.x, spec.box.y, 0.006]) if spec.box else zero.copy()
         return Privileged(
             ee_pos=d.site_xpos[self._ee_sid].copy(),
@@ -317,6 +320,7 @@ class SawyerAffordanceEnv(gym.Env):
             object_pos=obj_pos,
             object_quat=obj_quat,
             object_height=float(obj_h),
+            object_grasp_height=float(obj_grasp),
             object_geometry=int(obj_g),
             handle_drawer_present=spec.handle_drawer is not None,
             handle_pos=handle,

@@ -38,8 +38,14 @@ class Part:
     """MuJoCo geom size (box: half extents; cylinder/capsule: radius, half length; sphere: radius)."""
     pos: tuple[float, float, float]
     """Centre of the part in the object frame (m)."""
-    yaw: float
-    """Rotation of the part about the object's z axis (rad)."""
+    quat: tuple[float, float, float, float]
+    """Orientation of the part in the object frame (w, x, y, z)."""
+    top: float
+    """Height of the part's highest point above the object's bottom (m)."""
+    radius: float
+    """Horizontal reach of the part from the object's axis (m)."""
+    width: float
+    """Smallest horizontal width of the part (m): what the fingers close on."""
 
 
 @dataclass(frozen=True)
@@ -50,64 +56,79 @@ class Geometry:
     parts: tuple[Part, ...]
     height: float
     """Height of the object's top above its bottom face (m)."""
+    grasp_z: float
+    """Suggested grasp height above the bottom (m): the middle of the base part."""
 
 
-def _primitive(rng: np.random.Generator, z0: float, max_r: float, base: bool) -> tuple[Part, float]:
-    """One part standing on height z0 whose footprint fits radius max_r; returns it and its top z.
+def _yaw_q(yaw: float) -> tuple[float, float, float, float]:
+    return (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
 
-    A base part is a box or an upright cylinder (flat bottom: it stands still on the table).
-    """
-    kinds = PART_TYPES[:2] if base else PART_TYPES
+
+def _qmul(a, b) -> tuple[float, float, float, float]:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+def _part(rng: np.random.Generator, z0: float, h: float, base: bool) -> Part:
+    """One part about h tall standing on height z0. A base part is a box or an upright cylinder
+    (flat bottom, wide enough to grasp); upper parts may also be spheres, upright capsules or a
+    capsule lying across the top (a "bar"), and may sit off the axis within the footprint."""
+    kinds = ("box", "cylinder") if base else ("box", "cylinder", "capsule", "sphere", "bar")
     kind = kinds[int(rng.integers(len(kinds)))]
+    max_r = MAX_FOOTPRINT_RADIUS
     yaw = float(rng.uniform(-math.pi, math.pi))
+    up = (1.0, 0.0, 0.0, 0.0)
     if kind == "box":
         hx = float(rng.uniform(MIN_GRASP_WIDTH / 2, max_r * 0.7))
-        hy_max = math.sqrt(max(max_r**2 - hx**2, (MIN_GRASP_WIDTH / 2) ** 2))
-        hy = float(rng.uniform(MIN_GRASP_WIDTH / 2, max(MIN_GRASP_WIDTH / 2 + 1e-4, min(hy_max, max_r * 0.7))))
-        hz = float(rng.uniform(0.012, 0.03))
-        return Part("box", (hx, hy, hz), (0.0, 0.0, z0 + hz), yaw), z0 + 2 * hz
+        hy = float(rng.uniform(MIN_GRASP_WIDTH / 2, min(math.sqrt(max_r**2 - hx**2), max_r * 0.7)))
+        return Part("box", (hx, hy, h / 2), (0.0, 0.0, z0 + h / 2), _yaw_q(yaw), z0 + h, math.hypot(hx, hy),
+                    2 * min(hx, hy))
     if kind == "cylinder":
-        r = float(rng.uniform(MIN_GRASP_WIDTH / 2, max_r * 0.85))
-        hz = float(rng.uniform(0.012, 0.03))
-        return Part("cylinder", (r, hz), (0.0, 0.0, z0 + hz), 0.0), z0 + 2 * hz
+        r = float(rng.uniform(MIN_GRASP_WIDTH / 2 if base else 0.008, max_r * 0.85))
+        off = 0.0 if base else float(rng.uniform(0, max_r - r))
+        x, y = off * math.cos(yaw), off * math.sin(yaw)
+        return Part("cylinder", (r, h / 2), (x, y, z0 + h / 2), up, z0 + h, off + r, 2 * r)
+    if kind == "sphere":
+        r = float(np.clip(h / 2, 0.01, max_r * 0.75))
+        off = float(rng.uniform(0, max_r - r))
+        x, y = off * math.cos(yaw), off * math.sin(yaw)
+        return Part("sphere", (r,), (x, y, z0 + r), up, z0 + 2 * r, off + r, 2 * r)
     if kind == "capsule":
-        r = float(rng.uniform(MIN_GRASP_WIDTH / 2, max_r * 0.6))
-        hz = float(rng.uniform(0.004, 0.018))
-        return Part("capsule", (r, hz), (0.0, 0.0, z0 + r + hz), 0.0), z0 + 2 * (r + hz)
-    r = float(rng.uniform(MIN_GRASP_WIDTH / 2 + 0.002, max_r * 0.75))
-    return Part("sphere", (r,), (0.0, 0.0, z0 + r), 0.0), z0 + 2 * r
+        r = float(rng.uniform(0.008, max(0.0081, min(h / 2, max_r * 0.6))))
+        half = max(h / 2 - r, 0.002)
+        off = float(rng.uniform(0, max_r - r))
+        x, y = off * math.cos(yaw), off * math.sin(yaw)
+        return Part("capsule", (r, half), (x, y, z0 + r + half), up, z0 + 2 * (r + half), off + r, 2 * r)
+    r = float(np.clip(h / 2, 0.006, 0.012))  # "bar": a capsule on its side, like a handle
+    half = float(rng.uniform(0.008, max_r - r))
+    tilt = (math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0)  # capsule axis z -> x
+    return Part("capsule", (r, half), (0.0, 0.0, z0 + r), _qmul(_yaw_q(yaw), tilt), z0 + 2 * r, half + r, 2 * r)
 
 
 def _generate(geometry_id: int) -> Geometry:
     rng = np.random.default_rng(np.random.SeedSequence([0x0B1EC7, geometry_id]))
-    n_parts = int(rng.choice([1, 2, 2, 3]))
+    n_parts = int(rng.choice([1, 2, 3], p=[0.1, 0.5, 0.4]))
+    total = float(rng.uniform(MIN_HEIGHT + 0.005, MAX_HEIGHT))
+    heights = rng.dirichlet(np.full(n_parts, 2.0)) * total
+    heights[0] = max(heights[0], 0.02)  # a base tall enough to grasp
     parts: list[Part] = []
     z = 0.0
     for k in range(n_parts):
-        # Stack parts (a base, then narrower parts on top) until the height budget is spent.
-        part, top = _primitive(rng, z, MAX_FOOTPRINT_RADIUS if k == 0 else MAX_FOOTPRINT_RADIUS * 0.8, base=k == 0)
-        if top > MAX_HEIGHT and parts:
+        part = _part(rng, z, float(np.clip(heights[k], 0.012, MAX_HEIGHT - z)), base=k == 0)
+        if part.top > MAX_HEIGHT:
             break
         parts.append(part)
-        # Parts overlap a little so the compound is one rigid piece with no visible gaps.
-        z = top - 0.004
-    height = max(_top(p) for p in parts)
-    if height < MIN_HEIGHT:  # pad very flat objects with a taller central box
-        hz = MIN_HEIGHT / 2
-        half = MIN_GRASP_WIDTH / 2
-        parts.append(Part("box", (half, half, hz), (0.0, 0.0, hz), float(rng.uniform(-math.pi, math.pi))))
-        height = max(height, MIN_HEIGHT)
-    return Geometry(geometry_id, tuple(parts), float(height))
-
-
-def _top(p: Part) -> float:
-    if p.type == "box":
-        return p.pos[2] + p.size[2]
-    if p.type == "capsule":
-        return p.pos[2] + p.size[0] + p.size[1]
-    if p.type == "cylinder":
-        return p.pos[2] + p.size[1]
-    return p.pos[2] + p.size[0]
+        z = part.top - 0.003  # parts overlap a little: one rigid piece, no visible gaps
+    if max(p.top for p in parts) < MIN_HEIGHT:  # too flat: one taller base part instead
+        parts = [_part(rng, 0.0, MIN_HEIGHT, base=True)]
+    height = max(p.top for p in parts)
+    return Geometry(geometry_id, tuple(parts), float(height), float(parts[0].pos[2]))
 
 
 @functools.lru_cache(maxsize=None)
@@ -127,7 +148,7 @@ def geometry_mjcf(g: Geometry, rgba: tuple[float, float, float, float], mass: fl
     for k, p in enumerate(g.parts):
         size = " ".join(f"{s:.5f}" for s in p.size)
         pos = " ".join(f"{x:.5f}" for x in p.pos)
-        quat = f"{math.cos(p.yaw / 2):.6f} 0 0 {math.sin(p.yaw / 2):.6f}"
+        quat = " ".join(f"{q:.6f}" for q in p.quat)
         out.append(
             f'<geom name="object_g{k}" class="object" type="{p.type}" size="{size}" pos="{pos}" quat="{quat}" '
             f'density="{density:.2f}" rgba="{colour}"/>'

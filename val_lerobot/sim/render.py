@@ -8,8 +8,28 @@ model itself (`scene.compile_scene`).
 
 from __future__ import annotations
 
+import os
+
 import mujoco
 import numpy as np
+
+
+def _gl_context_cls():
+    """The GL context class of the backend named by MUJOCO_GL (val_lerobot sets egl when unset).
+
+    Chosen here rather than through `mujoco.gl_context`, which fixes its backend when mujoco is
+    first imported: a script that imports mujoco before val_lerobot would otherwise get glfw.
+    """
+    backend = os.environ.get("MUJOCO_GL", "egl").lower()
+    if backend == "egl":
+        from mujoco.egl import GLContext
+    elif backend == "osmesa":
+        from mujoco.osmesa import GLContext
+    elif backend == "glfw":
+        from mujoco.glfw import GLContext
+    else:
+        raise RuntimeError(f"MUJOCO_GL={backend!r}: expected egl, osmesa or glfw")
+    return GLContext
 
 
 class SceneRenderer:
@@ -22,12 +42,8 @@ class SceneRenderer:
     """
 
     def __init__(self, model: mujoco.MjModel, height: int, width: int, camera: str):
-        from mujoco import gl_context
-
-        if gl_context.GLContext is None:
-            raise RuntimeError("no MuJoCo GL backend available (set MUJOCO_GL=egl or osmesa)")
         self.height, self.width, self.camera = int(height), int(width), camera
-        self._gl = gl_context.GLContext(self.width, self.height)
+        self._gl = _gl_context_cls()(self.width, self.height)
         self._gl.make_current()
         self._con: mujoco.MjrContext | None = None
         self._rect = mujoco.MjrRect(0, 0, self.width, self.height)

@@ -49,11 +49,14 @@ DRAWER_FLOOR_TOP = 0.017
 """Height of the drawer floor's top surface (m)."""
 DRAWER_INNER_HALF = (0.066, 0.060)
 """Half extents of the drawer's interior (along the slide axis, across it)."""
-HANDLE_X = 0.135
-"""Handle bar centre along the slide axis, in the cabinet frame, drawer closed."""
-HANDLE_Z = 0.055
+DRAWER_FRONT_X = 0.088
+"""Outer face of the drawer's front plate along the slide axis (cabinet frame, drawer closed)."""
 HANDLE_GAP = 0.04
 """Clearance between the drawer front and the handle bar (room for the fingers)."""
+HANDLE_HALF_THICKNESS = 0.01
+HANDLE_X = DRAWER_FRONT_X + HANDLE_GAP + HANDLE_HALF_THICKNESS
+"""Handle bar centre along the slide axis, in the cabinet frame, drawer closed."""
+HANDLE_Z = 0.055
 BUTTON_TOP = 0.048
 """Height of the button's top face when up (m)."""
 BUTTON_TRAVEL = 0.016
@@ -255,7 +258,7 @@ def _cabinet(name: str, p: ItemPose, with_handle: bool) -> str:
         f'<body name="{name}_drawer">',
         '<inertial pos="0 0 0.04" mass="0.4" diaginertia="0.002 0.002 0.002"/>',
         f'<joint name="{name}_slide" type="slide" axis="1 0 0" range="0 {DRAWER_TRAVEL}" damping="4" '
-        f'frictionloss="0.3" armature="0.05"/>',
+        f'frictionloss="0.3" armature="0.05" solreflimit="0.008 1" solimplimit="0.99 0.999 0.001"/>',
         _box((DRAWER_FLOOR_X, 0, 0.014), (0.072, 0.066, 0.003), c),
         _box((DRAWER_FLOOR_X, 0.064, 0.04), (0.072, 0.003, 0.023), c),
         _box((DRAWER_FLOOR_X, -0.064, 0.04), (0.072, 0.003, 0.023), c),
@@ -263,13 +266,13 @@ def _cabinet(name: str, p: ItemPose, with_handle: bool) -> str:
         _box((0.083, 0, 0.05), (0.005, 0.078, 0.042), c),
     ]
     if with_handle:
-        post_len = HANDLE_GAP / 2 + 0.0035
-        post_x = 0.088 + post_len
+        post_len = (HANDLE_X - DRAWER_FRONT_X) / 2
+        post_x = DRAWER_FRONT_X + post_len
         dark = (0.2, 0.2, 0.22, 1.0)
         g += [
             _box((post_x, 0.04, HANDLE_Z), (post_len, 0.005, 0.005), dark),
             _box((post_x, -0.04, HANDLE_Z), (post_len, 0.005, 0.005), dark),
-            f'<geom name="{name}_handle" type="box" pos="{HANDLE_X:.6g} 0 {HANDLE_Z}" size="0.007 0.05 0.007" '
+            f'<geom name="{name}_handle" type="box" pos="{HANDLE_X:.6g} 0 {HANDLE_Z}" size="{HANDLE_HALF_THICKNESS} 0.05 0.008" '
             f'rgba="{_rgba(dark)}" friction="1.2 0.02 0.001"/>',
         ]
     g += ["</body>", "</body>"]
@@ -327,10 +330,10 @@ def _camera_xyaxes(pos, target) -> str:
     return _f(np.concatenate([right, up]))
 
 
-CAMERA_POS = (0.62, -0.95, 0.75)
+CAMERA_POS = (0.63, -0.62, 0.85)
 """Scene camera: from the robot's right side, looking across the table (drawers slide sideways in view)."""
-CAMERA_TARGET = (0.63, 0.0, 0.0)
-CAMERA_FOVY = 42.0
+CAMERA_TARGET = (0.63, 0.03, 0.0)
+CAMERA_FOVY = 48.0
 
 
 def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
@@ -354,12 +357,19 @@ def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
             '<actuator><position name="button_drawer_act" joint="button_drawer_slide" kp="60" '
             f'ctrlrange="0 {DRAWER_TRAVEL}" forcerange="-8 8"/></actuator>'
         )
+    # Cabinets are static (welded to the world), so MuJoCo's parent-child filter does not
+    # apply to them and their own drawers: exclude those pairs explicitly.
+    excludes = "".join(
+        f'<exclude body1="{n}" body2="{n}_drawer"/>'
+        for n in ("handle_drawer", "button_drawer")
+        if getattr(spec, n) is not None
+    )
     fb = max(int(framebuffer), 64)
     return f"""<mujoco model="val_sawyer_scene_{spec.seed}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{TIMESTEP}" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <visual>
-    <quality shadowsize="0" offsamples="0"/>
+    <quality shadowsize="0" offsamples="0" numslices="12" numstacks="6" numquads="1"/>
     <global offwidth="{fb}" offheight="{fb}"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
   </visual>
@@ -383,6 +393,7 @@ def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
     {"".join(items)}
   </worldbody>
   {arm.arm_extras()}
+  <contact>{excludes}</contact>
   {actuators}
 </mujoco>
 """
