@@ -1,0 +1,114 @@
+"""Build any installed LeRobot robot / teleoperator from its registered type and key=value options."""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import importlib
+import io
+import logging
+import pkgutil
+from typing import Any
+
+from val_lerobot.errors import ArgsError, UserError
+
+log = logging.getLogger(__name__)
+
+
+def import_device_plugins() -> None:
+    """Register every robot/teleoperator config type: ours, LeRobot's built-in ones, third-party plugins."""
+    import lerobot.robots
+    import lerobot.teleoperators
+    from lerobot.utils.import_utils import register_third_party_plugins
+
+    import val_lerobot.robots  # noqa: F401
+    import val_lerobot.teleoperators  # noqa: F401
+
+    for package in (lerobot.robots, lerobot.teleoperators):
+        for module in pkgutil.iter_modules(package.__path__):
+            if module.ispkg:
+                try:
+                    importlib.import_module(f"{package.__name__}.{module.name}")
+                except Exception as e:  # noqa: BLE001 - a device whose SDK is missing is simply not offered
+                    log.debug("skipping %s.%s: %s", package.__name__, module.name, e)
+    register_third_party_plugins()
+
+
+def known_types(base: type) -> list[str]:
+    return sorted(base.get_known_choices())
+
+
+def build_device_config(base: type, group: str, type_name: str, options: dict[str, str]) -> Any:
+    """`base` (RobotConfig or TeleoperatorConfig) subclass registered as `type_name`, with `options`.
+
+    Options are parsed by draccus exactly as `lerobot-record --robot.<key>=<value>` would.
+    """
+    import draccus
+
+    choices = known_types(base)
+    if type_name not in choices:
+        raise ArgsError(f"unknown {group}.type {type_name!r}; installed types: {', '.join(choices)}")
+
+    holder = dataclasses.make_dataclass("_Holder", [(group, base)])
+    args = [f"--{group}.type={type_name}"] + [f"--{group}.{k}={v}" for k, v in options.items()]
+    stderr = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(stderr):
+            parsed = draccus.parse(config_class=holder, args=args)
+    except SystemExit:
+        lines = [ln for ln in stderr.getvalue().splitlines() if "error:" in ln]
+        detail = lines[-1].split("error:", 1)[1].strip() if lines else stderr.getvalue().strip()
+        raise ArgsError(f"invalid {group} option for {group}.type={type_name}: {detail}") from None
+    except (ValueError, TypeError) as e:
+        raise ArgsError(f"invalid {group} option for {group}.type={type_name}: {e}") from None
+    return getattr(parsed, group)
+
+
+def make_devices(robot_type: str, robot_options: dict[str, str], teleop_type: str, teleop_options: dict[str, str]):
+    """(robot, teleoperator), built but not connected."""
+    from lerobot.robots import RobotConfig, make_robot_from_config
+    from lerobot.teleoperators import TeleoperatorConfig, make_teleoperator_from_config
+
+    import_device_plugins()
+    for options in (robot_options, teleop_options):
+        package = options.pop("discover_packages_path", None)
+        if package:
+            from lerobot.configs.parser import PluginLoadError, load_plugin
+
+            try:
+                load_plugin(package)
+            except PluginLoadError as e:
+                raise ArgsError(f"cannot import plugin package {package!r}: {e}") from None
+    robot_cfg = build_device_config(RobotConfig, "robot", robot_type, robot_options)
+    teleop_cfg = build_device_config(TeleoperatorConfig, "teleop", teleop_type, teleop_options)
+    try:
+        robot = make_robot_from_config(robot_cfg)
+        teleop = make_teleoperator_from_config(teleop_cfg)
+    except (ImportError, ValueError, TypeError) as e:
+        raise UserError(f"cannot build robot {robot_type!r} / teleoperator {teleop_type!r}: {e}") from e
+    return robot, teleop
+
+
+def split_device_options(argv: list[str], groups: tuple[str, ...] = ("robot", "teleop")) -> tuple[list[str], dict[str, dict[str, str]]]:
+    """Pull `<group>.<key>=value` options (all but `<group>.type`) out of argv for the device builders."""
+    rest: list[str] = []
+    options: dict[str, dict[str, str]] = {g: {} for g in groups}
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        body = tok[2:] if tok.startswith("--") else tok
+        key, sep, value = body.partition("=")
+        group, dot, sub = key.partition(".")
+        if dot and group in groups and sub != "type":
+            if not sep:  # `--robot.key value`
+                if i + 1 >= len(argv):
+                    raise ArgsError(f"option '{key}' needs a value")
+                value = argv[i + 1]
+                i += 1
+            if sub in options[group]:
+                raise ArgsError(f"option '{key}' given twice")
+            options[group][sub] = value
+        else:
+            rest.append(tok)
+        i += 1
+    return rest, options
