@@ -57,16 +57,17 @@ def test_push_pull_round_trip_is_byte_identical_and_loads_same_frames(hub_env, t
     src = LeRobotDataset(repo_id, root=tiny_dataset)
     expected = {k: np.stack([src[i][k].numpy() for i in range(len(src))])
                 for k in (OBS_IMAGE, OBS_STATE, ACTION, SCENE_SEED, SCENE_SPLIT, "index", "episode_index")}
-    for label, env in (("pulled cache", None), ("fresh cache", {"HF_LEROBOT_HOME": str(tmp_path / "fresh")})):
-        out = tmp_path / f"frames_{label.replace(' ', '_')}.npz"
-        loaded = hub_env.python(HERE / "load_frames.py", repo_id, str(out), env=env)
-        assert loaded.returncode == 0, f"{label}: {loaded.output}"
-        meta = json.loads(loaded.stdout.strip().splitlines()[-1])
-        assert (meta["frames"], meta["episodes"]) == (11, 2), label
-        got = np.load(out)
+    fresh = tmp_path / "fresh" / repo_id
+    loaded = hub_env.python(HERE / "load_frames.py", repo_id, str(tmp_path / "frames"), "-", str(fresh))
+    assert loaded.returncode == 0, loaded.output
+    metas = [json.loads(line) for line in loaded.stdout.strip().splitlines()[-2:]]
+    assert metas[0]["root"] == str(pulled_root) and metas[1]["root"] == str(fresh)
+    for i, label in enumerate(("pulled cache", "LeRobot's own download")):
+        assert (metas[i]["frames"], metas[i]["episodes"]) == (11, 2), label
+        got = np.load(tmp_path / "frames" / f"{i}.npz")
         for key, value in expected.items():
             np.testing.assert_array_equal(got[key], value, err_msg=f"{label}: {key}")
-    assert file_bytes(tmp_path / "fresh" / repo_id) == source
+    assert file_bytes(fresh) == source
 
 
 def test_push_to_branch_private_then_pull_that_revision(hub_env, tiny_dataset, file_bytes, repo_id, tmp_path):
@@ -209,4 +210,19 @@ def test_push_without_or_with_a_wrong_token_fails_clearly(hub_env, tiny_dataset,
     wrong = hub_env.run("push", f"repo_id={repo_id}", f"root={tiny_dataset}", env={"HF_TOKEN": "hf_wrong"})
     assert wrong.returncode == 2 and "HTTP 401" in wrong.stderr and "token was refused" in wrong.stderr
     assert "hf_wrong" not in wrong.output
+    assert not hub_env.hub.store.exists("dataset", repo_id)
+
+
+def test_pull_refuses_to_overwrite_a_local_dataset_and_bad_input_is_one_line(hub_env, tiny_dataset, repo_id,
+                                                                              file_bytes):
+    before = file_bytes(tiny_dataset)
+    pull = hub_env.run("pull", f"repo_id={repo_id}", f"root={tiny_dataset}")
+    assert pull.returncode == 2 and "already holds a local dataset" in pull.stderr and "force=true" in pull.stderr
+    assert file_bytes(tiny_dataset) == before
+    bad = hub_env.run("push", "repo_id=no_namespace", f"root={tiny_dataset}")
+    assert bad.returncode == 2 and "namespace/name" in bad.stderr
+    missing = hub_env.run("push", f"repo_id={repo_id}", f"root={tiny_dataset.parent / 'nope'}")
+    assert missing.returncode == 2 and "meta/info.json is missing" in missing.stderr
+    for r in (pull, bad, missing):
+        assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not hub_env.hub.store.exists("dataset", repo_id)
