@@ -141,8 +141,11 @@ class SawyerAffordanceEnv(gym.Env):
         self.observation_space = gym.spaces.Dict(
             {
                 ENV_OBS_IMAGE: gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), np.uint8),
-                ENV_OBS_STATE: gym.spaces.Box(-np.inf, np.inf, (4,), np.float32),
-                ENV_OBS_ENV_STATE: gym.spaces.Box(-np.inf, np.inf, (ENV_STATE_DIM,), np.float32),
+                ENV_OBS_STATE: gym.spaces.Box(
+                    np.array([-2.0, -2.0, -2.0, 0.0], np.float32), np.array([2.0, 2.0, 2.0, 1.0], np.float32)
+                ),
+                # Positions in metres within the room, angles in radians, flags and quaternions in [-1, 1].
+                ENV_OBS_ENV_STATE: gym.spaces.Box(-10.0, 10.0, (ENV_STATE_DIM,), np.float32),
             }
         )
         self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)

@@ -1,0 +1,197 @@
+"""The gymnasium env: API per the sim contract, control, workspace, gripper, drawers, button."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from val_lerobot.constants import ACTION_SCALE, ENV_OBS_ENV_STATE, ENV_OBS_IMAGE, ENV_OBS_STATE, GYM_ENV_ID
+from val_lerobot.sim.scene import DRAWER_TRAVEL, EE_HOME, WORKSPACE_HIGH, WORKSPACE_LOW, sample_scene
+from val_lerobot.sim.state import ENV_STATE_DIM, IDX
+from val_lerobot.sim.tasks import TASKS
+
+
+def _seed_with(pred, start=0):
+    """First scene seed from `start` whose spec satisfies pred."""
+    for seed in range(start, start + 500):
+        if pred(sample_scene(seed)):
+            return seed
+    raise AssertionError("no such scene in 500 seeds")
+
+
+def test_make_reset_step_per_contract():
+    env = gym.make(GYM_ENV_ID, scene_seed=5, image_size=32, max_episode_steps=3)
+    try:
+        obs, info = env.reset()
+        assert set(obs) == {ENV_OBS_IMAGE, ENV_OBS_STATE, ENV_OBS_ENV_STATE}
+        assert obs[ENV_OBS_IMAGE].shape == (32, 32, 3) and obs[ENV_OBS_IMAGE].dtype == np.uint8
+        assert obs[ENV_OBS_STATE].shape == (4,) and obs[ENV_OBS_STATE].dtype == np.float32
+        assert obs[ENV_OBS_ENV_STATE].shape == (ENV_STATE_DIM,) and obs[ENV_OBS_ENV_STATE].dtype == np.float32
+        assert env.observation_space.contains(obs)
+        np.testing.assert_allclose(obs[ENV_OBS_STATE][:3], EE_HOME, atol=2e-3)
+        assert obs[ENV_OBS_STATE][3] == pytest.approx(1.0, abs=0.02)  # gripper starts open
+        assert info["scene_seed"] == 5 and info["split"] == "train"
+        assert set(info["tasks"]) <= set(TASKS) and info["tasks"]
+        truncs = []
+        for _ in range(3):
+            obs, reward, terminated, truncated, info = env.step(np.zeros(4, np.float32))
+            assert reward == 0.0 and terminated is False
+            truncs.append(truncated)
+        assert truncs == [False, False, True]
+        assert env.render().shape == (32, 32, 3)
+        # Switch scene: held-out seeds report their split.
+        obs, info = env.reset(options={"scene_seed": 1_000_003})
+        assert info["scene_seed"] == 1_000_003 and info["split"] == "heldout"
+    finally:
+        env.close()
+
+
+def test_gymnasium_env_checker_passes():
+    from gymnasium.utils.env_checker import check_env
+
+    from val_lerobot.sim.env import SawyerAffordanceEnv
+
+    env = SawyerAffordanceEnv(scene_seed=2)
+    try:
+        check_env(env, skip_render_check=True)
+    finally:
+        env.close()
+
+
+def test_close_releases_the_renderer():
+    from val_lerobot.sim.env import SawyerAffordanceEnv
+
+    env = SawyerAffordanceEnv(scene_seed=1)
+    env.reset()
+    env.close()
+    assert env._renderer is None
+    env.close()  # idempotent
+
+
+def test_action_moves_the_end_effector_by_action_scale(env):
+    env.reset(options={"scene_seed": _seed_with(lambda s: True)})
+    rest = np.array([0, 0, 0, -1], np.float32)
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            before = env.privileged().ee_pos
+            a = rest.copy()
+            a[axis] = sign
+            env.step(a)
+            one_step = env.privileged().ee_pos - before
+            # Most of the motion happens within the control step itself...
+            assert sign * one_step[axis] > 0.85 * ACTION_SCALE, (axis, sign, one_step)
+            env.step(rest)
+            moved = env.privileged().ee_pos - before
+            # ...and the end effector settles ACTION_SCALE away, without moving along other axes.
+            assert sign * moved[axis] == pytest.approx(ACTION_SCALE, abs=0.003), (axis, sign, moved)
+            assert np.abs(np.delete(moved, axis)).max() < 0.003, (axis, sign, moved)
+    # Half an action moves half as far (velocity control, not bang-bang).
+    before = env.privileged().ee_pos
+    env.step(np.array([0.5, 0, 0, -1], np.float32))
+    env.step(rest)
+    assert env.privileged().ee_pos[0] - before[0] == pytest.approx(ACTION_SCALE / 2, abs=0.003)
+
+
+def test_workspace_bounds_hold(blind_env):
+    blind_env.reset(options={"scene_seed": 3})
+    rng = np.random.default_rng(0)
+    for corner in range(8):
+        direction = np.array([1 if corner & 1 else -1, 1 if corner & 2 else -1, 1 if corner & 4 else -1], float)
+        for _ in range(14):
+            a = np.r_[direction, rng.uniform(-1, 1)].astype(np.float32)
+            obs, *_ = blind_env.step(a)
+            target = blind_env.privileged().ee_target
+            assert np.all(target >= WORKSPACE_LOW - 1e-9) and np.all(target <= WORKSPACE_HIGH + 1e-9)
+            ee = obs[ENV_OBS_STATE][:3]
+            assert np.all(ee >= WORKSPACE_LOW - 0.01) and np.all(ee <= WORKSPACE_HIGH + 0.01), ee
+
+
+def test_actions_are_clipped_to_unit_box(blind_env):
+    blind_env.reset(options={"scene_seed": 3})
+    before = blind_env.privileged().ee_pos
+    blind_env.step(np.array([10.0, 0, 0, -1], np.float32))
+    blind_env.step(np.zeros(4, np.float32))
+    assert blind_env.privileged().ee_pos[0] - before[0] == pytest.approx(ACTION_SCALE, abs=0.004)
+
+
+def test_gripper_closes_and_opens(blind_env):
+    blind_env.reset(options={"scene_seed": 0})
+    for _ in range(2):
+        obs, *_ = blind_env.step(np.array([0, 0, 0, 1], np.float32))
+    assert obs[ENV_OBS_STATE][3] < 0.02
+    for _ in range(2):
+        obs, *_ = blind_env.step(np.array([0, 0, 0, -1], np.float32))
+    assert obs[ENV_OBS_STATE][3] > 0.98
+
+
+def test_handle_drawer_opens_by_pulling_its_handle(blind_env, servo):
+    """Scripted from privileged positions: hook the closed fingers behind the handle and pull."""
+    seeds = [s for s in range(200) if sample_scene(s).handle_drawer and sample_scene(s).handle_drawer_opening == 0][:3]
+    for seed in seeds:
+        env = blind_env
+        obs, info = env.reset(options={"scene_seed": seed})
+        goal = None
+        assert "open_drawer" in info["tasks"]
+        p = env.privileged()
+        axis = p.handle_drawer_axis
+        behind = p.handle_pos - axis * 0.03  # between the handle bar and the drawer front
+        servo(env, behind + [0, 0, 0.08], 1.0, 12, tol=0.004)
+        servo(env, behind + [0, 0, -0.01], 1.0, 8, tol=0.004)
+        servo(env, behind + axis * 0.15 + [0, 0, -0.01], 1.0, 8)
+        s = env.env_state()
+        assert s[IDX["handle_drawer_opening"]] > 0.8 * DRAWER_TRAVEL, f"seed {seed}: opened only {s[4]:.3f} m"
+        goal = s
+        assert TASKS["open_drawer"].success(goal, s)
+        # And push it closed again.
+        p = env.privileged()
+        servo(env, p.handle_pos - axis * 0.03 + [0, 0, -0.01], 1.0, 4)
+        servo(env, p.handle_pos - axis * 0.2 + [0, 0, -0.01], 1.0, 8)
+        s = env.env_state()
+        assert s[IDX["handle_drawer_opening"]] < 0.02, f"seed {seed}: closed only to {s[4]:.3f} m"
+
+
+def test_pressing_the_button_opens_the_button_drawer(blind_env, servo):
+    seed = _seed_with(lambda s: s.button is not None and s.button_drawer is not None)
+    env = blind_env
+    obs, info = env.reset(options={"scene_seed": seed})
+    assert "press_button" in info["tasks"]
+    servo(env, lambda: env.privileged().button_pos + [0, 0, 0.06], 1.0, 12, tol=0.004)
+    servo(env, lambda: env.privileged().button_pos + [0, 0, -0.012], 1.0, 3)
+    assert env.privileged().button_pressed
+    servo(env, lambda: env.privileged().button_pos + [0, 0, 0.1], 1.0, 6)
+    s = env.env_state()
+    assert s[IDX["button_pressed"]] == 1.0
+    assert s[IDX["button_depth"]] < 0.003  # springs back up
+    assert s[IDX["button_drawer_opening"]] > 0.8 * DRAWER_TRAVEL
+    assert TASKS["press_button"].success(s, s)
+
+
+def test_object_can_be_grasped_and_lifted(blind_env, servo):
+    seed = _seed_with(lambda s: s.object is not None)
+    env = blind_env
+    env.reset(options={"scene_seed": seed})
+    p = env.privileged()
+    above = p.object_pos + [0, 0, 0.12]
+    grasp = p.object_pos + [0, 0, max(0.02, p.object_grasp_height)]
+    servo(env, above, -1.0, 12, tol=0.004)
+    servo(env, grasp, -1.0, 8, tol=0.003)
+    servo(env, grasp, 1.0, 3)
+    servo(env, grasp + [0, 0, 0.15], 1.0, 5)
+    s = env.env_state()
+    assert s[IDX["object_z"]] > 0.1, f"seed {seed}: object at z={s[IDX['object_z']]:.3f}"
+    assert TASKS["lift_object"].success(s, s)
+    assert 0.1 < env.privileged().gripper < 0.95  # fingers stopped on the object
+
+
+def test_privileged_matches_the_state_vector(env):
+    seed = _seed_with(lambda s: all(getattr(s, n) is not None for n in ("handle_drawer", "button", "box", "object")))
+    obs, _ = env.reset(options={"scene_seed": seed})
+    p = env.privileged()
+    s = obs[ENV_OBS_ENV_STATE]
+    np.testing.assert_allclose(p.ee_pos, obs[ENV_OBS_STATE][:3], atol=1e-6)
+    np.testing.assert_allclose(p.object_pos, s[IDX["object_x"] : IDX["object_z"] + 1], atol=1e-6)
+    assert p.handle_drawer_present and p.button_present and p.box_present and p.object_present
+    np.testing.assert_allclose(np.linalg.norm(p.handle_drawer_axis), 1.0)
+    # The handle is where the model's handle geom is.
+    np.testing.assert_allclose(p.handle_pos, env.data.geom("handle_drawer_handle").xpos, atol=1e-6)
+    np.testing.assert_allclose(p.button_pos[:2], env.data.body("button").xpos[:2], atol=1e-6)
+    np.testing.assert_allclose(p.box_centre[:2], env.data.body("box").xpos[:2], atol=1e-6)
