@@ -1,0 +1,111 @@
+"""Each model trains under LeRobot's own `lerobot-train` entry point and its checkpoint reloads.
+
+A few steps on the tiny fixture dataset, offline, on CPU; the PixelCNN gets the VQ-VAE that
+the first run saved through `--policy.vqvae_path`. The three runs share one subprocess that
+calls `lerobot.scripts.lerobot_train.main` (what the `lerobot-train` script runs) with each
+command line in turn: importing LeRobot costs more than the training itself here.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+from val_lerobot.constants import OBS_IMAGE
+
+SMALL_ARGS = {
+    "val_vqvae": ["--policy.first_channels=16", "--policy.hidden_channels=32", "--policy.residual_channels=16"],
+    "val_pixelcnn": ["--policy.channels=16", "--policy.num_layers=3", "--policy.head_channels=32"],
+    "val_ccvae": ["--policy.channels=[8,16,32]"],
+}
+DRIVER = """
+import json, sys
+from lerobot.scripts.lerobot_train import main
+for argv in json.loads(sys.argv[1]):
+    sys.argv = ["lerobot-train", *argv]
+    main()
+"""
+
+
+def _argv(policy_type: str, dataset: Path, out: Path, extra: list[str] = ()) -> list[str]:
+    return [
+        "--policy.discover_packages_path=val_lerobot.policies",
+        f"--policy.type={policy_type}",
+        "--policy.device=cpu",
+        "--policy.push_to_hub=false",
+        "--dataset.repo_id=val-test/models",
+        f"--dataset.root={dataset}",
+        "--steps=2",
+        "--batch_size=4",
+        "--num_workers=0",
+        "--save_freq=2",
+        "--log_freq=1",
+        "--wandb.enable=false",
+        f"--output_dir={out}",
+        *SMALL_ARGS[policy_type],
+        *extra,
+    ]
+
+
+def _ckpt(run: Path) -> Path:
+    return run / "checkpoints" / "last" / "pretrained_model"
+
+
+@pytest.fixture(scope="module")
+def runs(tiny_dataset, tmp_path_factory) -> dict[str, Path]:
+    root = tmp_path_factory.mktemp("lerobot_train")
+    out = {t: root / t for t in SMALL_ARGS}
+    argvs = [
+        _argv("val_vqvae", tiny_dataset, out["val_vqvae"]),
+        _argv("val_pixelcnn", tiny_dataset, out["val_pixelcnn"], [f"--policy.vqvae_path={_ckpt(out['val_vqvae'])}"]),
+        _argv("val_ccvae", tiny_dataset, out["val_ccvae"]),
+    ]
+    env = {**os.environ, "HF_HUB_OFFLINE": "1", "WANDB_MODE": "disabled", "OMP_NUM_THREADS": "1"}
+    r = subprocess.run([sys.executable, "-c", DRIVER, json.dumps(argvs)], env=env, capture_output=True,
+                       text=True, timeout=280)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert (r.stdout + r.stderr).count("step:2 ") == 3
+    for run in out.values():
+        ckpt = _ckpt(run)
+        assert (ckpt / "model.safetensors").is_file() and (ckpt / "config.json").is_file()
+        assert not [f for f in ckpt.rglob("*") if f.suffix in (".bin", ".pt", ".pkl", ".pth")]
+        assert not list(ckpt.rglob(".tmp-*"))
+    return {t: _ckpt(run) for t, run in out.items()}
+
+
+def test_lerobot_train_vqvae_and_reload(runs):
+    from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+
+    p = VQVAEPolicy.from_pretrained(runs["val_vqvae"])
+    assert p.config.hidden_channels == 32 and p.config.type == "val_vqvae"
+    assert p.encode(torch.rand(2, 3, 48, 48)).shape == (2, 720)
+
+
+def test_lerobot_train_pixelcnn_with_a_trained_vqvae_and_reload(runs):
+    from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
+    from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+
+    ckpt = runs["val_pixelcnn"]
+    assert (ckpt / "vqvae" / "model.safetensors").is_file()
+    p = PixelCNNPolicy.from_pretrained(ckpt)
+    assert p.config.num_layers == 3
+    vq = VQVAEPolicy.from_pretrained(runs["val_vqvae"])
+    x = torch.rand(2, 3, 48, 48)
+    assert torch.equal(p.vqvae.encode(x), vq.encode(x))  # the frozen VQ-VAE came through unchanged
+    goals = p.sample_goals(x, num_samples=2, seed=0)
+    assert goals["codes"].shape == (4, 12, 12) and goals["z"].shape == (4, 720)
+
+
+def test_lerobot_train_ccvae_and_reload(runs):
+    from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy
+
+    p = CCVAEPolicy.from_pretrained(runs["val_ccvae"])
+    assert tuple(p.config.channels) == (8, 16, 32)
+    loss, _ = p.forward({OBS_IMAGE: torch.rand(2, 2, 3, 48, 48)})
+    assert torch.isfinite(loss)
