@@ -107,6 +107,7 @@ def test_faults_fire_once_on_the_planned_request(hub):
     assert _commit(hub, {"a": b"3"}).status_code == 200
     assert hub.files("u/r") == {"a": b"3"}
     parsed = Faults.parse("commit:2,resolve:1:truncate")
-    assert [(f.endpoint, f.nth, f.kind) for f in parsed.planned] == [("commit", 2, "500"), ("resolve", 1, "truncate")]
+    assert [(f.endpoint, f.nth, f.kind, f.method) for f in parsed.planned] == [
+        ("commit", 2, "500", None), ("resolve", 1, "truncate", "GET")]
     with pytest.raises(ValueError):
         Faults.parse("commit")

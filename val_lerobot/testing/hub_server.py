@@ -303,7 +303,9 @@ class Faults:
             parts = item.split(":")
             if len(parts) not in (2, 3) or not parts[1].isdigit():
                 raise ValueError(f"bad fault {item!r}: expected endpoint:nth[:500|truncate|short]")
-            faults.add(parts[0], int(parts[1]), parts[2] if len(parts) == 3 else "500")
+            kind = parts[2] if len(parts) == 3 else "500"
+            # A cut-short file only makes sense on a GET (HEADs would use the fault up).
+            faults.add(parts[0], int(parts[1]), kind, method="GET" if kind in ("truncate", "short") else None)
         return faults
 
 
