@@ -17,7 +17,8 @@ It publishes /robot/joint_states and /robot/limb/right/endpoint_state at `publis
 Fault hooks: `cut_connections()` aborts every client socket (no close handshake, as a pulled
 cable), `refuse_connections = True` drops new clients at once, `silence(topic, ...)` stops
 publishing topics (all when none given) until `unsilence()`, `set_joint_positions(q)` teleports
-the arm (e.g. next to a joint limit). `commands` records every JointCommand received with its
+the arm (e.g. next to a joint limit), `SimulatedSawyer(endpoint_offset=...)` reports an endpoint
+pose that disagrees with the model. `commands` records every JointCommand received with its
 arrival time, for tests and the bridge benchmark.
 
 Run standalone for manual trials: `python -m val_lerobot.testing.rosbridge_server --port 9090`.
@@ -64,8 +65,10 @@ class SimulatedSawyer:
     POSITION_MODE_SPEED = 1.0
     GRIPPER_SPEED = 0.1
 
-    def __init__(self, q0=None, kinematics: SawyerKinematics | None = None, extra_joints=("head_pan",)):
+    def __init__(self, q0=None, kinematics: SawyerKinematics | None = None, extra_joints=("head_pan",), endpoint_offset=(0.0, 0.0, 0.0)):
         self.kin = kinematics or SawyerKinematics()
+        self.endpoint_offset = np.asarray(endpoint_offset, dtype=np.float64)
+        """Added to the reported endpoint position: a robot whose frame disagrees with the model."""
         self.names = list(self.kin.joint_names)
         self.extra_joints = list(extra_joints)
         self.q = np.array(SAWYER_NEUTRAL if q0 is None else q0, dtype=np.float64)
@@ -147,6 +150,7 @@ class SimulatedSawyer:
         with self._lock:
             q = self.q.copy()
         pos, quat = self.kin.hand_pose(q)
+        pos = pos + self.endpoint_offset
         w, x, y, z = quat.tolist()
         zero3 = {"x": 0.0, "y": 0.0, "z": 0.0}
         return {

@@ -1,0 +1,202 @@
+"""Every safety behaviour of the real-Sawyer driver, against the rosbridge test robot.
+
+Workspace box and speed limits, the action watchdog, a cut socket, stale joint states, a joint
+limit, exceptions, and the clear messages for an unreachable bridge or missing topics.
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+
+import numpy as np
+import pytest
+
+from val_lerobot.errors import UserError
+from val_lerobot.robots.sawyer import SawyerSafetyStop
+from val_lerobot.robots.sawyer.config_sawyer import SAWYER_NEUTRAL
+from val_lerobot.testing.rosbridge_server import RosbridgeTestServer, SimulatedSawyer
+
+
+def _stationary(server, h, window: float = 0.3, tol: float = 1e-4) -> bool:
+    before = h.server_ee(server)
+    time.sleep(window)
+    return float(np.max(np.abs(h.server_ee(server) - before))) < tol
+
+
+def test_workspace_box_zeroes_only_the_axis_that_would_leave(server, make_robot, h):
+    home = h.server_ee(server)
+    high = [home[0] + 0.03, 0.5, 0.5]
+    robot = make_robot(workspace_high=high)
+    h.run_steps(robot, {"dx": 1.0, "dy": 0.0, "dz": -0.5, "gripper": -1.0}, 4)
+    assert h.wait_until(lambda: robot.streamer.mode == "idle", 1.0)
+    end = h.server_ee(server)
+    assert end[0] <= high[0] + 0.003, f"x={end[0]:.4f} left the box (x <= {high[0]:.4f})"
+    assert end[0] > high[0] - 0.25 * 0.05 - 0.003  # it moved up to the wall (less the 0.05 s lookahead)
+    assert end[2] - home[2] == pytest.approx(-0.5 * 0.05 * 4, rel=0.15, abs=0.004)  # z kept moving
+
+
+def test_workspace_box_allows_moving_back_in(server, make_robot, h):
+    home = h.server_ee(server)
+    robot = make_robot(workspace_high=[home[0] - 0.02, 0.5, 0.5])  # the arm starts outside in +x
+    h.run_steps(robot, {"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 2)
+    assert h.server_ee(server)[0] <= home[0] + 0.002  # further out: refused
+    h.run_steps(robot, {"dx": -1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 2)
+    assert h.server_ee(server)[0] < home[0] - 0.05  # back in: allowed
+
+
+def test_end_effector_speed_limit(server, make_robot, h):
+    robot = make_robot(max_ee_speed=0.1)
+    start = h.server_ee(server)
+    h.run_steps(robot, {"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 3)  # asks for 0.25 m/s
+    assert h.wait_until(lambda: robot.streamer.mode == "idle", 1.0)
+    moved = h.server_ee(server)[0] - start[0]
+    assert moved == pytest.approx(0.1 * 3 * h.PERIOD, rel=0.15, abs=0.004)
+
+
+def test_joint_speed_limit(server, make_robot, h):
+    robot = make_robot(max_joint_speed=0.3)
+    since = time.monotonic()
+    h.run_steps(robot, {"dx": 1.0, "dy": 1.0, "dz": -1.0, "gripper": -1.0}, 2)
+    commands = server.velocity_commands(since)
+    assert len(commands) > 20
+    peak = max(float(np.max(np.abs(c.velocity))) for c in commands)
+    assert 0.25 < peak <= 0.3 + 1e-9
+
+
+def test_commands_stream_at_the_configured_rate(server, make_robot, h):
+    robot = make_robot()
+    since = time.monotonic()
+    h.run_steps(robot, {"dx": 0.2, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 5)
+    t = np.array([c.t for c in server.velocity_commands(since)])
+    gaps = np.diff(t)
+    # Intera holds position after 0.2 s without a command: the stream must never come close.
+    assert len(t) > 60 and float(np.max(gaps)) < 0.1, float(np.max(gaps))
+
+
+def test_arm_stops_when_actions_stop(server, make_robot, h):
+    robot = make_robot(action_timeout_s=0.3)
+    h.run_steps(robot, {"dx": 0.5, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 2)
+    t_last_action = time.monotonic() - h.PERIOD  # run_steps sleeps out the last period
+    # One action moves the arm for one control period only; the watchdog then ends streaming.
+    assert h.wait_until(lambda: robot.streamer.watchdog_trips == 1, 1.0)
+    assert time.monotonic() - t_last_action == pytest.approx(0.3, abs=0.1)
+    assert h.wait_until(lambda: robot.streamer.mode == "idle", 0.5)
+    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert _stationary(server, h)
+    n = len(server.velocity_commands())
+    time.sleep(0.2)
+    assert len(server.velocity_commands()) == n  # streaming ended; Intera holds the arm
+    start = h.server_ee(server)
+    h.run_steps(robot, {"dx": 0.0, "dy": 0.5, "dz": 0.0, "gripper": -1.0}, 1)  # the next action resumes
+    assert h.server_ee(server)[1] - start[1] > 0.01
+
+
+def test_watchdog_alone_stops_a_held_velocity(server, make_robot, h):
+    robot = make_robot(action_timeout_s=0.4)
+    robot.streamer.limits.action_hold_s = 10.0  # take away the one-period hold: only the watchdog is left
+    start = h.server_ee(server)
+    robot.send_action({"dx": 0.4, "dy": 0.0, "dz": 0.0, "gripper": -1.0})  # 0.1 m/s, then silence
+    assert h.wait_until(lambda: robot.streamer.watchdog_trips == 1, 1.0)
+    assert _stationary(server, h)
+    assert h.server_ee(server)[0] - start[0] == pytest.approx(0.1 * 0.4, rel=0.25)
+    assert robot.streamer.fault is None  # a watchdog stop is not a fault: the next action moves again
+
+
+def test_socket_cut_stops_the_arm_and_is_reported(server, make_robot, h):
+    robot = make_robot()
+    robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
+    time.sleep(0.05)
+    connections = server.connections_seen
+    server.cut_connections()
+    at_cut = h.server_ee(server)
+    assert h.wait_until(lambda: robot.streamer.fault is not None, 1.0)
+    time.sleep(robot.config.robot_command_timeout_s + 0.02)
+    assert _stationary(server, h)  # the robot's own command timeout stopped it...
+    assert h.server_ee(server)[0] - at_cut[0] < 0.25 * 0.25  # ...within that timeout
+    with pytest.raises(SawyerSafetyStop, match=rf"websocket to rosbridge at ws://127\.0\.0\.1:{server.port} closed"):
+        robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
+    with pytest.raises(SawyerSafetyStop):
+        robot.get_observation()
+    time.sleep(1.5)
+    assert server.connections_seen == connections  # no silent reconnection
+
+
+def test_stale_joint_states_stop_the_arm(server, make_robot, h):
+    robot = make_robot(state_stale_s=0.2)
+    robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
+    server.silence(robot.config.topics.joint_states)
+    assert h.wait_until(lambda: robot.streamer.fault is not None, 1.0)
+    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    with pytest.raises(SawyerSafetyStop, match=r"joint states on /robot/joint_states .* stale"):
+        robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
+
+
+def test_joint_limit_stops_with_a_message_naming_the_joint(server, make_robot, h):
+    robot = make_robot(connect=False, home_on_connect=False, joint_limit_margin=0.1)
+    kin = robot.kinematics
+    q = np.array(SAWYER_NEUTRAL)
+    q[3] = kin.upper[3] - 0.12  # the elbow 0.02 rad outside the margin
+    server.set_joint_positions(q)
+    robot.connect()
+    rot = kin.ee_pose(q)[1]
+    # The x direction whose velocity IK bends the elbow further.
+    qdot = kin.joint_velocities(q, [0.1, 0.0, 0.0], rot, q_rest=np.array(SAWYER_NEUTRAL))
+    dx = 1.0 if qdot[3] > 0 else -1.0
+    with pytest.raises(SawyerSafetyStop, match=r"joint limit: right_j3 at .* upper limit 3\.044 rad"):
+        h.run_steps(robot, {"dx": dx, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 5)
+    assert server.robot.q[3] < kin.upper[3] - 0.1 + 0.01
+    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+
+
+def test_exception_in_send_action_stops_the_arm(server, make_robot, h):
+    robot = make_robot()
+    robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
+    time.sleep(0.05)
+    with pytest.raises(UserError, match="non-finite"):
+        robot.send_action({"dx": float("nan"), "dy": 0.0, "dz": 0.0, "gripper": -1.0})
+    assert robot.streamer.mode == "idle"
+    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert _stationary(server, h)
+
+
+def test_unreachable_bridge_gives_one_clear_message(h):
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]  # nothing listens here once closed
+    from val_lerobot.robots.sawyer import Sawyer, SawyerConfig
+    from val_lerobot.testing.synthetic_camera import SyntheticCameraConfig
+
+    robot = Sawyer(SawyerConfig(host="127.0.0.1", port=port, connect_timeout_s=1.0, cameras={"front": SyntheticCameraConfig()}))
+    with pytest.raises(UserError, match=rf"rosbridge unreachable at ws://127\.0\.0\.1:{port}.*rosbridge_websocket\.launch"):
+        robot.connect()
+    assert not robot.is_connected
+
+
+def test_missing_topic_is_named_and_nothing_moves(server, make_robot):
+    server.silence("/robot/limb/right/endpoint_state")
+    robot = make_robot(connect=False)
+    with pytest.raises(UserError, match=r"no messages within 1 s on /robot/limb/right/endpoint_state \(intera_core_msgs/EndpointState\)"):
+        robot.connect()
+    assert not server.robot.enabled and not server.velocity_commands()
+    assert not robot.is_connected
+
+
+def test_missing_gripper_suggests_use_gripper_false(server, make_robot):
+    server.silence("/io/end_effector/right_gripper/state")
+    with pytest.raises(UserError, match="use_gripper=false"):
+        make_robot()
+    robot = make_robot(use_gripper=False)  # an arm without a gripper runs
+    assert robot.get_observation()["gripper"] == 1.0
+
+
+def test_model_mismatch_is_refused():
+    with RosbridgeTestServer(robot=SimulatedSawyer(endpoint_offset=(0.0, 0.0, 0.1))) as server:
+        from val_lerobot.robots.sawyer import Sawyer
+        from val_lerobot.testing.synthetic_camera import SyntheticCameraConfig
+        from val_lerobot.robots.sawyer import SawyerConfig
+
+        robot = Sawyer(SawyerConfig(host="127.0.0.1", port=server.port, cameras={"front": SyntheticCameraConfig()}))
+        with pytest.raises(UserError, match="kinematic model does not match"):
+            robot.connect()
+        assert not server.robot.enabled
