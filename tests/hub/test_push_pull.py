@@ -71,6 +71,8 @@ def test_push_pull_round_trip_is_byte_identical_and_loads_same_frames(hub_env, t
 
 
 def test_push_to_branch_private_then_pull_that_revision(hub_env, tiny_dataset, file_bytes, repo_id, tmp_path):
+    leftover = tiny_dataset / "meta" / "info.json.tmp"  # a writer's temporary file: never pushed
+    leftover.write_text("{}")
     push = hub_env.run("push", f"repo_id={repo_id}", f"root={tiny_dataset}", "branch=dev", "private=true",
                        "tags=[sim,play]", "license=cc-by-4.0")
     assert push.returncode == 0, push.output
@@ -78,6 +80,8 @@ def test_push_to_branch_private_then_pull_that_revision(hub_env, tiny_dataset, f
     assert set(refs["branches"]) == {"main", "dev"}
     assert refs["tags"]["v3.0"] == refs["branches"]["dev"] != refs["branches"]["main"]
     assert hub_env.hub.store.meta("dataset", repo_id)["private"] is True
+    assert "meta/info.json.tmp" not in hub_env.hub.files(repo_id, "dev")
+    leftover.unlink()
     card = hub_env.hub.files(repo_id, "dev")["README.md"].decode()
     front = _front_matter(card)
     assert front["license"] == "cc-by-4.0"

@@ -90,7 +90,19 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     cls, doc = COMMANDS[command]
-    return run_cli(cls, RUNNERS[command], rest, prog=f"val-dataset {command}", description=doc)
+    try:
+        return run_cli(cls, RUNNERS[command], rest, prog=f"val-dataset {command}", description=doc)
+    except KeyboardInterrupt:
+        print(f"val-dataset {command}: interrupted. {INTERRUPTED[command]}", file=sys.stderr)
+        return 130
+
+
+INTERRUPTED = {
+    "push": "A commit is all-or-nothing: rerun the same command; files already on the Hub are skipped.",
+    "pull": "Finished files are kept and a partial file resumes: rerun the same command to finish.",
+    "info": "Nothing was written.",
+    "card": "Nothing was written.",
+}
 
 
 if __name__ == "__main__":

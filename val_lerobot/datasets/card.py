@@ -30,6 +30,8 @@ DATA_FILES_GLOB = "data/*/*.parquet"
 """The `configs.data_files` pattern of LeRobot v3.0 cards (what the Hub's viewer reads)."""
 DEFAULT_LICENSE = "apache-2.0"
 """LeRobot's default licence for pushed datasets (a Hub licence identifier)."""
+TEMP_SUFFIXES = (".tmp", ".incomplete")
+"""Names of files still being written (val_lerobot's dataset writer, huggingface_hub downloads)."""
 TASK_INDEX = "task_index"
 """LeRobot's per-frame task index column (a LeRobot name, not one of ours)."""
 
@@ -251,7 +253,8 @@ def dataset_files(root: Path, push_videos: bool = True) -> list[Path]:
 
     Skipped: `images/` (LeRobot's temporary frame folder), `.cache/` (huggingface_hub's download
     metadata), a previous README.md (the card is re-rendered), `videos/` if not push_videos,
-    and dot-files.
+    dot-files, and files still being written (`*.tmp`, `*.incomplete`: a writer's or a
+    download's temporary names, never read by LeRobot).
     """
     out = []
     for p in sorted(root.rglob("*")):
@@ -262,6 +265,8 @@ def dataset_files(root: Path, push_videos: bool = True) -> list[Path]:
         if top in ("images", ".cache") or any(part.startswith(".") for part in rel.parts):
             continue
         if rel.as_posix() == "README.md" or (top == "videos" and not push_videos):
+            continue
+        if p.name.endswith(TEMP_SUFFIXES):
             continue
         out.append(p)
     return out
