@@ -2,21 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 import torch
 
 from val_lerobot.constants import OBS_IMAGE
 from val_lerobot.errors import UserError
+from val_lerobot.testing.model_fixtures import blob_images
 from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig
 from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy
 
-_spec = importlib.util.spec_from_file_location("policies_conftest", Path(__file__).with_name("conftest.py"))
-_conftest = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_conftest)
-blob_images = _conftest.blob_images
 
 
 def _policy(**kw) -> CCVAEPolicy:

@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 import torch
 
 from val_lerobot.constants import OBS_IMAGE
 from val_lerobot.errors import UserError
+from val_lerobot.testing.model_fixtures import blob_images
 from val_lerobot.policies.vqvae.augment import color_jitter, random_resized_crop
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy, load_vqvae
 
-_spec = importlib.util.spec_from_file_location("policies_conftest", Path(__file__).with_name("conftest.py"))
-_conftest = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_conftest)
-blob_images = _conftest.blob_images
 
 
 def _policy(**kw) -> VQVAEPolicy:
