@@ -26,7 +26,9 @@ from val_lerobot.sim.scene import (
     BUTTON_PRESS_DEPTH,
     CABINET_HALF,
     DRAWER_TRAVEL,
+    DRAWER_FLOOR_X,
     HANDLE_GAP,
+    HANDLE_HALF_THICKNESS,
     HANDLE_Z,
     WORKSPACE_HIGH,
     WORKSPACE_LOW,
@@ -45,8 +47,6 @@ TRAVEL_Z = 0.14
 """End-effector height for moves across the table (clears cabinets, walls and a held object)."""
 FINGER_HALF_THICKNESS = 0.012
 """Half thickness of a finger along the hand's x axis (world x) (m)."""
-HANDLE_HALF_THICKNESS = 0.007
-"""Half thickness of the handle bar along the slide axis (m)."""
 HOOK_Z = HANDLE_Z - 0.008
 """End-effector height when hooked behind the handle: the fingertips below the bar's bottom."""
 GRASP_DZ = 0.02
@@ -84,8 +84,6 @@ def drawer_drop_point(p, drawer: str) -> np.ndarray:
 
 def interior_offset(opening: float) -> float:
     """Distance along the axis from the cabinet centre to the drawer floor centre."""
-    from val_lerobot.sim.scene import DRAWER_FLOOR_X
-
     return DRAWER_FLOOR_X + opening
 
 
