@@ -182,7 +182,7 @@ def test_info_local_and_remote_agree(hub_env, tiny_dataset, repo_id):
     assert a["scene_splits"] == [{"split": "train", "episodes": 1, "n_seeds": 1, "seed_ranges": [[100, 100]]},
                                  {"split": "heldout", "episodes": 1, "n_seeds": 1, "seed_ranges": [[9001, 9001]]}]
     text = hub_env.run("info", f"repo_id={repo_id}", "remote=true")
-    assert "episodes     2" in text.stdout and "heldout: 1 episodes, 1 seeds (9001)" in text.stdout
+    assert "episodes     2" in text.stdout and "heldout: 1 episode, 1 seed (9001)" in text.stdout
 
 
 def test_token_is_never_printed_logged_or_written(hub_env, tiny_dataset, planted_token, repo_id, tmp_path):

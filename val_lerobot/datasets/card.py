@@ -130,17 +130,22 @@ class DatasetSummary:
         lines.append(f"tasks        {len(self.tasks)}")
         for t in self.tasks:
             approx = "" if self.frames_per_task_exact else " (from episode metadata)"
-            lines.append(f"  {t.task!r}: {t.episodes} episodes, {t.frames} frames{approx}")
+            lines.append(f"  {t.task!r}: {plural(t.episodes, 'episode')}, {plural(t.frames, 'frame')}{approx}")
         if self.scene_splits:
             lines.append("scenes")
             for s in self.scene_splits:
-                lines.append(f"  {s.name}: {s.episodes} episodes, {s.n_seeds} seeds ({s.ranges_text})")
+                lines.append(f"  {s.name}: {plural(s.episodes, 'episode')}, {plural(s.n_seeds, 'seed')} ({s.ranges_text})")
         else:
             lines.append(f"scenes       no {SCENE_SEED} feature")
         lines.append("features")
         for f in self.features:
             lines.append(f"  {f.key}: {f.dtype} {f.shape_text}")
         return "\n".join(lines)
+
+
+def plural(n: int, word: str) -> str:
+    """`plural(1, "episode")` -> "1 episode"; `plural(2, "episode")` -> "2 episodes"."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
 def seed_ranges(seeds: list[int]) -> list[tuple[int, int]]:
@@ -279,12 +284,12 @@ def default_collection_text(s: DatasetSummary) -> str:
     other = [t for t in s.tasks if t.task != "play" and not t.task.startswith("expert:")]
     parts = []
     if play:
-        parts.append(f"{play} episodes of scripted or teleoperated *play* (task label `play`)")
+        parts.append(f"{plural(play, 'episode')} of scripted or teleoperated *play* (task label `play`)")
     if expert:
-        parts.append(f"{sum(t.episodes for t in expert)} expert demonstrations of "
+        parts.append(f"{plural(sum(t.episodes for t in expert), 'expert demonstration')} of "
                      + ", ".join(f"`{t.task.split(':', 1)[1]}`" for t in expert))
     if other:
-        parts.append(f"{sum(t.episodes for t in other)} episodes labelled "
+        parts.append(f"{plural(sum(t.episodes for t in other), 'episode')} labelled "
                      + ", ".join(f"`{t.task}`" for t in other))
     robot = f"`{s.robot_type}`" if s.robot_type else "the robot"
     text = (f"Recorded with {robot} at {s.fps} Hz: " + "; ".join(parts) + "." if parts
