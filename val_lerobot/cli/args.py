@@ -362,12 +362,15 @@ def run_cli(
     argv: list[str] | None = None,
     prog: str | None = None,
     description: str = "",
+    parse: Callable[[list[str]], T] | None = None,
 ) -> int:
-    """Parse argv into `cls` and call `fn(cfg)`; user errors print one line and exit 2."""
+    """Parse argv into `cls` (or with `parse`) and call `fn(cfg)`; user errors print one line, exit 2."""
     argv = sys.argv[1:] if argv is None else argv
     prog = prog or Path(sys.argv[0]).name
     try:
-        cfg = parse_args(cls, argv)
+        if any(a in ("-h", "--help", "help") for a in argv):
+            raise HelpRequested()
+        cfg = parse(argv) if parse is not None else parse_args(cls, argv)
     except HelpRequested:
         print(help_text(cls, prog, description))
         return 0

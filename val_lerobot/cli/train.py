@@ -1,0 +1,31 @@
+"""val-train: run a recipe (recipes/<name>.yaml) end to end, e.g. `val-train recipe=quickstart`."""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+from val_lerobot.cli.args import run_cli
+from val_lerobot.recipes.config import RecipeConfig
+from val_lerobot.recipes.registry import available_recipes, load_recipe
+
+
+def train(cfg: RecipeConfig) -> int:
+    from val_lerobot.recipes.runner import run_recipe
+
+    print(f"val-train: recipe {cfg.name}, run directory {cfg.run_dir}")
+    summaries = run_recipe(cfg)
+    for phase, summary in summaries.items():
+        print(f"  {phase:<10} {summary.get('seconds', 0):>8.1f} s  {summary.get('model') or summary.get('root') or ''}")
+    print(f"val-train: done; resolved config in {cfg.run_dir}/config.yaml")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    doc = f"{__doc__}\nrecipes: {', '.join(available_recipes())}\nOptions below are the defaults before the recipe's YAML is applied."
+    return run_cli(RecipeConfig, train, argv, prog="val-train", description=doc, parse=load_recipe)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,73 @@
+"""Resumable training state: model weights (safetensors), optimizer, RNG state and step, atomically.
+
+Layout of a checkpoint folder `<phase>/checkpoint/`:
+  model/            the policy's save_pretrained folder (config.json + model.safetensors)
+  state.pt          optimizer state, generator states, step (tensors and plain data only,
+                    loaded with weights_only=True)
+A checkpoint is written to `checkpoint.tmp/` and renamed over the old one, so a kill at any moment
+leaves either the previous complete checkpoint or the new one.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from val_lerobot.errors import UserError
+
+
+@dataclass
+class TrainingState:
+    """What a training loop needs to continue exactly where it stopped."""
+
+    step: int
+    optimizer: dict
+    generators: dict[str, torch.Tensor]
+    """Named torch.Generator states (batch sampling, augmentation noise, ...)."""
+    extra: dict[str, Any]
+
+
+def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
+    """Write policy + state to `folder` atomically (tmp folder, then rename)."""
+    folder = Path(folder)
+    tmp = folder.with_name(folder.name + ".tmp")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir(parents=True)
+    policy.save_pretrained(tmp / "model")
+    torch.save(
+        {"step": state.step, "optimizer": state.optimizer, "generators": state.generators, "extra": state.extra},
+        tmp / "state.pt",
+    )
+    old = folder.with_name(folder.name + ".old")
+    if folder.exists():
+        if old.exists():
+            shutil.rmtree(old)
+        os.replace(folder, old)
+    os.replace(tmp, folder)
+    shutil.rmtree(old, ignore_errors=True)
+    return folder
+
+
+def find_checkpoint(folder: Path) -> Path | None:
+    """The complete checkpoint at `folder`, or the previous one if a kill hit between the renames."""
+    folder = Path(folder)
+    for cand in (folder, folder.with_name(folder.name + ".old")):
+        if (cand / "state.pt").is_file() and (cand / "model" / "model.safetensors").is_file():
+            return cand
+    return None
+
+
+def load_training_state(folder: Path) -> TrainingState:
+    """Read `state.pt` of a checkpoint (tensors and plain data only: no pickled code)."""
+    path = Path(folder) / "state.pt"
+    try:
+        raw = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as e:  # a truncated or foreign file
+        raise UserError(f"checkpoint state {path} cannot be read ({type(e).__name__}: {e}); delete it to restart") from e
+    return TrainingState(step=int(raw["step"]), optimizer=raw["optimizer"], generators=raw["generators"], extra=raw["extra"])

@@ -1,0 +1,181 @@
+"""The recipe: every option of a `val-train` run, as typed dataclasses with a docstring per field.
+
+A recipe YAML under `recipes/` fills some of these; `key.sub=value` overrides on the command line
+fill more; the fully resolved result is written to `<run_dir>/config.yaml`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+from val_lerobot.errors import ArgsError
+
+PHASES = ("collect", "represent", "afford", "offline", "online", "evaluate")
+"""The phases of a recipe, in the order they run."""
+
+
+@dataclass
+class DataConfig:
+    """Prior data: an existing LeRobot dataset, or one collected by the recipe."""
+
+    root: Path | None = None
+    """Folder of an existing LeRobot v3.0 dataset; default: <run_dir>/prior (collected when missing)."""
+    repo_id: str | None = None
+    """Hub repo id of a dataset to pull into root when root is missing."""
+    num_episodes: int = 1000
+    """Play trajectories to collect when the recipe collects (paper sim: 8,000)."""
+    workers: int = 2
+    """Worker processes for collection and online rollouts."""
+    image_size: int = 48
+    """Camera image size in pixels (the paper's 48)."""
+    max_steps: int = 75
+    """Control steps per collected episode at most (play episodes are 50-75 steps)."""
+    policy: str = "play"
+    """Behaviour that collects the prior data: play, expert:<task> or random (see val-collect)."""
+
+    def __post_init__(self) -> None:
+        if self.num_episodes < 1:
+            raise ArgsError(f"data.num_episodes must be >= 1, got {self.num_episodes}")
+        if self.workers < 1:
+            raise ArgsError(f"data.workers must be >= 1, got {self.workers}")
+
+
+@dataclass
+class TrainConfig:
+    """A supervised training phase (VQ-VAE, PixelCNN, CVAE)."""
+
+    path: str | None = None
+    """Use this pretrained model (a folder or a Hub repo id) and skip training."""
+    steps: int = 10_000
+    """Gradient steps."""
+    batch_size: int = 128
+    """Samples per step."""
+    lr: float = 1e-3
+    """Adam learning rate."""
+    bf16: bool = True
+    """Train under CPU bfloat16 autocast (about 2-4x faster here; see docs/benchmarks.md)."""
+
+    def __post_init__(self) -> None:
+        if self.steps < 0:
+            raise ArgsError(f"steps must be >= 0, got {self.steps}")
+        if self.batch_size < 1:
+            raise ArgsError(f"batch_size must be >= 1, got {self.batch_size}")
+        if not self.lr > 0:
+            raise ArgsError(f"lr must be > 0, got {self.lr}")
+
+
+@dataclass
+class RepresentConfig(TrainConfig):
+    """Phase 1: the image representation z = phi(s)."""
+
+    model: Literal["vqvae", "ccvae"] = "vqvae"
+    """VQ-VAE (VAL) or the context-conditioned VAE (the CCRIG baseline)."""
+
+
+@dataclass
+class AffordConfig(TrainConfig):
+    """Phase 2: the affordance model p(z_t | z_0)."""
+
+    model: Literal["pixelcnn", "ccvae", "none"] = "pixelcnn"
+    """Conditional PixelCNN (VAL), the CVAE's own prior (CCRIG), or none (online goals from the buffer)."""
+    lr: float = 3e-4
+    """Adam learning rate (paper: 3e-4)."""
+    batch_size: int = 32
+    """Pairs (z_0, z_t) per step (paper: 32)."""
+    temperature: float = 1.0
+    """Softmax temperature when sampling goals."""
+
+
+@dataclass
+class OfflineConfig:
+    """Phase 3: AWAC on the prior data with relabelling."""
+
+    path: str | None = None
+    """Start from this pretrained AWAC policy (a folder or a Hub repo id) and skip the phase."""
+    steps: int = 25_000
+    """Gradient updates (paper: 25,000)."""
+    batch_size: int = 1024
+    """Transitions per update (paper: 1024)."""
+    epsilon: float = 3.5
+    """Reward threshold on ||z' - z_g||_2 (authors' code ran 3.5-4.0)."""
+    keep: float = 0.2
+    """Fraction of goals kept from the rollout (paper text: 20%)."""
+    future: float = 0.4
+    """Fraction of hindsight goals from later in the same episode (paper text: 40%)."""
+    affordance: float = 0.4
+    """Fraction of goals sampled from the affordance model (paper text: 40%)."""
+    bf16: bool = True
+    """Run the networks under CPU bfloat16 autocast."""
+
+
+@dataclass
+class OnlineConfig:
+    """Phase 4: practise in new scenes with goals from the affordance model."""
+
+    env_steps: int = 10_000
+    """Environment steps of practice (paper sim: up to 150k; see docs/benchmarks.md for budgets)."""
+    scene_seeds: list[int] = field(default_factory=lambda: [1_000_000])
+    """Held-out scenes to practise in (a run is dropped into these, as in the paper)."""
+    episode_steps: int = 65
+    """Control steps per online episode (authors' code: 65)."""
+    updates_per_env_step: float = 1.0
+    """Gradient updates per collected transition (paper: 1)."""
+    goal_pool: int = 256
+    """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
+
+
+@dataclass
+class EvaluateConfig:
+    """Phase 5: success on expert goal images, judged by the simulator's predicates."""
+
+    episodes_per_task: int = 50
+    """Evaluation episodes per task (>= 50 for the headline numbers)."""
+    scene_seeds: list[int] = field(default_factory=list)
+    """Scenes to evaluate in; default: the online scenes, plus as many other held-out scenes."""
+    other_scenes: int = 5
+    """Held-out scenes never practised in, reported separately (generalization vs practice)."""
+    tasks: list[str] = field(default_factory=list)
+    """Tasks to evaluate; default: every task the scenes afford."""
+    episode_steps: int = 65
+    """Control steps the policy gets per evaluation episode."""
+
+
+@dataclass
+class RecipeConfig:
+    """A whole `val-train` run: prior data -> representation -> affordances -> offline -> online -> eval."""
+
+    name: str = "offline_then_online"
+    """Recipe name (recipes/<name>.yaml), recorded in the run directory."""
+    run_dir: Path | None = None
+    """Where checkpoints, online data and the report go; default: runs/<name>-seed<seed>."""
+    seed: int = 0
+    """Seed of every random choice of the run (training batches, goals, rollouts)."""
+    env: Literal["sim", "real"] = "sim"
+    """Where the online and evaluate phases act: the built-in simulator or a real robot."""
+    skip: list[str] = field(default_factory=list)
+    """Phases not to run, e.g. skip=online,evaluate (see PHASES)."""
+    checkpoint_every: int = 1000
+    """Steps between checkpoints of a training phase (resume point after a kill)."""
+    data: DataConfig = field(default_factory=DataConfig)
+    """Prior data."""
+    represent: RepresentConfig = field(default_factory=lambda: RepresentConfig(steps=10_000, batch_size=128, lr=1e-3))
+    """Phase 1 (VQ-VAE: paper lr 1e-3, batch 128)."""
+    afford: AffordConfig = field(default_factory=AffordConfig)
+    """Phase 2."""
+    offline: OfflineConfig = field(default_factory=OfflineConfig)
+    """Phase 3."""
+    online: OnlineConfig = field(default_factory=OnlineConfig)
+    """Phase 4."""
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+    """Phase 5."""
+
+    def __post_init__(self) -> None:
+        unknown = [p for p in self.skip if p not in PHASES]
+        if unknown:
+            raise ArgsError(f"skip: unknown phase(s) {', '.join(unknown)}; accepted values are {', '.join(PHASES)}")
+        if self.checkpoint_every < 1:
+            raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
+        if self.run_dir is None:
+            self.run_dir = Path("runs") / f"{self.name}-seed{self.seed}"

@@ -1,0 +1,112 @@
+"""The supervised training loop of the representation and affordance phases, exactly resumable.
+
+Batches come from `sample_batch(generator)`: all data-order randomness flows through that one
+seeded generator, and its state (with the global torch RNG that augmentations use) is saved in
+every checkpoint, so a run killed at any moment and restarted ends with the same weights as an
+uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+from safetensors.torch import load_model
+from tqdm.auto import tqdm
+
+from val_lerobot.errors import UserError
+from val_lerobot.recipes.checkpoint import TrainingState, find_checkpoint, load_training_state, save_checkpoint
+
+log = logging.getLogger(__name__)
+
+
+def _policy_generators(policy) -> dict[str, torch.Generator]:
+    """Generators a policy owns (e.g. the VQ-VAE's augmentation noise): part of the resume state."""
+    return {f"policy.{k}": g for k, g in vars(policy).items() if isinstance(g, torch.Generator)}
+
+
+def fit(
+    policy,
+    sample_batch: Callable[[torch.Generator], dict],
+    *,
+    steps: int,
+    lr: float,
+    out_dir: Path,
+    seed: int,
+    checkpoint_every: int = 1000,
+    log_every: int = 100,
+    desc: str = "train",
+    progress: bool = True,
+) -> dict[str, float]:
+    """Train `policy` (a PreTrainedPolicy whose forward returns (loss, dict)) for `steps` steps.
+
+    Writes `<out_dir>/checkpoint/` every `checkpoint_every` steps, `<out_dir>/metrics.jsonl` every
+    `log_every` steps, and returns the mean loss terms of the last logging window.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    ckpt_dir = out_dir / "checkpoint"
+    optimizer = torch.optim.Adam(policy.get_optim_params(), lr=lr)
+    generator = torch.Generator().manual_seed(seed)
+    torch.manual_seed(seed)
+    start = 0
+    found = find_checkpoint(ckpt_dir)
+    if found is not None:
+        state = load_training_state(found)
+        load_model(policy, str(found / "model" / "model.safetensors"))
+        optimizer.load_state_dict(state.optimizer)
+        generator.set_state(state.generators["batches"])
+        torch.set_rng_state(state.generators["torch_global"])
+        for name, g in _policy_generators(policy).items():
+            g.set_state(state.generators[name])
+        start = state.step
+        log.info("%s: resuming from step %d (%s)", desc, start, found)
+    metrics_path = out_dir / "metrics.jsonl"
+    if start == 0 and metrics_path.exists():
+        metrics_path.unlink()
+
+    sums: dict[str, float] = {}
+    count, last, t0 = 0, {}, time.perf_counter()
+    policy.train()
+    bar = tqdm(range(start, steps), desc=desc, initial=start, total=steps, disable=not progress, leave=False)
+    for step in bar:
+        batch = sample_batch(generator)
+        loss, terms = policy.forward(batch)
+        if not torch.isfinite(loss):
+            raise UserError(f"{desc}: the loss became {loss.item()} at step {step}; lower the learning rate")
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        for k, v in {"loss": loss.detach(), **terms}.items():
+            if isinstance(v, (int, float)) or (torch.is_tensor(v) and v.numel() == 1):
+                sums[k] = sums.get(k, 0.0) + float(v)
+        count += 1
+        done = step + 1
+        if count == log_every or done == steps:
+            last = {k: v / count for k, v in sums.items()}
+            rate = count / max(time.perf_counter() - t0, 1e-9)
+            with metrics_path.open("a") as f:
+                f.write(json.dumps({"step": done, "steps_per_s": rate, **last}) + "\n")
+            bar.set_postfix(loss=f"{last['loss']:.4g}")
+            sums, count, t0 = {}, 0, time.perf_counter()
+        if done % checkpoint_every == 0 or done == steps:
+            state = TrainingState(
+                step=done,
+                optimizer=optimizer.state_dict(),
+                generators={
+                    "batches": generator.get_state(),
+                    "torch_global": torch.get_rng_state(),
+                    **{name: g.get_state() for name, g in _policy_generators(policy).items()},
+                },
+                extra={},
+            )
+            save_checkpoint(ckpt_dir, policy, state)
+    bar.close()
+    if last and not all(math.isfinite(v) for v in last.values()):
+        raise UserError(f"{desc}: non-finite loss terms {last}")
+    return last

@@ -1,0 +1,49 @@
+"""Find a recipe YAML by name and resolve it, with command-line overrides, into a RecipeConfig."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from val_lerobot.cli.args import parse_args, split_argv
+from val_lerobot.errors import ArgsError
+from val_lerobot.recipes.config import RecipeConfig
+
+RECIPE_DIRS = (Path.cwd() / "recipes", Path(__file__).resolve().parents[2] / "recipes")
+"""Where recipe YAMLs are looked up: ./recipes, then the recipes/ folder of this checkout."""
+
+
+def available_recipes() -> list[str]:
+    names = {p.stem for d in RECIPE_DIRS if d.is_dir() for p in d.glob("*.yaml")}
+    return sorted(names)
+
+
+def recipe_path(name: str) -> Path:
+    if name.endswith((".yaml", ".yml")):
+        path = Path(name)
+        if not path.is_file():
+            raise ArgsError(f"recipe file {path} does not exist")
+        return path
+    for d in RECIPE_DIRS:
+        if (d / f"{name}.yaml").is_file():
+            return d / f"{name}.yaml"
+    raise ArgsError(f"unknown recipe '{name}'; accepted values are {', '.join(available_recipes())}")
+
+
+def load_recipe(argv: list[str]) -> RecipeConfig:
+    """`recipe=NAME key.sub=value ...` -> RecipeConfig (YAML values, then overrides on top)."""
+    flat = split_argv(argv)
+    name = flat.pop("recipe", None)
+    if name is None:
+        raise ArgsError(f"give recipe=NAME; accepted values are {', '.join(available_recipes())}")
+    path = recipe_path(name)
+    try:
+        base = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ArgsError(f"recipe {path} is not valid YAML: {e}") from e
+    if not isinstance(base, dict):
+        raise ArgsError(f"recipe {path} must be a mapping of options, got {type(base).__name__}")
+    base.setdefault("name", path.stem)
+    rest = [f"{k}={v}" for k, v in flat.items()]
+    return parse_args(RecipeConfig, rest, base=base)

@@ -1,0 +1,83 @@
+"""A run directory: where each phase puts its artifacts, and which phases are already done.
+
+  <run_dir>/config.yaml          the fully resolved recipe
+  <run_dir>/run.log              the log of every invocation
+  <run_dir>/<phase>/DONE.json    written last by a phase: its summary; a rerun skips the phase
+  <run_dir>/<phase>/...          the phase's artifacts (model/, checkpoint/, metrics.jsonl, ...)
+  <run_dir>/report/              metrics JSON, plots, grids, summary.md
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from val_lerobot.cli.args import to_dict
+from val_lerobot.errors import UserError
+from val_lerobot.recipes.config import RecipeConfig
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Run:
+    """The run directory of a recipe and its phase bookkeeping."""
+
+    cfg: RecipeConfig
+
+    @property
+    def dir(self) -> Path:
+        assert self.cfg.run_dir is not None
+        return Path(self.cfg.run_dir)
+
+    def phase_dir(self, phase: str) -> Path:
+        d = self.dir / phase
+        d.mkdir(parents=True, exist_ok=True)
+        return d
+
+    def done(self, phase: str) -> dict[str, Any] | None:
+        """The summary a finished phase left, or None if it has not finished."""
+        path = self.dir / phase / "DONE.json"
+        return json.loads(path.read_text()) if path.is_file() else None
+
+    def mark_done(self, phase: str, summary: dict[str, Any]) -> None:
+        path = self.phase_dir(phase) / "DONE.json"
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(summary, indent=2, default=str))
+        os.replace(tmp, path)
+
+    def prepare(self) -> None:
+        """Create the run dir, refuse one made by a different recipe, write the resolved config."""
+        self.dir.mkdir(parents=True, exist_ok=True)
+        resolved = to_dict(self.cfg)
+        path = self.dir / "config.yaml"
+        if path.is_file():
+            previous = yaml.safe_load(path.read_text())
+            if previous != resolved:
+                changed = sorted(_diff(previous, resolved))
+                raise UserError(
+                    f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
+                    f"{' ...' if len(changed) > 6 else ''} differ); give another run_dir= or delete it"
+                )
+        else:
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(yaml.safe_dump(resolved, sort_keys=False))
+            os.replace(tmp, path)
+        handler = logging.FileHandler(self.dir / "run.log")
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        logging.getLogger("val_lerobot").addHandler(handler)
+
+
+def _diff(a: Any, b: Any, prefix: str = "") -> set[str]:
+    if isinstance(a, dict) and isinstance(b, dict):
+        out: set[str] = set()
+        for k in set(a) | set(b):
+            out |= _diff(a.get(k), b.get(k), f"{prefix}{k}.")
+        return out
+    return set() if a == b else {prefix.rstrip(".")}

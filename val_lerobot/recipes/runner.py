@@ -1,0 +1,55 @@
+"""Run a recipe: its phases in order, each skipped when done, resumed when interrupted."""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from typing import Any
+
+from val_lerobot.recipes.config import PHASES, RecipeConfig
+from val_lerobot.recipes.phases import Artifacts, phase_afford, phase_collect, phase_represent
+from val_lerobot.recipes.run import Run
+
+log = logging.getLogger(__name__)
+
+PhaseFn = Callable[[Run, Artifacts], dict[str, Any]]
+
+PHASE_FNS: dict[str, PhaseFn] = {
+    "collect": phase_collect,
+    "represent": phase_represent,
+    "afford": phase_afford,
+}
+"""Implemented phases; the rest of PHASES are not built yet and must be skipped explicitly."""
+
+
+def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
+    """Run every phase of `cfg` not in `cfg.skip`; returns each phase's summary."""
+    missing = [p for p in PHASES if p not in cfg.skip and p not in PHASE_FNS]
+    if missing:
+        from val_lerobot.errors import UserError
+
+        raise UserError(
+            f"phase(s) {', '.join(missing)} are not implemented in this version; "
+            f"add skip={','.join(sorted(set(cfg.skip) | set(missing)))} to run the others"
+        )
+    run = Run(cfg)
+    run.prepare()
+    art = Artifacts()
+    summaries: dict[str, dict[str, Any]] = {}
+    for phase in PHASES:
+        if phase in cfg.skip:
+            continue
+        done = run.done(phase)
+        if done is not None:
+            log.info("phase %s: already done, skipping (%s)", phase, run.dir / phase / "DONE.json")
+            summaries[phase] = done
+            continue
+        log.info("phase %s: starting", phase)
+        t0 = time.perf_counter()
+        summary = PHASE_FNS[phase](run, art)
+        summary["seconds"] = round(time.perf_counter() - t0, 2)
+        run.mark_done(phase, summary)
+        summaries[phase] = summary
+        log.info("phase %s: done in %.1f s", phase, summary["seconds"])
+    return summaries
