@@ -80,3 +80,14 @@ def test_config_rejects_bad_limits():
         SawyerConfig(workspace_low=[0.5, 0.0, 0.0], workspace_high=[0.4, 0.3, 0.3])
     with pytest.raises(ArgsError, match="action_timeout_s"):
         SawyerConfig(action_timeout_s=0.1)
+
+
+def test_show_pose_prints_the_driver_ee_position_without_commanding(server, capsys):
+    from val_lerobot.robots.sawyer.kinematics import SawyerKinematics
+    from val_lerobot.robots.sawyer.show_pose import main
+
+    assert main(["--host", "127.0.0.1", "--port", str(server.port), "--seconds", "0.8"]) == 0
+    out = capsys.readouterr().out
+    x, y, z = SawyerKinematics().ee_pose(SAWYER_NEUTRAL)[0]
+    assert f"ee x={x:+.3f} y={y:+.3f} z={z:+.3f} m" in out and "seen: workspace_low=" in out
+    assert not server.robot.enabled and not server.commands  # read-only

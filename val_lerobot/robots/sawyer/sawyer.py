@@ -140,7 +140,7 @@ class Sawyer(Robot):
             for cam in self.cameras.values():
                 cam.connect()
             self.streamer = CommandStreamer(self.bridge, self.kinematics, self._limits())
-            self.streamer.rot_hold = self.kinematics.ee_pose(np.asarray(cfg.home_joint_positions))[1]
+            self.streamer.rot_hold = self.kinematics.ee_pose(q)[1]  # hold the orientation it has (homing updates it)
             self.streamer.start()
             self._connected = True
             _LIVE_ROBOTS.add(self)
