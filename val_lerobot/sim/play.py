@@ -71,6 +71,7 @@ class PlayPolicy:
         self.env = env
         self.seed = int(seed)
         self.noise = float(noise)
+        # Note: paper 50 steps, authors' code 75; drawn in [min_steps, max_steps] here.
         length_rng = np.random.default_rng(np.random.SeedSequence([0x91A7, self.seed, 0]))
         self.episode_length = int(length_rng.integers(min_steps, max_steps + 1))
         """Steps this episode should last (pass as the rollout's max_steps)."""
@@ -136,6 +137,8 @@ class PlayPolicy:
             else:
                 yield from r.close_drawer(float(r.rng.uniform(0.0, 0.04)))
         elif item == "button":
+            # Note: the paper's play also closed the button drawer by pressing again; here the
+            # press latches (scene behaviour), so the button is pressed at most once.
             yield from r.press_button()
         else:
             yield from self._move_object(r)
