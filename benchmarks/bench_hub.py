@@ -46,7 +46,8 @@ def main() -> int:
         # huggingface_hub reads these at import time: set them before anything imports it.
         os.environ.update(HF_ENDPOINT=url, HF_HUB_OFFLINE="0", HF_TOKEN="hf_bench_token_local_only",
                           HF_HOME=str(work / "hf"), HF_LEROBOT_HOME=str(work / "lerobot"),
-                          HF_HUB_DISABLE_PROGRESS_BARS="1", HF_HUB_DISABLE_TELEMETRY="1")
+                          HF_HUB_DISABLE_PROGRESS_BARS="1", HF_HUB_DISABLE_TELEMETRY="1",
+                          NO_PROXY="127.0.0.1,localhost", no_proxy="127.0.0.1,localhost")
 
         from val_lerobot.datasets.card import dataset_files
         from val_lerobot.datasets.hub import PullConfig, PushConfig, pull_dataset, push_dataset, verify_opens
