@@ -49,7 +49,6 @@ def test_offline_awac_on_random_data_reaches_goals_better_than_random():
     after = pm.success_rate(greedy(policy), 400, 30, RADIUS, torch.Generator().manual_seed(1))
     chance = pm.success_rate(random_actor(torch.Generator().manual_seed(2)), 400, 30, RADIUS,
                              torch.Generator().manual_seed(1))
-    print("success", before, after, chance)
     assert chance < 0.05 and before < 0.1
     assert after > 0.3 and after > 5 * chance, (before, after, chance)
 

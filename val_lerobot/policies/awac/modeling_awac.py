@@ -217,8 +217,8 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         """The AWAC update's loss L_Q + L_pi, and detached statistics (tensors, for cheap logging)."""
         c = self.config
         z, z_next, z_g, a, r, d = self._transition(batch)
-        s = torch.cat([z, z_g], dim=-1)  # (B, 2D)
-        s_next = torch.cat([z_next, z_g], dim=-1)  # (B, 2D)
+        s = self.state(z, z_g)  # (B, 2D)
+        s_next = self.state(z_next, z_g)  # (B, 2D)
         with self.autocast():
             # --- Bellman target, no gradient ------------------------------------------------------
             with torch.no_grad():
@@ -247,6 +247,16 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         }
         return loss_q + loss_pi, stats
 
+    def state(self, z: Tensor, z_g: Tensor) -> Tensor:
+        """s = [z, z_g] (B, 2D), written once in the compute dtype (bf16 under config.bf16), so that
+        autocast does not cast the widest tensors of the update again at every layer that reads them."""
+        B, D = z.shape
+        dtype = torch.bfloat16 if self.config.bf16 else torch.float32
+        s = torch.empty(B, 2 * D, dtype=dtype, device=z.device)
+        s[:, :D].copy_(z)
+        s[:, D:].copy_(z_g)
+        return s
+
     @torch.no_grad()
     def update(self) -> None:
         """Polyak step of the target critics: Qbar <- Qbar + tau (Q - Qbar)."""
@@ -265,7 +275,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         if z.shape[0] != z_g.shape[0]:
             raise UserError(f"the batch holds {z.shape[0]} current frame(s) but {z_g.shape[0]} goal(s)")
         with self.autocast():
-            mu, log_std = self.pi(torch.cat([z, z_g], dim=-1))
+            mu, log_std = self.pi(self.state(z, z_g))
         if deterministic is None:
             deterministic = not self.training
         a = mu if deterministic else sample_gaussian(mu, log_std)
