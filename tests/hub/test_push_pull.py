@@ -230,3 +230,29 @@ def test_pull_refuses_to_overwrite_a_local_dataset_and_bad_input_is_one_line(hub
     for r in (pull, bad, missing):
         assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not hub_env.hub.store.exists("dataset", repo_id)
+
+
+def test_stale_files_are_deleted_on_push_and_on_pull(hub_env, tiny_dataset, file_bytes, repo_id, tmp_path):
+    """LeRobot loads every data/*/*.parquet: a file left from an earlier version would add frames."""
+    import shutil
+
+    v1 = tmp_path / "v1"
+    shutil.copytree(tiny_dataset, v1)
+    extra = "data/chunk-000/file-001.parquet"
+    shutil.copy(v1 / "data/chunk-000/file-000.parquet", v1 / extra)
+    assert hub_env.run("push", f"repo_id={repo_id}", f"root={v1}").returncode == 0
+    root = tmp_path / "pulled"
+    assert hub_env.run("pull", f"repo_id={repo_id}", f"root={root}", "verify=false").returncode == 0
+    assert (root / extra).exists()
+
+    push = hub_env.run("push", f"repo_id={repo_id}", f"root={tiny_dataset}")
+    assert push.returncode == 0, push.output
+    assert "deleting 1 stale file(s)" in push.stdout and extra in push.stdout
+    remote = hub_env.hub.files(repo_id, "v3.0")
+    assert extra not in remote and {k: v for k, v in remote.items() if k != "README.md"} == file_bytes(tiny_dataset)
+    assert hub_env.hub.commit_count(repo_id) == 3  # initial, v1, v2 (the deletion rode along in v2's commit)
+
+    pull = hub_env.run("pull", f"repo_id={repo_id}", f"root={root}", "verify=false")
+    assert pull.returncode == 0, pull.output
+    assert "removed 1 file(s) of an earlier download" in pull.stdout
+    assert file_bytes(root) == file_bytes(tiny_dataset)

@@ -74,6 +74,10 @@ class PushConfig:
     """(Re)create the `v3.0` tag at the pushed commit; LeRobotDataset(repo_id) needs it."""
     push_videos: bool = True
     """Upload `videos/` (false: data and metadata only)."""
+    delete_stale: bool = True
+    """In the same commit, delete files under data/, meta/ (and videos/ when pushing videos) that the
+    branch has but the local dataset does not: LeRobot loads every data/*/*.parquet it finds, so a
+    leftover file from an earlier push would add frames."""
     message: str | None = None
     """Commit message; none = 'Upload dataset <repo_id> (N episodes, M frames)'."""
     template: Path | None = None
@@ -282,6 +286,15 @@ def resolve_revision(repo_id: str, revision: str | None) -> str:
     )
 
 
+DATASET_DIRS = ("data", "meta")
+"""Top-level folders a LeRobot dataset owns (plus videos/): stale files there are deleted."""
+
+
+def stale_files(present: list[str], wanted: set[str], owned: tuple[str, ...]) -> list[str]:
+    """Paths of `present` under an `owned` top-level folder that are not in `wanted`."""
+    return sorted(f for f in present if f.split("/", 1)[0] in owned and "/" in f and f not in wanted)
+
+
 def _check_local_dataset(root: Path, repo_id: str) -> DatasetSummary:
     summary = summarize_dataset(root, repo_id)
     if summary.codebase_version != CODEBASE_VERSION:
@@ -297,7 +310,7 @@ def _check_local_dataset(root: Path, repo_id: str) -> DatasetSummary:
 
 def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> PushResult:
     """Push a local LeRobotDataset v3.0 and its card to the Hub in one commit, then tag v3.0."""
-    from huggingface_hub import CommitOperationAdd
+    from huggingface_hub import CommitOperationAdd, CommitOperationDelete
 
     _check_repo_id(cfg.repo_id)
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
@@ -330,8 +343,18 @@ def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> P
                   "Rerun the same command once the Hub answers")
 
     branch = cfg.branch or "main"
-    ops = [CommitOperationAdd(path_in_repo=p.relative_to(root).as_posix(), path_or_fileobj=str(p)) for p in files]
+    ops: list = [CommitOperationAdd(path_in_repo=p.relative_to(root).as_posix(), path_or_fileobj=str(p))
+                 for p in files]
     ops.append(CommitOperationAdd(path_in_repo=CARD_NAME, path_or_fileobj=card.encode()))
+    if cfg.delete_stale:
+        remote = _hub_call(f"listing the files of {cfg.repo_id}@{branch}",
+                           lambda: api.list_repo_files(cfg.repo_id, repo_type=REPO_TYPE, revision=branch))
+        owned = DATASET_DIRS + (("videos",) if cfg.push_videos else ())
+        stale = stale_files(remote, {op.path_in_repo for op in ops}, owned)
+        if stale:
+            log(f"deleting {len(stale)} stale file(s) the local dataset no longer has: {', '.join(stale[:5])}"
+                + (" ..." if len(stale) > 5 else ""))
+            ops += [CommitOperationDelete(path_in_repo=f) for f in stale]
     message = cfg.message or (f"Upload dataset {cfg.repo_id} ({summary.total_episodes} episodes, "
                               f"{summary.total_frames} frames)")
     log(f"committing {len(ops)} files ({n_bytes / 1e6:.2f} MB, data + {CARD_NAME}) to {branch!r} in one commit; "
@@ -389,6 +412,16 @@ def pull_dataset(cfg: PullConfig, log: Callable[[str], None] = logger.info) -> P
         f"Files finished so far are kept in {root} and a partly downloaded file resumes where it stopped: "
         "rerun the same command to finish",
     )
+    # Files of an earlier pull that this revision does not have would be read by LeRobot
+    # (it loads every data/*/*.parquet): remove them.
+    info = _hub_call(f"reading {cfg.repo_id}@{revision}",
+                     lambda: _api().repo_info(cfg.repo_id, repo_type=REPO_TYPE, revision=revision))
+    local = [p.relative_to(root).as_posix() for p in dataset_files(root)]
+    stale = stale_files(local, {s.rfilename for s in info.siblings or []}, DATASET_DIRS + ("videos",))
+    for rel in stale:
+        (root / rel).unlink()
+    if stale:
+        log(f"removed {len(stale)} file(s) of an earlier download that {revision} does not have")
     files = dataset_files(root)
     summary = summarize_dataset(root, cfg.repo_id)
     if cfg.verify:
