@@ -56,6 +56,11 @@ end effector arrives within the control step."""
 MAX_LEAD = 0.05
 """The target never leads the end effector by more than this per axis (m): no wind-up when blocked."""
 
+_WS_LOW, _WS_HIGH = WORKSPACE_LOW.tolist(), WORKSPACE_HIGH.tolist()
+_I_HD_OPEN, _I_BD_OPEN = IDX["handle_drawer_opening"], IDX["button_drawer_opening"]
+_I_BTN_DEPTH, _I_BTN_PRESSED, _I_OBJ = IDX["button_depth"], IDX["button_pressed"], IDX["object_x"]
+assert IDX["object_qz"] == _I_OBJ + 6
+
 assert SUBSTEPS % MOCAP_INCREMENTS == 0
 assert abs(SUBSTEPS * TIMESTEP - 1.0 / CONTROL_HZ) < 1e-9
 
@@ -169,6 +174,13 @@ class SawyerAffordanceEnv(gym.Env):
         self._finger_qadr = np.array([m.jnt_qposadr[m.joint(n).id] for n in arm.FINGER_JOINTS])
         self._finger_act = np.array([m.actuator("finger_l_act").id, m.actuator("finger_r_act").id])
         self._home = home_arm_qpos(m)
+        # Views into the MjData arrays, cached (each attribute access builds a new numpy view).
+        d = self.data
+        self._qpos, self._ctrl = d.qpos, d.ctrl
+        self._ee_xpos = d.site_xpos[self._ee_sid]
+        self._mocap_pos = d.mocap_pos[self._mocap]
+        self._finger_q0, self._finger_q1 = (int(i) for i in self._finger_qadr)
+        self._finger_act0, self._finger_act1 = (int(i) for i in self._finger_act)
 
         def qadr(joint):
             return int(m.jnt_qposadr[m.joint(joint).id])
@@ -221,22 +233,30 @@ class SawyerAffordanceEnv(gym.Env):
         return obs, self._info()
 
     def step(self, action):
-        a = np.clip(np.nan_to_num(np.asarray(action, dtype=np.float64).reshape(4)), -1.0, 1.0)
-        m, d = self.model, self.data
-        ee = d.site_xpos[self._ee_sid]
-        target = np.clip(self._target + a[:3] * ACTION_SCALE, WORKSPACE_LOW, WORKSPACE_HIGH)
-        target = np.clip(np.clip(target, ee - MAX_LEAD, ee + MAX_LEAD), WORKSPACE_LOW, WORKSPACE_HIGH)
-        d.ctrl[self._finger_act] = (1.0 - a[3]) * 0.5 * arm.FINGER_TRAVEL
+        a = np.asarray(action, dtype=np.float64).reshape(4)
+        if not np.isfinite(a).all():
+            raise ValueError(f"action must be finite, got {a}")
+        # Plain floats for the 3-vector bookkeeping: this runs at every control step.
+        dx, dy, dz, grip = (min(1.0, max(-1.0, v)) for v in a.tolist())
+        ee = self._ee_xpos.tolist()
         start = self._target
-        k = SUBSTEPS // MOCAP_INCREMENTS
+        target = np.empty(3)
+        for j, dv in enumerate((dx, dy, dz)):
+            t = start[j] + dv * ACTION_SCALE
+            t = min(max(t, ee[j] - MAX_LEAD), ee[j] + MAX_LEAD)  # no wind-up when blocked
+            target[j] = min(max(t, _WS_LOW[j]), _WS_HIGH[j])
+        ctrl = self._ctrl
+        ctrl[self._finger_act0] = ctrl[self._finger_act1] = (1.0 - grip) * 0.5 * arm.FINGER_TRAVEL
+        m, d, mocap, k = self.model, self.data, self._mocap_pos, SUBSTEPS // MOCAP_INCREMENTS
+        delta = target - start
         for i in range(1, MOCAP_INCREMENTS + 1):
-            d.mocap_pos[self._mocap] = start + (target - start) * min(1.0, i / MOCAP_RAMP)
+            mocap[:] = start + delta * min(1.0, i / MOCAP_RAMP)
             mujoco.mj_step(m, d, nstep=k)
         self._target = target
-        if self._btn_q >= 0 and not self._pressed and -d.qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
+        if self._btn_q >= 0 and not self._pressed and -self._qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
             self._pressed = True  # the press latches and opens the button drawer
             if self._bd_act >= 0:
-                d.ctrl[self._bd_act] = DRAWER_TRAVEL
+                ctrl[self._bd_act] = DRAWER_TRAVEL
         self._steps += 1
         obs = self._observe()
         truncated = self._steps >= self.max_episode_steps
@@ -252,32 +272,35 @@ class SawyerAffordanceEnv(gym.Env):
 
     # --- observations ----------------------------------------------------------------------------
     def gripper_opening(self) -> float:
-        q = self.data.qpos[self._finger_qadr]
-        return float(np.clip(q.mean() / arm.FINGER_TRAVEL, 0.0, 1.0))
+        q = self._qpos
+        opening = (q[self._finger_q0] + q[self._finger_q1]) * (0.5 / arm.FINGER_TRAVEL)
+        return min(1.0, max(0.0, float(opening)))
 
     def env_state(self) -> np.ndarray:
         """The ground-truth environment state vector (float32, layout `state.ENV_STATE_NAMES`)."""
         s = self._state_static.copy()
-        q = self.data.qpos
+        q = self._qpos
         if self._hd_q >= 0:
-            s[IDX["handle_drawer_opening"]] = q[self._hd_q]
+            s[_I_HD_OPEN] = q[self._hd_q]
         if self._bd_q >= 0:
-            s[IDX["button_drawer_opening"]] = q[self._bd_q]
+            s[_I_BD_OPEN] = q[self._bd_q]
         if self._btn_q >= 0:
-            s[IDX["button_depth"]] = -q[self._btn_q]
-            s[IDX["button_pressed"]] = 1.0 if self._pressed else 0.0
+            s[_I_BTN_DEPTH] = -q[self._btn_q]
+            s[_I_BTN_PRESSED] = 1.0 if self._pressed else 0.0
         if self._obj_q >= 0:
-            s[IDX["object_x"] : IDX["object_qz"] + 1] = q[self._obj_q : self._obj_q + 7]
+            s[_I_OBJ : _I_OBJ + 7] = q[self._obj_q : self._obj_q + 7]
         return s
 
     def _observe(self) -> dict[str, np.ndarray]:
-        d = self.data
         state = np.empty(4, dtype=np.float32)
-        state[:3] = d.site_xpos[self._ee_sid]
+        state[:3] = self._ee_xpos
         state[3] = self.gripper_opening()
         if self._renderer is not None and self.render_enabled:
-            self._image = self._renderer.render(d)
-        return {ENV_OBS_IMAGE: self._image.copy(), ENV_OBS_STATE: state, ENV_OBS_ENV_STATE: self.env_state()}
+            self._image = self._renderer.render(self.data)  # a new array each time
+            image = self._image
+        else:
+            image = self._image.copy()
+        return {ENV_OBS_IMAGE: image, ENV_OBS_STATE: state, ENV_OBS_ENV_STATE: self.env_state()}
 
     def _info(self) -> dict[str, Any]:
         return {"scene_seed": self.scene.seed, "split": self.scene.split, "tasks": list(self._tasks)}

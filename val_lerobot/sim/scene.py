@@ -369,7 +369,7 @@ def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{TIMESTEP}" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <visual>
-    <quality shadowsize="0" offsamples="0" numslices="12" numstacks="6" numquads="1"/>
+    <quality shadowsize="0" offsamples="0" numslices="8" numstacks="3" numquads="1"/>
     <global offwidth="{fb}" offheight="{fb}"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
   </visual>
