@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import contextlib
-import dataclasses
 import importlib
-import io
 import logging
 import pkgutil
 from typing import Any
@@ -16,13 +13,10 @@ log = logging.getLogger(__name__)
 
 
 def import_device_plugins() -> None:
-    """Register every robot/teleoperator config type: ours, LeRobot's built-in ones, third-party plugins."""
+    """Register every robot/teleoperator config type: LeRobot's built-in ones and third-party plugins."""
     import lerobot.robots
     import lerobot.teleoperators
     from lerobot.utils.import_utils import register_third_party_plugins
-
-    import val_lerobot.robots  # noqa: F401
-    import val_lerobot.teleoperators  # noqa: F401
 
     for package in (lerobot.robots, lerobot.teleoperators):
         for module in pkgutil.iter_modules(package.__path__):
@@ -38,30 +32,50 @@ def known_types(base: type) -> list[str]:
     return sorted(base.get_known_choices())
 
 
+def _nested(options: dict[str, Any]) -> dict[str, Any]:
+    tree: dict[str, Any] = {}
+    for key, value in options.items():
+        node = tree
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return tree
+
+
+def _yaml_value(raw: str) -> Any:
+    import yaml
+
+    try:
+        return yaml.safe_load(raw)
+    except yaml.YAMLError:
+        return raw
+
+
 def build_device_config(base: type, group: str, type_name: str, options: dict[str, str]) -> Any:
     """`base` (RobotConfig or TeleoperatorConfig) subclass registered as `type_name`, with `options`.
 
-    Options are parsed by draccus exactly as `lerobot-record --robot.<key>=<value>` would.
+    Values are read as YAML scalars/lists (`3`, `true`, `[1, 2]`, `{a: 1}`) and decoded by draccus
+    into the config class, as `lerobot-record --robot.<key>=<value>` does. (draccus.parse itself
+    would build help text for every registered class, ~10 s here.)
     """
     import draccus
+    from draccus.utils import DecodingError, ParsingError
 
     choices = known_types(base)
     if type_name not in choices:
         raise ArgsError(f"unknown {group}.type {type_name!r}; installed types: {', '.join(choices)}")
-
-    holder = dataclasses.make_dataclass("_Holder", [(group, base)])
-    args = [f"--{group}.type={type_name}"] + [f"--{group}.{k}={v}" for k, v in options.items()]
-    stderr = io.StringIO()
+    cls = base.get_choice_class(type_name)
     try:
-        with contextlib.redirect_stderr(stderr):
-            parsed = draccus.parse(config_class=holder, args=args)
-    except SystemExit:
-        lines = [ln for ln in stderr.getvalue().splitlines() if "error:" in ln]
-        detail = lines[-1].split("error:", 1)[1].strip() if lines else stderr.getvalue().strip()
-        raise ArgsError(f"invalid {group} option for {group}.type={type_name}: {detail}") from None
-    except (ValueError, TypeError) as e:
+        try:
+            return draccus.decode(cls, _nested({k: _yaml_value(v) for k, v in options.items()}))
+        except DecodingError:
+            return draccus.decode(cls, _nested(dict(options)))  # a string field given e.g. "123"
+    except DecodingError as e:
         raise ArgsError(f"invalid {group} option for {group}.type={type_name}: {e}") from None
-    return getattr(parsed, group)
+    except ParsingError as e:  # the config's own validation (__post_init__) refused a value
+        cause = e.__cause__ or e
+        raise ArgsError(f"invalid {group} option for {group}.type={type_name}: {cause}") from None
 
 
 def make_devices(robot_type: str, robot_options: dict[str, str], teleop_type: str, teleop_options: dict[str, str]):
@@ -69,7 +83,11 @@ def make_devices(robot_type: str, robot_options: dict[str, str], teleop_type: st
     from lerobot.robots import RobotConfig, make_robot_from_config
     from lerobot.teleoperators import TeleoperatorConfig, make_teleoperator_from_config
 
-    import_device_plugins()
+    import val_lerobot.robots  # noqa: F401  (registers ours)
+    import val_lerobot.teleoperators  # noqa: F401
+
+    if robot_type not in known_types(RobotConfig) or teleop_type not in known_types(TeleoperatorConfig):
+        import_device_plugins()  # ~4 s: only when a type is not one of ours
     for options in (robot_options, teleop_options):
         package = options.pop("discover_packages_path", None)
         if package:

@@ -26,21 +26,26 @@ class RandomPolicy:
         return self._rng.uniform(-1.0, 1.0, size=len(ACTION_NAMES)).astype(np.float32)
 
 
+def check_policy_name(name: str) -> None:
+    """UserError unless `name` is "play", "random" or a task of sim/tasks.py."""
+    from val_lerobot.sim.tasks import TASKS
+
+    if name not in (PLAY, RANDOM) and name not in TASKS:
+        raise UserError(
+            f"unknown scripted policy {name!r} for teleop.policy; expected {PLAY!r}, {RANDOM!r} or a task: "
+            + ", ".join(sorted(TASKS))
+        )
+
+
 def make_scripted_policy(name: str, env, seed: int, noise: float):
     """The policy called `name` for `env` (which must expose `unwrapped.privileged()` unless random)."""
+    check_policy_name(name)
     if name == RANDOM:
         return RandomPolicy(seed)
     if name == PLAY:
         from val_lerobot.sim.play import PlayPolicy
 
         return PlayPolicy(env, seed=seed, noise=noise)
-    from val_lerobot.sim.tasks import TASKS
-
-    if name not in TASKS:
-        raise UserError(
-            f"unknown scripted policy {name!r} for teleop.policy; expected {PLAY!r}, {RANDOM!r} or a task: "
-            + ", ".join(sorted(TASKS))
-        )
     from val_lerobot.sim.experts import make_expert
 
     return make_expert(name, env, seed)

@@ -14,7 +14,7 @@ import numpy as np
 from val_lerobot.errors import UserError
 from val_lerobot.teleoperators.base import DeltaTeleoperator
 from val_lerobot.teleoperators.scripted.config_scripted import ScriptedTeleopConfig
-from val_lerobot.teleoperators.scripted.policies import make_scripted_policy, task_label
+from val_lerobot.teleoperators.scripted.policies import check_policy_name, make_scripted_policy, task_label
 
 
 class ScriptedTeleop(DeltaTeleoperator):
@@ -40,6 +40,7 @@ class ScriptedTeleop(DeltaTeleoperator):
         self._policy_episode = None
 
     def _connect(self) -> None:
+        check_policy_name(self.config.policy)
         if self._robot is None:
             from val_lerobot.robots.sim_sawyer.live import find_live_robot
 

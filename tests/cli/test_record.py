@@ -1,0 +1,201 @@
+"""val-record end to end: scripted round trip, resume, kill and Ctrl-C recovery, keyboard over a pty, errors."""
+
+import json
+import os
+import pty
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from val_lerobot.cli.record import main
+from val_lerobot.constants import ACTION, DONE, OBS_ENV_STATE, OBS_IMAGE, SCENE_SEED, SCENE_SPLIT
+from val_lerobot.datasets.open import open_dataset
+
+BASE = ["dataset.fps=20", "dataset.episode_time_s=0.25", "view.mode=off", "progress=false"]
+"""5 actions + the final frame = 6 frames per episode."""
+FAST = [*BASE, "teleop.policy=random"]
+
+
+def _load(root):
+    return open_dataset(root)
+
+
+def _column(ds, key):
+    """(frames, width) array of a feature, in dataset order."""
+    col = np.stack([np.asarray(v) for v in ds.hf_dataset[key]])
+    return col.reshape(len(col), -1)
+
+
+def _info(root):
+    return json.loads((Path(root) / "meta" / "info.json").read_text())
+
+
+def test_round_trip_two_episodes_then_resume(tmp_path, capsys):
+    root = tmp_path / "ds"
+    rc = main([f"dataset.root={root}", "dataset.num_episodes=2", "goal_image=true", "scene.seed=40", *FAST])
+    assert rc == 0, capsys.readouterr().err
+    assert "2 episode(s) saved" in capsys.readouterr().out
+    ds = _load(root)
+    assert ds.num_episodes == 2 and ds.num_frames == 12 and ds.fps == 20
+    assert ds.meta.robot_type == "val_sim_sawyer"
+    assert set(ds.features) >= {OBS_IMAGE, OBS_ENV_STATE, ACTION, DONE, SCENE_SEED, SCENE_SPLIT}
+    seeds, done, ep = _column(ds, SCENE_SEED)[:, 0], _column(ds, DONE)[:, 0], _column(ds, "episode_index")[:, 0]
+    assert seeds[ep == 0].tolist() == [40] * 6 and seeds[ep == 1].tolist() == [41] * 6  # a new scene per episode
+    assert _column(ds, SCENE_SPLIT)[:, 0].tolist() == [0] * 12
+    assert done.tolist() == ([False] * 5 + [True]) * 2
+    actions = _column(ds, ACTION)
+    assert np.all(actions[done] == 0) and np.abs(actions[~done]).mean() > 0.2  # zero placeholder on o_T
+    assert ds[0]["task"] == "random"
+    # goal image = the episode's last frame, plus its state
+    goal = json.loads((root / "goals" / "episode_000001.json").read_text())
+    assert goal["scene_seed"] == 41 and goal["scene_split"] == "train" and goal["frame_index"] == 5
+    from PIL import Image
+
+    png = np.asarray(Image.open(root / "goals" / "episode_000001.front.png"))
+    last = ds[11][OBS_IMAGE].numpy().transpose(1, 2, 0)
+    np.testing.assert_array_equal(png, np.round(last * 255).astype(np.uint8))
+
+    # resume appends; the scene sequence continues; the task string may change per session
+    rc = main([f"dataset.root={root}", "resume=true", "dataset.num_episodes=1", "dataset.task=expert:open_drawer", *FAST])
+    assert rc == 0, capsys.readouterr().err
+    ds = _load(root)
+    assert ds.num_episodes == 3 and ds.num_frames == 18
+    assert _column(ds, SCENE_SEED)[-1, 0] == 2  # robot.scene_seed (0) + episode index 2: no scene.seed given
+    assert ds[17]["task"] == "expert:open_drawer" and ds[0]["task"] == "random"
+
+
+def _assert_error(capsys, rc, *fragments):
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    lines = [ln for ln in err.strip().splitlines() if ln.startswith("val-record: error:")]
+    assert len(lines) == 1, err
+    for fragment in fragments:
+        assert fragment in lines[0], lines[0]
+
+
+def test_errors_are_one_line_exit_2_and_write_nothing(tmp_path, capsys):
+    root = tmp_path / "ds"
+    _assert_error(capsys, main([f"dataset.root={root}", "robot.type=no_such_robot", *FAST]), "unknown robot.type 'no_such_robot'", "val_sim_sawyer")
+    _assert_error(capsys, main([f"dataset.root={root}", "teleop.type=nope", *FAST]), "unknown teleop.type 'nope'", "val_keyboard")
+    _assert_error(capsys, main([f"dataset.root={root}", "robot.image_size=abc", *FAST]), "robot", "image_size")
+    _assert_error(capsys, main([f"dataset.root={root}", "teleop.policy=juggle", *BASE]), "unknown scripted policy 'juggle'")
+    assert not root.exists()
+    _assert_error(capsys, main([f"dataset.root={root}", "resume=true", "teleop.type=val_spacemouse", "teleop.vendor_id=65535", *BASE]), "SpaceMouse", "hidapi")
+    assert not root.exists() or not any(root.iterdir())
+
+    assert main([f"dataset.root={root}", "dataset.num_episodes=1", *FAST]) == 0
+    capsys.readouterr()
+    before = sorted((p.relative_to(root), p.stat().st_mtime_ns) for p in root.rglob("*"))
+    _assert_error(capsys, main([f"dataset.root={root}", *FAST]), "already exists", "resume=true")
+    _assert_error(capsys, main([f"dataset.root={root}", "resume=true", "dataset.fps=10", *FAST[1:]]), "fps=20", "dataset.fps=10")
+    _assert_error(capsys, main([f"dataset.root={root}", "resume=true", "robot.image_size=32", *FAST]), "observation.images.front", "[48, 48, 3]")
+    assert sorted((p.relative_to(root), p.stat().st_mtime_ns) for p in root.rglob("*")) == before
+
+
+def _spawn(args, **kw):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, "-m", "val_lerobot.cli.record", *args], env=env, text=True, **kw)
+
+
+def _wait_for_episodes(root, n, proc, timeout=90):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        info = Path(root) / "meta" / "info.json"
+        if info.is_file() and json.loads(info.read_text())["total_episodes"] >= n:
+            return
+        assert proc.poll() is None, "val-record exited early"
+        time.sleep(0.05)
+    raise AssertionError(f"no {n} committed episode(s) within {timeout} s")
+
+
+def test_sigkill_mid_episode_loses_only_that_episode_and_resume_recovers(tmp_path):
+    root = tmp_path / "ds"
+    args = [f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=1.5",
+            "view.mode=off", "progress=false", "teleop.policy=random"]
+    proc = _spawn(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        _wait_for_episodes(root, 1, proc)
+        time.sleep(0.4)  # well inside episode 1 (1.5 s long)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    ds = _load(root)  # LeRobot's own loader opens it as it is
+    assert ds.num_episodes == 1 and ds.num_frames == 31
+    rc = main([f"dataset.root={root}", "resume=true", "dataset.num_episodes=1", *FAST])
+    assert rc == 0
+    ds = _load(root)
+    assert ds.num_episodes == 2 and ds.num_frames == 37
+
+
+def test_ctrl_c_keeps_finished_episodes_and_exits_130(tmp_path, capsys):
+    """A real SIGINT to this process (as Ctrl-C sends) while episode 1 runs."""
+    root = tmp_path / "ds"
+
+    def interrupt_during_episode_1():
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            info = root / "meta" / "info.json"
+            if info.is_file() and json.loads(info.read_text())["total_episodes"] >= 1:
+                time.sleep(0.3)
+                os.kill(os.getpid(), signal.SIGINT)
+                return
+            time.sleep(0.02)
+
+    killer = threading.Thread(target=interrupt_during_episode_1, daemon=True)
+    killer.start()
+    rc = main([f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=1.5",
+               "view.mode=save", "progress=false", "teleop.policy=random"])
+    killer.join(timeout=5)
+    out = capsys.readouterr().out
+    assert rc == 130, out
+    assert "1 episode(s) saved" in out and "ended: interrupted" in out
+    assert _load(root).num_episodes == _info(root)["total_episodes"] == 1  # episode 1 was discarded
+    assert (tmp_path / "ds.rrd").stat().st_size > 0  # the headless live view went to a file
+
+
+def test_keyboard_teleop_over_a_pty_moves_ends_and_stops(tmp_path):
+    """A person in a plain terminal: 'w' moves +x, Enter ends episode 0 early, 'q' stops in episode 1."""
+    root = tmp_path / "ds"
+    master, slave = pty.openpty()
+    args = [f"dataset.root={root}", "teleop.type=val_keyboard", "teleop.hold_s=0.5", "dataset.num_episodes=3",
+            "dataset.fps=20", "dataset.episode_time_s=20", "view.mode=off", "progress=false"]
+    lines: list[str] = []
+    proc = _spawn(args, stdin=slave, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    os.close(slave)
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    try:
+        deadline = time.monotonic() + 90
+        while not any("recording into" in ln for ln in lines):
+            assert time.monotonic() < deadline and proc.poll() is None, "".join(lines)[-2000:]
+            time.sleep(0.05)
+        time.sleep(0.3)
+        for _ in range(6):
+            os.write(master, b"w")
+            time.sleep(0.1)
+        os.write(master, b"\r")  # end episode 0 early
+        _wait_for_episodes(root, 1, proc)
+        time.sleep(0.3)
+        os.write(master, b"q")  # stop during episode 1 (kept)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    reader.join(timeout=5)
+    assert proc.returncode == 0, "".join(lines)[-2000:]
+    assert any("ended: stop" in ln for ln in lines)
+    ds = _load(root)
+    assert ds.num_episodes == 2 and ds[0]["task"] == "teleop"
+    ep = _column(ds, "episode_index")[:, 0]
+    actions = _column(ds, ACTION)
+    assert 10 <= (ep == 0).sum() < 200  # ended early by Enter, far before 20 s * 20 fps
+    assert actions[ep == 0][:, 0].max() == 1.0 and np.all(actions[:, 1:3] == 0)  # only +x was pressed
