@@ -133,20 +133,30 @@ def test_stale_joint_states_stop_the_arm(server, make_robot, h):
 
 
 def test_joint_limit_stops_with_a_message_naming_the_joint(server, make_robot, h):
-    robot = make_robot(connect=False, home_on_connect=False, joint_limit_margin=0.1)
-    kin = robot.kinematics
-    q = np.array(SAWYER_NEUTRAL)
-    q[3] = kin.upper[3] - 0.12  # the elbow 0.02 rad outside the margin
-    server.set_joint_positions(q)
-    robot.connect()
-    rot = kin.ee_pose(q)[1]
-    # The x direction whose velocity IK bends the elbow further.
-    qdot = kin.joint_velocities(q, [0.1, 0.0, 0.0], rot, q_rest=np.array(SAWYER_NEUTRAL))
-    dx = 1.0 if qdot[3] > 0 else -1.0
-    with pytest.raises(SawyerSafetyStop, match=r"joint limit: right_j3 at .* upper limit 3\.044 rad"):
-        h.run_steps(robot, {"dx": dx, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 5)
-    assert server.robot.q[3] < kin.upper[3] - 0.1 + 0.01
+    from val_lerobot.robots.sawyer.kinematics import SawyerKinematics
+
+    upper = SawyerKinematics().upper.tolist()
+    upper[0] = SAWYER_NEUTRAL[0] + 0.08  # the base joint may turn 0.08 rad from home (margin 0.05)
+    robot = make_robot(joint_upper=upper, joint_limit_margin=0.05)
+    # +y in front of the robot turns the base joint (right_j0) positively, towards that limit.
+    with pytest.raises(SawyerSafetyStop, match=r"joint limit: right_j0 at 0\.03\d rad is within 0\.05 rad of its upper limit 0\.080 rad \(end effector at x="):
+        h.run_steps(robot, {"dx": 0.0, "dy": 1.0, "dz": 0.0, "gripper": -1.0}, 5)
     assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert h.wait_until(lambda: _stationary(server, h), 1.0)
+    assert server.robot.q[0] < 0.08 - 0.05 + 0.015
+    with pytest.raises(SawyerSafetyStop, match="joint limit"):  # latched
+        robot.get_observation()
+    # Homing moves away from the limit, so it is allowed after reconnecting.
+    robot.disconnect()
+    robot.connect()
+    assert abs(server.robot.q[0] - SAWYER_NEUTRAL[0]) < 0.02
+
+
+def test_home_outside_the_joint_limits_is_refused(server, make_robot):
+    from val_lerobot.errors import ArgsError
+
+    with pytest.raises(ArgsError, match=r"home_joint_positions: right_j6 = 3\.3 rad is outside"):
+        make_robot(connect=False, joint_upper=[3.0] * 7)
 
 
 def test_exception_in_send_action_stops_the_arm(server, make_robot, h):

@@ -81,6 +81,10 @@ class SawyerConfig(RobotConfig):
     max_joint_speed: float = 1.0
     """Limit on every joint's speed (rad/s); Sawyer's own limits are 1.7-3.5 rad/s."""
     joint_limit_margin: float = 0.05
+    joint_lower: list[float] | None = None
+    """Tighter lower joint limits (rad, right_j0..6) than the arm model's; None = the model's."""
+    joint_upper: list[float] | None = None
+    """Tighter upper joint limits (rad, right_j0..6) than the arm model's; None = the model's."""
     """Stop when a joint comes this close (rad) to a limit and the command pushes further."""
     action_timeout_s: float = 0.35
     """Watchdog: zero velocity when no action arrives within this many seconds."""
@@ -117,6 +121,10 @@ class SawyerConfig(RobotConfig):
                 raise ArgsError(f"robot.{name} must be 3 numbers (x, y, z in m), got {value}")
         if any(lo >= hi for lo, hi in zip(self.workspace_low, self.workspace_high)):
             raise ArgsError(f"robot.workspace_low {self.workspace_low} must be below workspace_high {self.workspace_high} on every axis")
+        for name in ("joint_lower", "joint_upper"):
+            value = getattr(self, name)
+            if value is not None and len(value) != 7:
+                raise ArgsError(f"robot.{name} must list 7 joint angles (rad, right_j0..6), got {value}")
         if len(self.home_joint_positions) != 7:
             raise ArgsError(f"robot.home_joint_positions must list 7 joint angles (rad), got {self.home_joint_positions}")
         positive = (

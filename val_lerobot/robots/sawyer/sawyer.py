@@ -35,7 +35,7 @@ from lerobot.robots import Robot
 from lerobot.utils.errors import DeviceAlreadyConnectedError, DeviceNotConnectedError
 
 from val_lerobot.constants import ACTION_NAMES, CAMERA, STATE_NAMES
-from val_lerobot.errors import UserError
+from val_lerobot.errors import ArgsError, UserError
 from val_lerobot.robots.sawyer import intera
 from val_lerobot.robots.sawyer.bridge import InteraBridge
 from val_lerobot.robots.sawyer.config_sawyer import SawyerConfig
@@ -94,6 +94,20 @@ class Sawyer(Robot):
         self.cameras = make_cameras_from_configs(config.cameras)
         self.kinematics = SawyerKinematics()
         self.joint_names = self.kinematics.joint_names
+        # The model's joint limits, tightened by the config's where given.
+        self.joint_lower = self.kinematics.lower.copy()
+        self.joint_upper = self.kinematics.upper.copy()
+        if config.joint_lower is not None:
+            self.joint_lower = np.maximum(self.joint_lower, np.asarray(config.joint_lower, dtype=np.float64))
+        if config.joint_upper is not None:
+            self.joint_upper = np.minimum(self.joint_upper, np.asarray(config.joint_upper, dtype=np.float64))
+        margin = config.joint_limit_margin
+        for name, q, lo, hi in zip(self.joint_names, config.home_joint_positions, self.joint_lower, self.joint_upper):
+            if not lo + margin <= q <= hi - margin:
+                raise ArgsError(
+                    f"robot.home_joint_positions: {name} = {q:g} rad is outside its limits [{lo:.3f}, {hi:.3f}] rad "
+                    f"less the {margin:g} rad margin"
+                )
         self.bridge: InteraBridge | None = None
         self.streamer: CommandStreamer | None = None
         self._connected = False
@@ -163,8 +177,8 @@ class Sawyer(Robot):
             workspace_lookahead_s=cfg.workspace_lookahead_s,
             max_ee_speed=cfg.max_ee_speed,
             max_joint_speed=cfg.max_joint_speed,
-            joint_lower=self.kinematics.lower,
-            joint_upper=self.kinematics.upper,
+            joint_lower=self.joint_lower,
+            joint_upper=self.joint_upper,
             joint_limit_margin=cfg.joint_limit_margin,
             home_speed=cfg.home_speed,
             home_gain=cfg.home_gain,
