@@ -105,7 +105,7 @@ class SawyerKinematics:
         v_linear,
         rot_target: np.ndarray | None,
         *,
-        damping: float = 0.05,
+        damping: float = 0.02,
         orientation_gain: float = 2.0,
         q_rest: np.ndarray | None = None,
         null_gain: float = 0.5,
