@@ -230,6 +230,12 @@ def test_pull_refuses_to_overwrite_a_local_dataset_and_bad_input_is_one_line(hub
     for r in (pull, bad, missing):
         assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not hub_env.hub.store.exists("dataset", repo_id)
+    # A card template whose front matter the Hub's validate-yaml rejects: clear message, no commit.
+    template = tiny_dataset.parent / "bad_card.md.j2"
+    template.write_text("---\nlicense: [unclosed\n---\n# {{ repo_id }}\n")
+    rejected = hub_env.run("push", f"repo_id={repo_id}", f"root={tiny_dataset}", f"template={template}")
+    assert rejected.returncode == 2 and "rejected the dataset card's YAML" in rejected.stderr, rejected.output
+    assert hub_env.hub.commit_count(repo_id) == 1
 
 
 def test_stale_files_are_deleted_on_push_and_on_pull(hub_env, tiny_dataset, file_bytes, repo_id, tmp_path):

@@ -228,6 +228,11 @@ def _hub_call(what: str, fn: Callable[[], T], rerun_hint: str = "") -> T:
         if isinstance(e, HfHubHTTPError) and e.response is not None and e.response.status_code == 401:
             msg += ": the token was refused (set HF_TOKEN or run `hf auth login` with a write token)"
         raise UserError(_scrub(msg + (f". {rerun_hint}" if rerun_hint else ""))) from e
+    except ValueError as e:  # huggingface_hub's answer to a card the Hub's validate-yaml rejects
+        if "README.md" not in str(e):
+            raise
+        raise UserError(_scrub(f"{what} failed: the Hub rejected the dataset card's YAML front matter "
+                               f"({' '.join(str(e).split())}); check the card template")) from e
 
 
 def _api():
