@@ -254,7 +254,8 @@ class SawyerAffordanceEnv(gym.Env):
             mujoco.mj_step(m, d, nstep=k)
         self._target = target
         if self._btn_q >= 0 and not self._pressed and -self._qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
-            self._pressed = True  # the press latches and opens the button drawer
+            # Note: the press latches and the drawer is driven open (docs/paper_deviations.md, "button").
+            self._pressed = True
             if self._bd_act >= 0:
                 ctrl[self._bd_act] = DRAWER_TRAVEL
         self._steps += 1

@@ -330,6 +330,7 @@ def _camera_xyaxes(pos, target) -> str:
     return _f(np.concatenate([right, up]))
 
 
+# Note: not the original scene's viewpoint (docs/paper_deviations.md, "camera").
 CAMERA_POS = (0.63, -0.62, 0.85)
 """Scene camera: from the robot's right side, looking across the table (drawers slide sideways in view)."""
 CAMERA_TARGET = (0.63, 0.03, 0.0)

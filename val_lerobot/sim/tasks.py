@@ -132,6 +132,8 @@ class Task:
 
 def _goal_cond(cond, near):
     """Success = cond(s), and near(g, s) whenever the goal satisfies cond too."""
+    # Note: the original env judges distance to the goal only; the condition is added here
+    # (docs/paper_deviations.md, "task success").
 
     def success(g, s) -> bool:
         return bool(cond(s) and (not cond(g) or near(g, s)))
