@@ -130,13 +130,13 @@ class D3rlpyClient:
 # ============================================================================ our variants
 
 
-def make_ours(bf16: bool, seed: int = 0, **cfg_kwargs):
+def make_ours(bf16: bool, seed: int = 0, action_dim: int = A, **cfg_kwargs):
     from val_lerobot.policies.awac.configuration_awac import AWACConfig
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
     from val_lerobot.rl import AWACUpdater
 
     torch.manual_seed(seed)
-    cfg = AWACConfig(device="cpu", bf16=bf16, latent_dim=D, action_dim=A, policy_hidden=POLICY_HIDDEN,
+    cfg = AWACConfig(device="cpu", bf16=bf16, latent_dim=D, action_dim=action_dim, policy_hidden=POLICY_HIDDEN,
                      q_hidden=Q_HIDDEN, batch_size=B, **cfg_kwargs)
     return AWACUpdater(AWACPolicy(cfg))
 
@@ -193,7 +193,8 @@ def learning_check(n_updates: int, log_every: int = 100, seed: int = 0) -> dict:
         sampler = TransitionSampler(buf, B, RelabelConfig(keep=0.0, future=0.7, affordance=0.0, rollout=0.3),
                                     RewardConfig(epsilon=radius), generator=gen)
         # Note: lr 1e-3 (paper 3e-4) so that the check learns within a benchmark's minutes.
-        updater = make_ours(bf16, seed=seed, policy_lr=1e-3, q_lr=1e-3)
+        # (and 2-d actions: the point mass has no dz or gripper).
+        updater = make_ours(bf16, seed=seed, action_dim=2, policy_lr=1e-3, q_lr=1e-3)
         policy = updater.policy
         curve = []
         t = time.perf_counter()
@@ -245,8 +246,10 @@ def main() -> None:
     batch = fixed_batch()
     ours = {"val_awac bf16": (make_ours(True), None), "val_awac fp32": (make_ours(False), None),
             "val_awac bf16 + sampling": (make_ours(True), buffer_sampler())}
-    updater_bf16 = ours["val_awac bf16"][0]
-    res["flops_per_update"] = {"val_awac": count_flops(lambda: updater_bf16.step(batch))}
+    # Counted on the fp32 updater: the arithmetic is the same under bf16, but FlopCounterMode misses
+    # some of the backward matmuls that autocast dispatches (measured: 8.2 vs 9.8 GFLOP).
+    updater_fp32 = ours["val_awac fp32"][0]
+    res["flops_per_update"] = {"val_awac": count_flops(lambda: updater_fp32.step(batch))}
     client = None if args.no_d3rlpy else D3rlpyClient(args.bench_python, args.threads)
     if client is not None:
         res["d3rlpy_env"] = client.info

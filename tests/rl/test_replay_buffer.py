@@ -81,3 +81,21 @@ def test_bad_inputs_are_named(tagged):
         buf.add_episode(torch.zeros(3, 4), torch.zeros(2, 2))
     with pytest.raises(UserError, match="capacity"):
         buf.add_episode(torch.zeros(11, 4), torch.zeros(11, 2))
+
+
+def test_save_load_round_trip_continues_identically(tagged, tmp_path):
+    buf = LatentReplayBuffer(capacity=30, latent_dim=4, action_dim=2, max_episodes=4)
+    for e in range(6):  # wraps around: eviction state, pointer and goals must all survive
+        buf.add_episode(tagged.episode(e, 4 + e), torch.full((4 + e, 2), float(e)), goal=torch.full((4,), -e - 1.0))
+    buf.save(tmp_path / "replay.safetensors")
+    loaded = LatentReplayBuffer.load(tmp_path / "replay.safetensors")
+    for b in (buf, loaded):
+        b.add_episode(tagged.episode(9, 5), torch.zeros(5, 2))
+    for name in ("z", "action", "episode", "steps_left", "goal_owner", "goals"):
+        assert torch.equal(getattr(buf, name), getattr(loaded, name)), name
+    assert (buf.ptr, buf.num_frames, buf.num_transitions) == (loaded.ptr, loaded.num_frames, loaded.num_transitions)
+    g1, g2 = torch.Generator().manual_seed(0), torch.Generator().manual_seed(0)
+    assert torch.equal(buf.sample_transitions(100, g1), loaded.sample_transitions(100, g2))
+    (tmp_path / "bad.safetensors").write_bytes(b"not a buffer")
+    with pytest.raises(UserError, match="cannot read replay buffer"):
+        LatentReplayBuffer.load(tmp_path / "bad.safetensors")

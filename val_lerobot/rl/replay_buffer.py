@@ -14,6 +14,8 @@ goal there (prior data, or a row reused by a newer episode) has none to keep.
 from __future__ import annotations
 
 import logging
+import os
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -206,3 +208,50 @@ class LatentReplayBuffer:
 
     def __len__(self) -> int:
         return self.num_frames
+
+    # ------------------------------------------------------------------ checkpoints
+    _ARRAYS = ("z", "action", "terminal", "episode", "step", "steps_left")
+    _COUNTERS = ("capacity", "latent_dim", "action_dim", "max_episodes", "ptr", "high_water",
+                 "next_episode_id", "num_frames", "num_transitions")
+
+    def save(self, path: str | Path) -> None:
+        """Write the filled part of the buffer to one safetensors file (temp name, then rename)."""
+        from safetensors.torch import save_file
+
+        path = Path(path)
+        n = self.high_water
+        tensors = {name: getattr(self, name)[:n].contiguous() for name in self._ARRAYS}
+        tensors["goal_owner"] = self.goal_owner
+        if self.goals is not None:
+            tensors["goals"] = self.goals
+        meta = {"val_lerobot": "LatentReplayBuffer", **{k: str(getattr(self, k)) for k in self._COUNTERS}}
+        tmp = path.with_name(f".{path.name}.tmp")
+        save_file(tensors, str(tmp), metadata=meta)
+        os.replace(tmp, path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> LatentReplayBuffer:
+        """Read a buffer written by `save` (same capacity, contents, pointer and episode ids)."""
+        from safetensors import safe_open
+
+        path = Path(path)
+        try:
+            with safe_open(str(path), framework="pt") as f:
+                meta = f.metadata() or {}
+                if meta.get("val_lerobot") != "LatentReplayBuffer":
+                    raise UserError(f"{path} is not a replay buffer written by LatentReplayBuffer.save")
+                tensors = {k: f.get_tensor(k) for k in f.keys()}
+        except UserError:
+            raise
+        except Exception as e:  # missing, truncated or not safetensors (SafetensorError is no OSError)
+            raise UserError(f"cannot read replay buffer {path}: {e}") from e
+        c = {k: int(meta[k]) for k in cls._COUNTERS}
+        buf = cls(c["capacity"], c["latent_dim"], c["action_dim"], c["max_episodes"])
+        n = c["high_water"]
+        for name in cls._ARRAYS:
+            getattr(buf, name)[:n] = tensors[name]
+        buf.goal_owner = tensors["goal_owner"]
+        buf.goals = tensors.get("goals")
+        for k in ("ptr", "high_water", "next_episode_id", "num_frames", "num_transitions"):
+            setattr(buf, k, c[k])
+        return buf

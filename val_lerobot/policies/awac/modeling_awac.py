@@ -114,7 +114,7 @@ class TwinQ(nn.Module):
     """Q_1 and Q_2 as one batched computation: each layer's weights are stacked on an axis of 2.
 
     Layer 1 is split into an observation and an action part, s @ W_s + a @ W_a + b, and W_s of both
-    twins is one (obs_dim, 2H) matrix: `obs_features(s)` is 97% of a critic's FLOPs and is shared
+    twins is one (obs_dim, 2H) matrix: `obs_features(s)` is 85% of a critic's FLOPs and is shared
     by every Q(s, .) at the same s (the data action and the policy's action in the advantage).
     """
 

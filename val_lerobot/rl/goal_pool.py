@@ -1,0 +1,56 @@
+"""Affordance goals presampled per initial frame, served to the relabeller by z_0.
+
+Sampling the PixelCNN costs about a full network pass per goal, far more than an AWAC update, so
+(as the authors' code, which presampled 5,000 goals) goals are drawn once per initial frame and
+reused: the relabeller asks for goals given a batch of z_0 and gets a random presampled goal of
+the matching initial frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch
+from torch import Tensor
+from tqdm.auto import tqdm
+
+from val_lerobot.errors import UserError
+
+
+class GoalPool:
+    """`pool(z0) -> z_g`: for each row of z0 (B, D), one of the K goals presampled for it."""
+
+    def __init__(self, initial: Tensor, goals: Tensor, generator: torch.Generator | None = None):
+        E, K, D = goals.shape
+        if initial.shape != (E, D):
+            raise UserError(f"goal pool: {tuple(initial.shape)} initial latents for goals of shape {(E, K, D)}")
+        self.initial, self.goals, self.generator = initial.float(), goals.float(), generator
+        self._sq_norm = (self.initial**2).sum(1)  # (E,)
+
+    def lookup(self, z0: Tensor) -> Tensor:
+        """Row of `initial` nearest to each z0 (exact for latents of the same frames)."""
+        d = self._sq_norm[None, :] - 2.0 * z0.float() @ self.initial.T  # ||z0 - e||^2 minus ||z0||^2
+        return d.argmin(dim=1)
+
+    def __call__(self, z0: Tensor) -> Tensor:
+        rows = self.lookup(z0)
+        k = torch.randint(self.goals.shape[1], (len(rows),), generator=self.generator)
+        return self.goals[rows, k]
+
+
+def presample(
+    sample_goals: Callable[[Tensor, int, int], Tensor],
+    initial_codes: Tensor,
+    per_frame: int,
+    batch: int = 64,
+    seed: int = 0,
+    desc: str = "affordance goals",
+) -> Tensor:
+    """Goals (E, per_frame, D) for E initial frames, by `sample_goals(codes_0, num_samples, seed)`."""
+    out = []
+    n = len(initial_codes)
+    step = max(1, batch // per_frame)
+    for i in tqdm(range(0, n, step), desc=desc, leave=False, disable=n <= step):
+        g = sample_goals(initial_codes[i : i + step], per_frame, seed + i)
+        out.append(g.view(-1, per_frame, g.shape[-1]))
+    return torch.cat(out)
