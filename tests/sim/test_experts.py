@@ -39,12 +39,14 @@ def test_expert_succeeds_and_holds_still(blind_env, scenes_by_task, task):
         assert TASKS[task].success(final, final), f"{task} failed in scene {seed}"
         assert run.success
         assert run.episode.num_steps == EXPERT_EPISODE_STEPS
-        assert run.steps_to_finish is not None and run.steps_to_finish <= 60, (task, seed, run.steps_to_finish)
+        assert run.steps_to_finish is not None and run.steps_to_finish <= 65, (task, seed, run.steps_to_finish)
         # after the script, the arm does not move: the last frame is a clean goal image
         ee = run.episode.states[run.steps_to_finish + 2 :, :3]
         assert np.abs(ee - ee[-1]).max() < 2e-3, (task, seed)
         # the task was not already achieved at the start (it was possible, i.e. still to do)
         assert not TASKS[task].success(final, run.episode.env_states[0])
+        if task != "lift_object":  # the others end with the open hand back at the reset pose
+            np.testing.assert_allclose(run.episode.states[-1], run.episode.states[0], atol=0.02)
 
 
 def test_expert_is_deterministic_under_a_seed(blind_env, scenes_by_task):

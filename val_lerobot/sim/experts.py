@@ -3,8 +3,8 @@
 `make_expert(task, env, seed)` returns a policy (the rollout protocol: `reset(obs, info)`, then
 `act(obs, info)` once per step) that carries out one task of `sim/tasks.py` by reading
 `env.unwrapped.privileged()`. Each expert finishes its script well inside
-EXPERT_EPISODE_STEPS and then holds still, so the last frame of its episode is a clean goal
-image. `expert_goal(env, task, scene_seed, seed)` rolls one out and returns that frame, the
+EXPERT_EPISODE_STEPS, returns the open hand to the reset pose (except lift_object, which keeps
+the object up) and then holds still, so the last frame of its episode is a clean goal image. `expert_goal(env, task, scene_seed, seed)` rolls one out and returns that frame, the
 final environment state and whether the task's predicate holds there.
 
 Experts exist to specify tasks (goal images for evaluation) and to make prior data; no
@@ -21,8 +21,8 @@ import numpy as np
 from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE
 from val_lerobot.errors import ArgsError, UserError
 from val_lerobot.rollout import Episode, rollout
-from val_lerobot.sim.scene import DRAWER_TRAVEL
-from val_lerobot.sim.skills import Skill, SkillParams, SkillRunner, drawer_drop_point
+from val_lerobot.sim.scene import DRAWER_TRAVEL, EE_HOME
+from val_lerobot.sim.skills import GRIP_OPEN, Skill, SkillParams, SkillRunner, drawer_drop_point
 from val_lerobot.sim.tasks import DRAWER_OPEN, TASK_NAMES, TASKS
 
 EXPERT_EPISODE_STEPS = 75
@@ -58,13 +58,24 @@ class ScriptedPolicy:
         """Steps the script took (None while running)."""
         self._t = 0
 
+    park: bool = True
+    """After the task, return the open hand to the reset pose, so that the goal image differs from
+    the first frame by the task's effect and the arm hides nothing (lift_object keeps holding)."""
+
     def script(self, r: SkillRunner) -> Skill:  # pragma: no cover - overridden
         raise NotImplementedError
+
+    def _script_then_park(self, r: SkillRunner) -> Skill:
+        ok = yield from self.script(r)
+        if self.park:
+            # every script ends risen to travel height, so the straight line home is clear
+            yield from r.move_to(EE_HOME, GRIP_OPEN, tol=0.01, max_steps=10)
+        return ok
 
     def reset(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> None:
         rng = np.random.default_rng(np.random.SeedSequence([0xE4BE27, self.seed]))
         self.runner = SkillRunner(self.env, rng, SkillParams(noise=self.noise))
-        self._script = self.script(self.runner)
+        self._script = self._script_then_park(self.runner)
         self.finished, self.script_ok, self.steps_to_finish, self._t = False, None, None, 0
 
     def act(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
@@ -103,6 +114,8 @@ class PressButtonExpert(ScriptedPolicy):
 
 class LiftObjectExpert(ScriptedPolicy):
     """Grasp the object and hold it up in the air where it was picked."""
+
+    park = False
 
     def script(self, r):
         ok = yield from r.pick(lift_z=LIFT_TARGET_Z)
