@@ -177,24 +177,29 @@ def time_ours(updater, n: int, batch=None, sampler=None) -> float:
 # ============================================================================ learning check
 
 
-def learning_check(n_updates: int, log_every: int = 100, seed: int = 0) -> dict:
-    """Paper-size AWAC on a point mass in 720-d latent space, fp32 vs bf16, same seed and data."""
+def learning_check(n_updates: int, batch_size: int = 256, log_every: int = 100, seed: int = 0) -> dict:
+    """Paper-size networks on a point mass in 720-d latent space, fp32 vs bf16, same seed and data.
+
+    Batch 256 (the paper's is 1024) keeps the check to a minute or two; the per-sample arithmetic,
+    which is what bf16 changes, is the same at any batch size."""
     from val_lerobot.constants import GOAL_LATENT, OBS_LATENT
     from val_lerobot.rl import LatentReplayBuffer, RelabelConfig, RewardConfig, TransitionSampler
     from val_lerobot.rl.toy import PointMass, random_actor
 
     radius = 0.15
     pm = PointMass(latent_dim=D, seed=seed)
-    out: dict = {"n_updates": n_updates, "radius": radius, "episodes": 400, "episode_len": 25}
+    out: dict = {"n_updates": n_updates, "batch_size": batch_size, "radius": radius, "episodes": 400,
+                 "episode_len": 25}
     for name, bf16 in (("fp32", False), ("bf16", True)):
         gen = torch.Generator().manual_seed(seed)
         data = pm.random_data(400, 25, gen)
         buf = LatentReplayBuffer.from_arrays(data["z"], data["episode_index"], data["actions"])
-        sampler = TransitionSampler(buf, B, RelabelConfig(keep=0.0, future=0.7, affordance=0.0, rollout=0.3),
+        sampler = TransitionSampler(buf, batch_size, RelabelConfig(keep=0.0, future=0.7, affordance=0.0, rollout=0.3),
                                     RewardConfig(epsilon=radius), generator=gen)
         # Note: lr 1e-3 (paper 3e-4) so that the check learns within a benchmark's minutes.
         # (and 2-d actions: the point mass has no dz or gripper).
         updater = make_ours(bf16, seed=seed, action_dim=2, policy_lr=1e-3, q_lr=1e-3)
+        updater.policy.config.batch_size = batch_size
         policy = updater.policy
         curve = []
         t = time.perf_counter()
@@ -227,7 +232,8 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5, help="interleaved timing rounds (medians reported)")
     ap.add_argument("--updates", type=int, default=20, help="updates per variant per round")
     ap.add_argument("--threads", type=int, default=torch.get_num_threads(), help="intra-op threads (all variants)")
-    ap.add_argument("--learning-updates", type=int, default=1500, help="updates per precision in the learning check (0: skip)")
+    ap.add_argument("--learning-updates", type=int, default=1000, help="updates per precision in the learning check (0: skip)")
+    ap.add_argument("--learning-batch", type=int, default=256, help="batch size of the learning check")
     ap.add_argument("--bench-python", type=Path, default=ROOT / ".venv-bench" / "bin" / "python",
                     help="python of the separate venv that has d3rlpy")
     ap.add_argument("--no-d3rlpy", action="store_true", help="skip the d3rlpy side")
@@ -284,7 +290,7 @@ def main() -> None:
         res["speedup_vs_d3rlpy"] = {k: v["updates_per_s"] / base for k, v in speed.items()}
 
     if args.learning_updates:
-        res["learning"] = learning_check(args.learning_updates)
+        res["learning"] = learning_check(args.learning_updates, args.learning_batch)
 
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(res, indent=2))
@@ -305,7 +311,7 @@ def markdown(res: dict) -> str:
                      f"{s['fraction_of_notes_peak']:.0%} | {'' if vs is None else f'{vs:.2f}x'} |")
     if "learning" in res:
         L = res["learning"]
-        lines += ["", f"Learning check ({L['n_updates']} updates each, point mass in 720-d latents, success radius "
+        lines += ["", f"Learning check ({L['n_updates']} updates of batch {L['batch_size']} each, point mass in 720-d latents, success radius "
                   f"{L['radius']}, 1000 start/goal pairs; random actions: {L['random_success']:.1%}):", "",
                   "| precision | success | loss_q (first -> last window) | loss_pi (first -> last) | seconds |",
                   "|---|---|---|---|---|"]

@@ -289,3 +289,27 @@ def test_bad_inputs_are_named():
         AWACPolicy(small_config(output_features={ACTION: PolicyFeature(FeatureType.ACTION, (7,))}))
     with pytest.raises(ValueError, match="target_action"):
         small_config(target_action="max")
+
+
+def test_make_policy_from_a_lerobot_dataset(tiny_dataset):
+    from lerobot.datasets.lerobot_dataset import LeRobotDatasetMetadata
+    from lerobot.policies.factory import make_policy
+
+    meta = LeRobotDatasetMetadata("val-test/models", root=tiny_dataset)
+    cfg = make_policy_config("val_awac", device="cpu", policy_hidden=[16], q_hidden=[16])
+    policy = make_policy(cfg, ds_meta=meta)
+    assert isinstance(policy, AWACPolicy) and policy.config.output_features[ACTION].shape == (4,)
+    policy.set_encoder(LinearEncoder48())
+    policy.eval()
+    frame = torch.rand(1, 3, 48, 48)
+    assert policy.select_action({OBS_IMAGE: frame, GOAL_IMAGE: frame}).shape == (1, 4)
+    bad = make_policy_config("val_awac", device="cpu", action_dim=3, policy_hidden=[16], q_hidden=[16])
+    with pytest.raises(ValueError, match="action_dim"):
+        make_policy(bad, ds_meta=meta)
+
+
+class LinearEncoder48:
+    """Images (B, 3, 48, 48) -> (B, 720)."""
+
+    def encode(self, images):
+        return torch.nn.functional.avg_pool2d(images.float(), 4).flatten(1).repeat(1, 2)[:, :720]
