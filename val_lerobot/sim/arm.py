@@ -68,7 +68,7 @@ SAWYER_CHAIN: tuple[_Joint, ...] = (
 HAND_OFFSET = ((0.0, 0.0, 0.0245), (0.0, 0.0, _H))
 """right_hand flange relative to right_l6 (offset, rpy)."""
 
-HOME_GUESS = np.array([0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3], dtype=np.float64)
+HOME_GUESS = np.array([0.0, -1.18, 0.0, 2.18, 0.0, 0.57, -1.9], dtype=np.float64)
 """Starting point of the home-posture IK (elbow up, wrist down)."""
 
 
