@@ -128,14 +128,15 @@ class VQVAE(nn.Module):
 
     def encode_continuous(self, x: Tensor) -> Tensor:
         """Pre-quantization z_e: (B, 3, S, S) in [0, 1] -> (B, D, G, G)."""
-        return self.encoder(x - 0.5)
+        # channels-last activations: oneDNN's fast conv layout on CPU (same values)
+        return self.encoder((x - 0.5).contiguous(memory_format=torch.channels_last))
 
     def decode(self, z_q: Tensor) -> Tensor:
         """(B, D, G, G) code vectors (or (B, D*G*G) flat) -> (B, 3, S, S) reconstruction in ~[0, 1]."""
         if z_q.ndim == 2:
             G = self.cfg.grid_size
             z_q = z_q.view(z_q.shape[0], self.cfg.embedding_dim, G, G)
-        return self.decoder(z_q) + 0.5
+        return self.decoder(z_q.contiguous(memory_format=torch.channels_last)) + 0.5
 
 
 class VQVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
