@@ -199,3 +199,18 @@ def test_keyboard_teleop_over_a_pty_moves_ends_and_stops(tmp_path):
     actions = _column(ds, ACTION)
     assert 10 <= (ep == 0).sum() < 200  # ended early by Enter, far before 20 s * 20 fps
     assert actions[ep == 0][:, 0].max() == 1.0 and np.all(actions[:, 1:3] == 0)  # only +x was pressed
+
+
+def test_expert_teleop_opens_the_drawer_and_the_goal_image_holds_the_result(tmp_path, capsys):
+    from val_lerobot.sim.state import IDX
+
+    root = tmp_path / "ds"
+    rc = main([f"dataset.root={root}", "teleop.policy=open_drawer", "scene.seed=0", "dataset.fps=100",
+               "dataset.episode_time_s=0.6", "dataset.num_episodes=1", "goal_image=true", "view.mode=off", "progress=false"])
+    assert rc == 0, capsys.readouterr().err
+    ds = _load(root)
+    opening = _column(ds, OBS_ENV_STATE)[:, IDX["handle_drawer_opening"]]
+    assert opening[0] < 0.01 and opening[-1] > 0.065  # the expert opened the drawer (task threshold 0.065 m)
+    assert ds[0]["task"] == "expert:open_drawer"
+    goal = json.loads((root / "goals" / "episode_000000.json").read_text())
+    assert goal["environment_state"]["handle_drawer_opening"] == pytest.approx(opening[-1])

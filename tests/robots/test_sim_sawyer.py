@@ -81,7 +81,7 @@ def test_lerobot_record_records_our_robot_and_teleop_headless(tmp_path):
         "--robot.scene_seed=11",
         "--teleop.discover_packages_path=val_lerobot.teleoperators",
         "--teleop.type=val_scripted",
-        "--teleop.policy=random",
+        "--teleop.policy=play",
         "--dataset.repo_id=local/x",
         f"--dataset.root={root}",
         "--dataset.single_task=play",
@@ -109,4 +109,4 @@ def test_lerobot_record_records_our_robot_and_teleop_headless(tmp_path):
     frame = ds[0]
     assert frame[OBS_IMAGE].shape == (3, 48, 48) and frame["task"] == "play"
     actions = np.stack([ds[i][ACTION].numpy() for i in range(ds.num_frames)])
-    assert np.all(np.abs(actions) <= 1) and actions.std() > 0.1  # the random policy's actions
+    assert np.all(np.abs(actions) <= 1) and np.abs(actions[:, :3]).max() > 0.1  # the play policy moved the arm

@@ -23,6 +23,10 @@ class TimingStats:
     fps: float
     starts: list[float] = field(default_factory=list)
     work_s: list[float] = field(default_factory=list)
+    write_s: list[float] = field(default_factory=list)
+    """Per tick, seconds spent turning the observation into a dataset frame and buffering it."""
+    view_s: list[float] = field(default_factory=list)
+    """Per tick, seconds spent logging the frame to the live view (rerun)."""
     missed: int = 0
 
     @property
@@ -44,6 +48,10 @@ class TimingStats:
             "jitter_max_pct": float(np.abs(iv - period).max() / period * 100.0),
             "work_mean_ms": float(np.mean(self.work_s) * 1e3) if self.work_s else 0.0,
             "work_mean_pct": float(np.mean(self.work_s) / period * 100.0) if self.work_s else 0.0,
+            "write_mean_ms": float(np.mean(self.write_s) * 1e3) if self.write_s else 0.0,
+            "write_mean_pct": float(np.mean(self.write_s) / period * 100.0) if self.write_s else 0.0,
+            "view_mean_ms": float(np.mean(self.view_s) * 1e3) if self.view_s else 0.0,
+            "view_mean_pct": float(np.mean(self.view_s) / period * 100.0) if self.view_s else 0.0,
         }
 
 

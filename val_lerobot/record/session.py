@@ -196,13 +196,18 @@ class Recorder:
             base, offset = int(self.robot.config.scene_seed), self.writer.num_episodes
         return base + offset if cfg.new_per_episode else base
 
-    def _step(self, buffer: _EpisodeBuffer | None, frame_index: int, episode: int) -> set[EpisodeEvent]:
+    def _step(self, buffer: _EpisodeBuffer | None, frame_index: int, episode: int, stats=None) -> set[EpisodeEvent]:
         obs = self.robot.get_observation()
         sent = self.robot.send_action(self.teleop.get_action())
         if buffer is not None:
+            t0 = time.perf_counter()
             frame = self.schema.frame(self.robot, obs, self.schema.action_of(sent), self.task, done=False)
             buffer.add(frame)
+            t1 = time.perf_counter()
             self.view.log(episode, frame_index, self.fps, frame, self.image_keys, self.vector_keys)
+            if stats is not None:
+                stats.write_s.append(t1 - t0)
+                stats.view_s.append(time.perf_counter() - t1)
         return self.controls.poll()
 
     def run_episode(self, session_index: int, summary: RecordSummary):
@@ -224,7 +229,7 @@ class Recorder:
             for t in range(n_steps):
                 sched.wait()
                 self.signals.check()
-                events = self._step(buffer, t, episode)
+                events = self._step(buffer, t, episode, sched.stats)
                 sched.done()
                 if bar is not None:
                     bar.update(1)
