@@ -8,7 +8,7 @@ from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
 from val_lerobot.recipes.checkpoint import find_checkpoint
 from val_lerobot.recipes.fit import fit
-from val_lerobot.recipes.phases import _image_batches
+from val_lerobot.recipes.phases.represent import _image_batches
 
 
 def tiny_vqvae():

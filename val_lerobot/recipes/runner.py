@@ -8,7 +8,13 @@ from collections.abc import Callable
 from typing import Any
 
 from val_lerobot.recipes.config import PHASES, RecipeConfig
-from val_lerobot.recipes.phases import Artifacts, phase_afford, phase_collect, phase_represent
+from val_lerobot.recipes.phases.afford import phase_afford
+from val_lerobot.recipes.phases.collect import phase_collect
+from val_lerobot.recipes.phases.common import Artifacts
+from val_lerobot.recipes.phases.evaluate import phase_evaluate
+from val_lerobot.recipes.phases.offline import phase_offline
+from val_lerobot.recipes.phases.online import phase_online
+from val_lerobot.recipes.phases.represent import phase_represent
 from val_lerobot.recipes.run import Run
 
 log = logging.getLogger(__name__)
@@ -19,8 +25,11 @@ PHASE_FNS: dict[str, PhaseFn] = {
     "collect": phase_collect,
     "represent": phase_represent,
     "afford": phase_afford,
+    "offline": phase_offline,
+    "online": phase_online,
+    "evaluate": phase_evaluate,
 }
-"""Implemented phases; the rest of PHASES are not built yet and must be skipped explicitly."""
+"""The function of every phase in PHASES."""
 
 
 def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:

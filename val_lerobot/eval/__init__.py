@@ -1,0 +1,1 @@
+"""Evaluation: tasks given as expert goal images in held-out scenes, success judged by the env."""

@@ -1,0 +1,108 @@
+"""Goal images for evaluation: the last frame of a scripted expert's successful trajectory.
+
+The learner sees only the goal image; the goal's simulator state is kept to judge success.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from val_lerobot.errors import UserError
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Goal:
+    """One evaluation task instance."""
+
+    task: str
+    scene_seed: int
+    expert_seed: int
+    image: np.ndarray
+    """uint8 (H, W, 3): what the learner is shown."""
+    env_state: np.ndarray
+    """float32 (N,): what success is judged against (never shown to the learner)."""
+
+
+def scene_tasks(env, scene_seed: int) -> list[str]:
+    """Tasks possible in a scene (from the env's reset info)."""
+    _, info = env.reset(options={"scene_seed": int(scene_seed)})
+    return list(info["tasks"])
+
+
+def make_goals(
+    env,
+    scene_seeds: list[int],
+    per_task: int,
+    tasks: list[str] | None = None,
+    seed: int = 0,
+    max_tries_per_goal: int = 3,
+) -> list[Goal]:
+    """`per_task` goals for each task, spread round-robin over the scenes that afford it.
+
+    Expert seeds vary across repeats of a (scene, task), so repeated goals differ slightly where the
+    expert is noisy. An expert run that fails its own predicate is retried with the next seed; a
+    task whose expert keeps failing is left out (with a warning), since it has no goal image.
+    """
+    from val_lerobot.sim.experts import run_expert
+
+    affordances = {s: scene_tasks(env, s) for s in scene_seeds}
+    wanted = sorted({t for ts in affordances.values() for t in ts} if not tasks else set(tasks))
+    goals: list[Goal] = []
+    bar = tqdm(total=per_task * len(wanted), desc="expert goal images", leave=False)
+    for task in wanted:
+        scenes = [s for s in scene_seeds if task in affordances[s]]
+        if not scenes:
+            raise UserError(
+                f"no evaluation scene affords task '{task}' (scenes {scene_seeds[:5]}...); "
+                "add scenes or drop the task"
+            )
+        made, attempt = 0, 0
+        while made < per_task:
+            scene = scenes[attempt % len(scenes)]
+            expert_seed = seed + attempt // len(scenes)
+            attempt += 1
+            if attempt > per_task * max_tries_per_goal * len(scenes):
+                log.warning("the '%s' expert kept failing in scenes %s: task left out of the evaluation", task, scenes)
+                goals = [g for g in goals if g.task != task]
+                bar.update(per_task - made)
+                break
+            run = run_expert(env, task, scene, expert_seed)
+            if not run.success:
+                continue
+            final = run.episode.final_observation
+            from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE
+
+            goals.append(Goal(task, scene, expert_seed, np.asarray(final[ENV_OBS_IMAGE]), np.asarray(final[ENV_OBS_ENV_STATE])))
+            made += 1
+            bar.update(1)
+    bar.close()
+    return goals
+
+
+def save_goals(path: Path, goals: list[Goal]) -> None:
+    path = Path(path)
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez_compressed(
+        tmp,
+        task=np.array([g.task for g in goals]),
+        scene_seed=np.array([g.scene_seed for g in goals], dtype=np.int64),
+        expert_seed=np.array([g.expert_seed for g in goals], dtype=np.int64),
+        image=np.stack([g.image for g in goals]),
+        env_state=np.stack([g.env_state for g in goals]),
+    )
+    tmp.replace(path)
+
+
+def load_goals(path: Path) -> list[Goal]:
+    with np.load(path, allow_pickle=False) as f:
+        return [
+            Goal(str(t), int(s), int(e), i, st)
+            for t, s, e, i, st in zip(f["task"], f["scene_seed"], f["expert_seed"], f["image"], f["env_state"])
+        ]

@@ -1,0 +1,154 @@
+"""Phase 3: goal-conditioned AWAC on the prior data's latent transitions, with relabelling."""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from safetensors.torch import load_file, load_model, save_file
+
+from val_lerobot import constants as K
+from val_lerobot.errors import UserError
+from val_lerobot.recipes.checkpoint import TrainingState, find_checkpoint, load_training_state, save_checkpoint
+from val_lerobot.recipes.phases.common import (
+    Artifacts,
+    load_pretrained,
+    prior_codes,
+    prior_frames,
+    representation,
+)
+from val_lerobot.recipes.run import Run
+from val_lerobot.rl.goal_pool import GoalPool, presample
+from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
+from val_lerobot.rl.replay_buffer import LatentReplayBuffer
+from val_lerobot.rl.reward import RewardConfig
+from val_lerobot.rl.update import AWACUpdater, run_updates
+
+log = logging.getLogger(__name__)
+
+PRIOR_GOALS_PER_EPISODE = 4
+"""Affordance goals presampled per prior episode's first frame for offline relabelling."""
+
+
+def prior_latents(run: Run, art: Artifacts) -> torch.Tensor:
+    """z (N, 720) of every prior frame: the codebook vectors of its code indices."""
+    if "z" not in art.extra:
+        vqvae = representation(run, art)
+        codes = torch.from_numpy(prior_codes(run, art).astype(np.int64))
+        with torch.no_grad():
+            art.extra["z"] = torch.cat([vqvae.indices_to_latent(c) for c in codes.split(4096)])
+    return art.extra["z"]
+
+
+def affordance_model(run: Run, art: Artifacts):
+    if art.affordance is None:
+        done = run.done("afford")
+        if done is None or done.get("model") is None:
+            return None
+        art.affordance = load_pretrained(done["model"], "val_pixelcnn")
+    return art.affordance
+
+
+def sample_goal_latents(pixelcnn, codes_0: torch.Tensor, num_samples: int, seed: int) -> torch.Tensor:
+    """(B*num_samples, D) goals from the PixelCNN for initial codes (B, G, G)."""
+    return pixelcnn.sample_goals(codes_0=codes_0.long(), num_samples=num_samples, seed=seed)["z"]
+
+
+def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> GoalPool | None:
+    """Presampled affordance goals for every prior episode's first frame (cached in the phase dir)."""
+    pixelcnn = affordance_model(run, art)
+    if pixelcnn is None:
+        return None
+    path = run.phase_dir("offline") / "prior_goals.safetensors"
+    frames = prior_frames(run, art)
+    firsts = np.flatnonzero(frames.frame_index == 0)
+    z = prior_latents(run, art)
+    if path.is_file():
+        goals = load_file(path)["goals"]
+    else:
+        codes0 = torch.from_numpy(prior_codes(run, art)[firsts].astype(np.int64))
+        goals = presample(
+            lambda c, k, s: sample_goal_latents(pixelcnn, c, k, s),
+            codes0,
+            PRIOR_GOALS_PER_EPISODE,
+            seed=run.cfg.seed + 7,
+            desc="prior affordance goals",
+        )
+        tmp = path.with_name(path.stem + ".tmp.safetensors")
+        save_file({"goals": goals.contiguous()}, str(tmp))
+        tmp.replace(path)
+    return GoalPool(z[firsts], goals, generator)
+
+
+def make_awac(run: Run, latent_dim: int):
+    from val_lerobot.policies.awac.configuration_awac import AWACConfig
+    from val_lerobot.policies.awac.modeling_awac import AWACPolicy
+
+    c = run.cfg.offline
+    vqvae_dir = (run.done("represent") or {}).get("model")
+    cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16,
+                     vqvae_path=str(vqvae_dir) if vqvae_dir else None)
+    return AWACPolicy(cfg)
+
+
+def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
+    c = run.cfg.offline
+    out = run.phase_dir("offline")
+    if run.cfg.represent.model != "vqvae":
+        raise UserError("the offline phase runs on VQ-VAE latents; represent.model=ccvae (CCRIG) is not supported yet")
+    if c.path:
+        art.extra["awac"] = load_pretrained(c.path, "val_awac")
+        return {"model": c.path, "trained": False}
+    frames = prior_frames(run, art)
+    z = prior_latents(run, art)
+    buffer = LatentReplayBuffer.from_arrays(
+        z, frames.episode_index, frames.vectors[K.ACTION], capacity=max(len(z), 1_000_000)
+    )
+    generator = torch.Generator().manual_seed(run.cfg.seed + 2)
+    pool = prior_goal_pool(run, art, generator)
+    affordance = c.affordance if pool is not None else 0.0
+    relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
+    sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=c.epsilon), affordance=pool,
+                                generator=generator)
+    policy = make_awac(run, z.shape[1])
+    updater = AWACUpdater(policy)
+    ckpt = out / "checkpoint"
+    found = find_checkpoint(ckpt)
+    if found is not None:
+        state = load_training_state(found)
+        load_model(policy, str(found / "model" / "model.safetensors"))
+        updater.load_state_dict(state.optimizer)
+        generator.set_state(state.generators["batches"])
+        torch.set_rng_state(state.generators["torch_global"])
+        log.info("offline AWAC: resuming at update %d", updater.num_updates)
+    else:
+        torch.manual_seed(run.cfg.seed + 3)
+    last: dict[str, float] = {}
+    log_path = out / "metrics.jsonl"
+    while updater.num_updates < c.steps:
+        n = min(run.cfg.checkpoint_every, c.steps - updater.num_updates)
+        last = run_updates(updater, sampler, n, log_every=n, desc=f"offline AWAC ({updater.num_updates}/{c.steps})")
+        with log_path.open("a") as f:
+            f.write(json.dumps({"step": updater.num_updates, **last}) + "\n")
+        save_checkpoint(ckpt, policy, TrainingState(
+            step=updater.num_updates, optimizer=updater.state_dict(),
+            generators={"batches": generator.get_state(), "torch_global": torch.get_rng_state()}, extra={}))
+    policy.eval()
+    policy.save_pretrained(out / "model")
+    art.extra["awac"] = policy
+    return {"model": str(out / "model"), "trained": True, "updates": updater.num_updates, "final": last,
+            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions()}
+
+
+def awac_policy(run: Run, art: Artifacts, phase: str = "offline"):
+    """The latest AWAC policy: from this invocation, or loaded from `phase`'s model folder."""
+    if "awac" not in art.extra:
+        done = run.done(phase)
+        if done is None:
+            raise UserError(f"the {phase} phase has not run; give offline.path= to start from a trained policy")
+        art.extra["awac"] = load_pretrained(str(Path(done["model"])), "val_awac")
+    return art.extra["awac"]

@@ -1,0 +1,211 @@
+"""Phase 4: dropped into new scenes, practise reaching goals imagined by the affordance model.
+
+Each episode: reset the scene, pick a goal presampled from p(z_t | z_0) for that scene, roll the
+stochastic policy out, store the episode (in the replay buffer shared with the prior data, and
+as a LeRobotDataset episode with its goal image), then update. No task is ever named to the
+learner. The online dataset doubles as the replay state: a resumed run re-reads its episodes.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from safetensors.torch import load_model
+from tqdm.auto import tqdm
+
+from val_lerobot import constants as K
+from val_lerobot.errors import UserError
+from val_lerobot.recipes.checkpoint import TrainingState, find_checkpoint, load_training_state, save_checkpoint
+from val_lerobot.recipes.phases.common import Artifacts, prior_frames, representation
+from val_lerobot.recipes.phases.offline import (
+    affordance_model,
+    awac_policy,
+    make_awac,
+    prior_latents,
+    sample_goal_latents,
+)
+from val_lerobot.recipes.run import Run
+from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
+from val_lerobot.rl.goal_pool import GoalPool
+from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
+from val_lerobot.rl.replay_buffer import LatentReplayBuffer
+from val_lerobot.rl.reward import RewardConfig
+from val_lerobot.rl.update import AWACUpdater, run_updates
+
+log = logging.getLogger(__name__)
+
+
+def make_env(run: Run, max_steps: int):
+    """The env the online and evaluate phases act in (sim; a real robot arrives through the same API)."""
+    if run.cfg.env == "real":
+        raise UserError("env=real needs the real-robot env wrapper, which this version does not include yet")
+    import gymnasium as gym
+
+    import val_lerobot.sim  # noqa: F401  registers the env id
+
+    return gym.make(K.GYM_ENV_ID, image_size=run.cfg.data.image_size, max_episode_steps=max_steps)
+
+
+def encode_frames(vqvae, images: np.ndarray) -> torch.Tensor:
+    """z (T, D) of uint8 frames (T, H, W, 3)."""
+    return vqvae.encode(images_to_tensor(images))
+
+
+def scene_goal_pools(run: Run, art: Artifacts, env, generator: torch.Generator) -> dict[int, torch.Tensor]:
+    """Per online scene, `goal_pool` goals sampled from p(z_t | z_0) for its first frame."""
+    c = run.cfg.online
+    vqvae, pixelcnn = representation(run, art), affordance_model(run, art)
+    pools = {}
+    for scene in c.scene_seeds:
+        obs, _ = env.reset(options={"scene_seed": int(scene)})
+        img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
+        if pixelcnn is None:
+            raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
+        codes0 = vqvae.encode_indices(img)
+        pools[scene] = sample_goal_latents(pixelcnn, codes0, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000)
+    return pools
+
+
+def online_features(run: Run, env, latent_dim: int) -> dict:
+    """Features of the online dataset: those of prior data plus the goal (decoded image and latent)."""
+    from val_lerobot.datasets.collect import env_state_names
+    from val_lerobot.datasets.features import collect_features
+
+    size = run.cfg.data.image_size
+    feats = collect_features(size, env_state_names(env))
+    feats[K.GOAL_IMAGE] = {"dtype": "image", "shape": (size, size, 3), "names": ["height", "width", "channels"]}
+    feats[K.GOAL_LATENT] = {"dtype": "float32", "shape": (latent_dim,), "names": None}
+    return feats
+
+
+def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
+    from val_lerobot.datasets.features import FPS
+    from val_lerobot.datasets.writer import DatasetWriter, pack_episode
+    from val_lerobot.rollout import rollout
+
+    c, off = run.cfg.online, run.cfg.offline
+    out = run.phase_dir("online")
+    vqvae = representation(run, art)
+    env = make_env(run, c.episode_steps)
+    generator = torch.Generator().manual_seed(run.cfg.seed + 4)
+
+    # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
+    if "collect" not in run.cfg.skip:
+        frames = prior_frames(run, art)
+        z_prior = prior_latents(run, art)
+        buffer = LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],
+                                                capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
+    else:
+        buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, vqvae.config.latent_dim, 4)
+    policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, vqvae.config.latent_dim)
+    policy.train()  # stochastic actions: the only exploration noise
+    updater = AWACUpdater(policy)
+
+    pools = scene_goal_pools(run, art, env, generator)
+    scene_first = {}
+    for scene in c.scene_seeds:
+        obs, _ = env.reset(options={"scene_seed": int(scene)})
+        scene_first[scene] = encode_frames(vqvae, obs[K.ENV_OBS_IMAGE][None])[0]
+    pool = GoalPool(torch.stack([scene_first[s] for s in c.scene_seeds]), torch.stack([pools[s] for s in c.scene_seeds]),
+                    generator)
+    relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
+    sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=off.epsilon), affordance=pool,
+                                generator=generator)
+
+    data_root = out / "experience"
+    features = online_features(run, env, vqvae.config.latent_dim)
+    ckpt = out / "checkpoint"
+    found = find_checkpoint(ckpt)
+    episodes_done, env_steps = 0, 0
+    if found is not None:
+        state = load_training_state(found)
+        load_model(policy, str(found / "model" / "model.safetensors"))
+        updater.load_state_dict(state.optimizer)
+        generator.set_state(state.generators["batches"])
+        torch.set_rng_state(state.generators["torch_global"])
+        episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
+        writer = DatasetWriter.open(data_root)
+        _replay_saved_episodes(writer, data_root, episodes_done, vqvae, buffer)
+        log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
+    else:
+        if data_root.exists():
+            from val_lerobot.datasets.writer import remove_dataset
+
+            remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
+        writer = DatasetWriter.create(data_root, features, FPS, robot_type="val_sim_sawyer")
+        torch.manual_seed(run.cfg.seed + 5)
+
+    metrics_path = out / "metrics.jsonl"
+    owed = 0.0
+    bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
+    while env_steps < c.env_steps:
+        scene = c.scene_seeds[episodes_done % len(c.scene_seeds)]
+        k = int(torch.randint(c.goal_pool, (1,), generator=generator))
+        goal = pools[scene][k]
+        agent = GoalReachingAgent(policy, vqvae.encode, goal, deterministic=False)
+        ep = rollout(env, agent, c.episode_steps, scene)
+        z = encode_frames(vqvae, ep.images)
+        actions = torch.zeros(len(z), 4)
+        actions[:-1] = torch.from_numpy(ep.actions)
+        buffer.add_episode(z, actions, None, goal)
+        n_new = ep.num_steps
+        env_steps += n_new
+        owed += n_new * c.updates_per_env_step
+        stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
+        owed -= int(owed)
+        if writer.num_episodes == episodes_done:  # else: written before a kill, and identical (same seeds)
+            writer.append(pack_episode(_episode_columns(ep, features, vqvae, goal), features, "online:affordance_goal", FPS))
+        episodes_done += 1
+        reached = float(torch.linalg.vector_norm(z[-1] - goal)) <= off.epsilon
+        with metrics_path.open("a") as f:
+            f.write(json.dumps({"episode": episodes_done, "env_steps": env_steps, "scene": scene,
+                                "latent_goal_reached": reached, **stats}) + "\n")
+        save_checkpoint(ckpt, policy, TrainingState(
+            step=updater.num_updates, optimizer=updater.state_dict(),
+            generators={"batches": generator.get_state(), "torch_global": torch.get_rng_state()},
+            extra={"episodes": episodes_done, "env_steps": env_steps}))
+        bar.update(n_new)
+    bar.close()
+    env.close()
+    policy.eval()
+    policy.save_pretrained(out / "model")
+    art.extra["awac"] = policy
+    return {"model": str(out / "model"), "episodes": episodes_done, "env_steps": env_steps,
+            "updates": updater.num_updates, "experience": str(data_root)}
+
+
+def _replay_saved_episodes(writer, root: Path, keep: int, vqvae, buffer: LatentReplayBuffer) -> None:
+    """Refill the buffer from the online dataset's first `keep` episodes (the checkpointed ones)."""
+    from val_lerobot.datasets.frames import load_frames
+
+    if writer.num_episodes > keep + 1:
+        raise UserError(
+            f"{root} holds {writer.num_episodes} online episodes but the checkpoint counts {keep}; "
+            "it was not written by this run: delete the online/ folder to restart the phase"
+        )
+    if keep == 0:
+        return
+    table = load_frames(root, vector_keys=(K.ACTION, K.GOAL_LATENT))
+    for e in range(keep):
+        rows = np.flatnonzero(table.episode_index == e)
+        z = encode_frames(vqvae, table.images[rows])
+        goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]])
+        buffer.add_episode(z, torch.from_numpy(table.vectors[K.ACTION][rows]), None, goal)
+
+
+def _episode_columns(ep, features: dict, vqvae, goal: torch.Tensor) -> dict[str, np.ndarray]:
+    """Frame columns of an online episode: the prior-data columns plus its goal (image and latent)."""
+    from val_lerobot.datasets.features import episode_columns
+
+    base = {k: v for k, v in features.items() if k not in (K.GOAL_IMAGE, K.GOAL_LATENT)}
+    cols = episode_columns(ep, "heldout", base)
+    n = len(ep.images)
+    goal_image = (vqvae.decode(goal[None])[0].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+    cols[K.GOAL_IMAGE] = np.repeat(goal_image[None], n, axis=0)
+    cols[K.GOAL_LATENT] = np.repeat(goal.numpy().astype(np.float32)[None], n, axis=0)
+    return cols

@@ -1,0 +1,79 @@
+"""Phase 1: train the image representation (VQ-VAE, or the CVAE of the CCRIG baseline)."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+import torch
+
+from val_lerobot import constants as K
+from val_lerobot.recipes.fit import fit
+from val_lerobot.recipes.run import Run
+from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_frames
+
+log = logging.getLogger(__name__)
+
+
+def _image_batches(images: np.ndarray, batch_size: int):
+    """sample_batch for fit(): random frames as float (B, 3, H, W) in [0, 1]."""
+    data = torch.from_numpy(images)  # (N, H, W, 3) uint8, shared memory
+
+    def sample(gen: torch.Generator) -> dict:
+        idx = torch.randint(len(data), (batch_size,), generator=gen)
+        return {K.OBS_IMAGE: data[idx].permute(0, 3, 1, 2).float().div_(255.0)}
+
+    return sample
+
+
+def _pair_batches(images: np.ndarray, starts: np.ndarray, batch_size: int):
+    """sample_batch for fit(): (x_0, x_t) pairs of the same episode as (B, 2, 3, H, W)."""
+    data = torch.from_numpy(images)
+    first = torch.from_numpy(starts)
+
+    def sample(gen: torch.Generator) -> dict:
+        t = torch.randint(len(data), (batch_size,), generator=gen)
+        pair = torch.stack([data[first[t]], data[t]], dim=1)  # (B, 2, H, W, 3)
+        return {K.OBS_IMAGE: pair.permute(0, 1, 4, 2, 3).float().div_(255.0)}
+
+    return sample
+
+
+
+def phase_represent(run: Run, art: Artifacts) -> dict[str, Any]:
+    """Train the VQ-VAE (or the CVAE of the CCRIG baseline) on every prior frame."""
+    c = run.cfg.represent
+    out = run.phase_dir("represent")
+    model_type = {"vqvae": "val_vqvae", "ccvae": "val_ccvae"}[c.model]
+    if c.path:
+        art.representation = load_pretrained(c.path, model_type)
+        return {"model": c.path, "trained": False}
+    frames = prior_frames(run, art)
+    size = run.cfg.data.image_size
+    if c.model == "vqvae":
+        from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
+        from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+
+        policy = VQVAEPolicy(VQVAEConfig(device="cpu", image_size=size, bf16=c.bf16))
+        sample = _image_batches(frames.images, c.batch_size)
+    else:
+        from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig
+        from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy
+
+        policy = CCVAEPolicy(CCVAEConfig(device="cpu", image_size=size, bf16=c.bf16))
+        sample = _pair_batches(frames.images, frames.episode_starts, c.batch_size)
+    last = fit(
+        policy,
+        sample,
+        steps=c.steps,
+        lr=c.lr,
+        out_dir=out,
+        seed=run.cfg.seed,
+        checkpoint_every=run.cfg.checkpoint_every,
+        desc=f"represent ({c.model})",
+    )
+    policy.eval()
+    policy.save_pretrained(out / "model")
+    art.representation = policy
+    return {"model": str(out / "model"), "trained": True, "final": last, "frames": len(frames)}
