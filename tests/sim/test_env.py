@@ -195,3 +195,40 @@ def test_privileged_matches_the_state_vector(env):
     np.testing.assert_allclose(p.handle_pos, env.data.geom("handle_drawer_handle").xpos, atol=1e-6)
     np.testing.assert_allclose(p.button_pos[:2], env.data.body("button").xpos[:2], atol=1e-6)
     np.testing.assert_allclose(p.box_centre[:2], env.data.body("box").xpos[:2], atol=1e-6)
+
+
+def test_arm_joints_follow_and_stay_clear_of_their_limits(blind_env):
+    """The weld moves the real joints (so the model's Jacobian is meaningful) without pinning any at a limit."""
+    import mujoco
+
+    from val_lerobot.sim import arm
+
+    env = blind_env
+    env.reset(options={"scene_seed": 5})
+    m = env.model
+    jid = [m.joint(n).id for n in arm.ARM_JOINTS]
+    lo, hi = m.jnt_range[jid].T
+    qadr, dadr = arm.arm_qpos_adr(m), arm.arm_dof_adr(m)
+    q0 = env.data.qpos[qadr].copy()
+    rng = np.random.default_rng(3)
+    margin = np.inf
+    for _ in range(150):
+        env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+        q = env.data.qpos[qadr]
+        margin = min(margin, float(np.min(np.minimum(q - lo, hi - q))))
+    assert margin > 0.2, f"an arm joint came within {margin:.3f} rad of its limit"
+    assert np.abs(env.data.qpos[qadr] - q0).max() > 0.1
+    # A small joint motion along the Jacobian predicts the end-effector motion.
+    sid = m.site(arm.EE_SITE).id
+    base = mujoco.MjData(m)
+    base.qpos[:] = env.data.qpos
+    mujoco.mj_kinematics(m, base)
+    mujoco.mj_comPos(m, base)
+    jacp = np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, base, jacp, None, sid)
+    dq = np.full(7, 1e-3)
+    moved = mujoco.MjData(m)
+    moved.qpos[:] = base.qpos
+    moved.qpos[qadr] += dq
+    mujoco.mj_kinematics(m, moved)
+    np.testing.assert_allclose(moved.site_xpos[sid] - base.site_xpos[sid], jacp[:, dadr] @ dq, atol=2e-5)

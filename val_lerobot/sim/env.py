@@ -225,6 +225,7 @@ class SawyerAffordanceEnv(gym.Env):
         d.ctrl[self._finger_act] = arm.FINGER_TRAVEL
         mujoco.mj_forward(m, d)
         mujoco.mj_step(m, d, nstep=SUBSTEPS)  # let contacts settle
+        mujoco.mj_kinematics(m, d)
         self._target = EE_HOME.copy()
         self._steps = 0
         self._pressed = False
@@ -252,6 +253,9 @@ class SawyerAffordanceEnv(gym.Env):
         for i in range(1, MOCAP_INCREMENTS + 1):
             mocap[:] = start + delta * min(1.0, i / MOCAP_RAMP)
             mujoco.mj_step(m, d, nstep=k)
+        # mj_step leaves positions computed before its last integration: refresh them (cheap)
+        # so the image, the end effector and the state vector describe the same instant.
+        mujoco.mj_kinematics(m, d)
         self._target = target
         if self._btn_q >= 0 and not self._pressed and -self._qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
             # Note: the press latches and the drawer is driven open (docs/paper_deviations.md, "button").

@@ -85,11 +85,17 @@ class SceneRenderer:
         mujoco.mjr_readPixels(self._buf, None, self._rect, self._con)
         return self._buf[::-1].copy()  # OpenGL rows run bottom-up
 
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: GL may already be gone
+            pass
+
     def close(self) -> None:
-        if self._con is not None:
+        if getattr(self, "_con", None) is not None:
             self._gl.make_current()
             self._con.free()
             self._con = None
-        if self._gl is not None:
+        if getattr(self, "_gl", None) is not None:
             self._gl.free()
             self._gl = None
