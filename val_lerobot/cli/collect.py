@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import gc
 import logging
+import os
 import sys
 
 from val_lerobot.cli.args import run_cli
@@ -28,8 +30,18 @@ def _run(cfg: CollectConfig) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Entry point; with argv=None (run as a program) it ends the process itself, see below."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
-    return run_cli(CollectConfig, _run, argv, prog="val-collect", description=DESCRIPTION)
+    code = run_cli(CollectConfig, _run, argv, prog="val-collect", description=DESCRIPTION)
+    if argv is None:
+        # Everything is committed and closed by now. Interpreter teardown after importing
+        # LeRobot (torch) takes seconds on this CPU, so a finished command skips it.
+        gc.collect()  # runs the multiprocessing finalizers of the (gone) worker queues
+        logging.shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 if __name__ == "__main__":

@@ -10,15 +10,9 @@ rerunning the command resumes after the last committed episode.
 
 from __future__ import annotations
 
-import collections
-import concurrent.futures as cf
-import ctypes
-import dataclasses
 import json
 import logging
 import multiprocessing as mp
-import os
-import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -202,27 +196,7 @@ def make_policy(name: str, env: Any, seed: int, noise: float | None):
     raise ArgsError(f"unknown policy {name!r}")
 
 
-# --------------------------------------------------------------------------- worker process
-
-
-class _Worker:
-    """State of one worker process: its env and the options."""
-
-    env: Any = None
-    cfg: CollectConfig | None = None
-    features: dict | None = None
-    parent: int = 0
-    error: Exception | None = None
-
-
-def _die_with_parent() -> None:
-    """Ask Linux to SIGKILL this process when the parent dies (so a killed run leaves no orphans)."""
-    try:
-        libc = ctypes.CDLL("libc.so.6", use_errno=True)
-        PR_SET_PDEATHSIG = 1
-        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-    except OSError:
-        pass
+# --------------------------------------------------------------------------- worker side
 
 
 def env_state_names(env: Any) -> list[str]:
@@ -235,63 +209,53 @@ def env_state_names(env: Any) -> list[str]:
     return list(names)
 
 
-def _make_env(cfg: CollectConfig) -> Any:
+def make_env(env_id: str, image_size: int) -> Any:
+    """The env of a worker (importing the modules that register our env ids)."""
     import gymnasium as gym
 
-    for module in ("val_lerobot.sim", "val_lerobot.sim.env", "val_lerobot.testing.fake_env"):
-        if cfg.env_id in gym.registry:
+    for module in ("val_lerobot.sim", "val_lerobot.testing.fake_env"):
+        if env_id in gym.registry:
             break
         try:
             __import__(module)
         except ImportError:
             pass
-    if cfg.env_id not in gym.registry:
-        raise UserError(f"invalid value {cfg.env_id!r} for 'env_id': no gymnasium env is registered under that id")
-    return gym.make(cfg.env_id, image_size=cfg.image_size, disable_env_checker=True)
+    if env_id not in gym.registry:
+        raise UserError(f"invalid value {env_id!r} for 'env_id': no gymnasium env is registered under that id")
+    return gym.make(env_id, image_size=image_size, disable_env_checker=True)
 
 
-def _worker_init(cfg: CollectConfig, parent_pid: int) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops us
-    _die_with_parent()
-    if os.getppid() != parent_pid:  # the parent died before prctl took effect
-        os._exit(1)
+@dataclass
+class _WorkerState:
+    cfg: CollectConfig
+    env: Any
+    features: dict
+
+
+def _worker_init(cfg: CollectConfig) -> tuple[_WorkerState, dict]:
     from val_lerobot.datasets.features import collect_features
 
-    _Worker.cfg = cfg
-    _Worker.parent = parent_pid
-    try:
-        _Worker.env = _make_env(cfg)
-        _Worker.features = collect_features(cfg.image_size, env_state_names(_Worker.env), cfg.video)
-    except Exception as e:  # reported by the first task, with its message, instead of a broken pool
-        _Worker.error = e
+    env = make_env(cfg.env_id, cfg.image_size)
+    features = collect_features(cfg.image_size, env_state_names(env), cfg.video)
+    return _WorkerState(cfg, env, features), {"features": features}
 
 
-def _worker_probe() -> dict[str, Any]:
-    if _Worker.error is not None:
-        raise _Worker.error
-    return {"features": _Worker.features, "pid": os.getpid()}
-
-
-def _worker_episode(scene_seed: int) -> tuple[int, Any]:
-    """Run one episode in scene `scene_seed`; (seed, PackedEpisode), or (seed, None) if skipped."""
+def _worker_episode(state: _WorkerState, scene_seed: int) -> Any:
+    """Run one episode in scene `scene_seed`: a PackedEpisode, or None if the scene is skipped."""
     from val_lerobot.datasets.features import FPS, episode_columns
     from val_lerobot.datasets.writer import pack_episode
     from val_lerobot.rollout import rollout
     from val_lerobot.sim.splits import split_of
 
-    if _Worker.error is not None:
-        raise _Worker.error
-    cfg, env = _Worker.cfg, _Worker.env
-    if os.getppid() != _Worker.parent:
-        os._exit(1)
+    cfg, env = state.cfg, state.env
     if cfg.policy.startswith("expert:"):
         _, info = env.reset(options={"scene_seed": scene_seed})
         if cfg.policy.split(":", 1)[1] not in info.get("tasks", []):
-            return scene_seed, None
+            return None
     policy = make_policy(cfg.policy, env, policy_seed(cfg.seed, scene_seed), cfg.noise)
     episode = rollout(env, policy, cfg.max_steps, scene_seed)
-    cols = episode_columns(episode, split_of(scene_seed), _Worker.features)
-    return scene_seed, pack_episode(cols, _Worker.features, episode_label(cfg.policy), FPS)
+    cols = episode_columns(episode, split_of(scene_seed), state.features)
+    return pack_episode(cols, state.features, episode_label(cfg.policy), FPS)
 
 
 # --------------------------------------------------------------------------- the dataset folder
@@ -356,14 +320,17 @@ def prepare_root(cfg: CollectConfig, root: Path, manifest: dict) -> str:
 # --------------------------------------------------------------------------- the collection loop
 
 
-def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
-    procs = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.kill()
-    for p in procs:
-        p.join(timeout=5)
+WORKER_PRELOAD = ["numpy", "pyarrow", "PIL.Image", "gymnasium", "lerobot.datasets.compute_stats", "val_lerobot.datasets.writer", "val_lerobot.datasets.collect", "val_lerobot.rollout"]
+"""Modules the forkserver imports once, so that each worker starts in milliseconds (LeRobot
+pulls in torch: seconds per process on this CPU). MuJoCo and EGL start only in the worker."""
+
+
+def worker_context() -> Any:
+    """Multiprocessing context of the workers: a forkserver (plain fork is unsafe once the parent
+    has torch threads; spawn would re-import everything in every worker)."""
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(WORKER_PRELOAD)
+    return ctx
 
 
 def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
@@ -371,6 +338,7 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
     from tqdm import tqdm
 
     from val_lerobot.datasets.features import FPS
+    from val_lerobot.datasets.workers import EpisodeWorkers
     from val_lerobot.datasets.writer import DatasetWriter, write_json_atomic
 
     check_policy_name(cfg.policy)
@@ -384,13 +352,15 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
         return CollectResult(root, info["total_episodes"], 0, info["total_frames"], 0.0)
 
     t0 = time.perf_counter()
-    ctx = mp.get_context("spawn")  # fork is unsafe with EGL contexts and torch threads
-    pool = cf.ProcessPoolExecutor(cfg.workers, mp_context=ctx, initializer=_worker_init, initargs=(cfg, os.getpid()))
-    bar = None
     writer = None
+    bar = None
     added = added_frames = 0
+    workers = EpisodeWorkers(cfg.workers, _worker_init, (cfg,), _worker_episode, worker_context())
     try:
-        features = pool.submit(_worker_probe).result()["features"]
+        import lerobot.datasets.compute_stats  # noqa: F401  (slow import, overlapped with the workers' start)
+
+        features = workers.wait_ready()["features"]
+        log.info("workers ready after %.1f s", time.perf_counter() - t0)
         if mode == "create":
             root.parent.mkdir(parents=True, exist_ok=True)
             writer = DatasetWriter.create(root, features, FPS, robot_type=ROBOT_TYPE)
@@ -403,30 +373,34 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
                     f"cannot resume {root}: the env's features changed since it was started "
                     "(e.g. the environment-state names); pass overwrite=true to start again"
                 )
-        done = writer.num_episodes
-        next_seed = seed_start if done == 0 else _last_seed(writer) + 1
+        next_seed = seed_start if writer.num_episodes == 0 else _last_seed(writer) + 1
         seeds = split_range(cfg.split)
-        bar = tqdm(total=cfg.num_episodes, initial=done, desc=f"val-collect {root.name}", unit="ep", disable=not progress, file=sys.stderr)
-        window: collections.deque = collections.deque()
+        bar = tqdm(
+            total=cfg.num_episodes, initial=writer.num_episodes, desc=f"val-collect {root.name}",
+            unit="ep", disable=not progress, file=sys.stderr,
+        )
         depth = 2 * cfg.workers  # tasks in flight: keeps workers busy, bounds memory
         may_skip = cfg.policy.startswith("expert:")
         while writer.num_episodes < cfg.num_episodes:
-            wanted = depth if may_skip else min(depth, cfg.num_episodes - writer.num_episodes)
-            while len(window) < wanted and next_seed in seeds:
-                window.append(pool.submit(_worker_episode, next_seed))
+            missing = cfg.num_episodes - writer.num_episodes
+            wanted = depth if may_skip else min(depth, missing)
+            while len(workers.outstanding) < wanted and next_seed in seeds:
+                workers.submit(next_seed)
                 next_seed += 1
-            if not window:
+            if not workers.outstanding:
                 raise UserError(
                     f"ran out of scene seeds in split '{cfg.split}' after {writer.num_episodes} episodes "
                     f"(the last seed is {seeds.stop - 1})"
                 )
-            _, packed = window.popleft().result()
-            if packed is None:
-                continue
-            writer.append(packed)
-            added += 1
-            added_frames += packed.length
-            bar.update(1)
+            # Commit the next episode, and with it later ones that are already done (in order).
+            ready = [workers.next_result()[1]]
+            while workers.outstanding and len(ready) < missing and workers.ready():
+                ready.append(workers.next_result()[1])
+            ready = [p for p in ready if p is not None][:missing]
+            writer.append_many(ready)
+            added += len(ready)
+            added_frames += sum(p.length for p in ready)
+            bar.update(len(ready))
     except KeyboardInterrupt:
         n = writer.num_episodes if writer is not None else 0
         print(
@@ -435,12 +409,10 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
             file=sys.stderr,
         )
         raise
-    except cf.process.BrokenProcessPool as e:
-        raise UserError(f"a collection worker died ({e}); {writer.num_episodes if writer else 0} episodes are saved in {root}") from e
     finally:
+        workers.close()
         if bar is not None:
             bar.close()
-        _stop_workers(pool)
     return CollectResult(root, writer.num_episodes, added, writer.num_frames, time.perf_counter() - t0, added_frames)
 
 

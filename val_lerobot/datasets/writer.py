@@ -356,92 +356,121 @@ class DatasetWriter:
             pa.Table.from_pylist(self._meta_rows),
         )
 
+    def _episode_table(self, episode: PackedEpisode, default_cols: dict[str, np.ndarray]) -> pa.Table:
+        """The episode's rows in the arrow schema `datasets` gives LeRobot's features."""
+        schema = self.hf_features.arrow_schema
+        n = episode.length
+        arrays = []
+        for fld in schema:
+            key = fld.name
+            if key in default_cols:
+                col = default_cols[key]
+            elif key in episode.columns:
+                col = episode.columns[key]
+            else:
+                raise UserError(f"episode lacks feature '{key}'")
+            if self.features[key]["dtype"] == "image":
+                arrays.append(pa.array([{"bytes": b, "path": None} for b in col], type=fld.type))
+            elif pa.types.is_fixed_size_list(fld.type):
+                values = pa.array(np.ascontiguousarray(col).reshape(-1), type=fld.type.value_type)
+                arrays.append(pa.FixedSizeListArray.from_arrays(values, type=fld.type))
+            else:
+                arrays.append(pa.array(np.asarray(col).reshape(n), type=fld.type))
+        return pa.Table.from_arrays(arrays, schema=schema)
+
     def append(self, episode: PackedEpisode) -> int:
         """Commit one episode; returns its episode index. On return it is on disk for good."""
-        import datasets
+        return self.append_many([episode])[0]
+
+    def append_many(self, episodes: list[PackedEpisode]) -> list[int]:
+        """Commit episodes together (one rewrite of the current files); returns their indices.
+
+        The result on disk does not depend on how episodes are grouped into calls.
+        """
         from lerobot.datasets.compute_stats import aggregate_stats
         from lerobot.datasets.utils import cast_stats_to_numpy, flatten_dict, serialize_dict
         from lerobot.datasets.video_utils import get_video_info
 
-        ep_index = self.num_episodes
-        n = episode.length
-        start = self.num_frames
-        task_index, new_task = self._task_index(episode.task)
         fps = self.info["fps"]
         chunks_size = self.info["chunks_size"]
+        ep_index = self.num_episodes
+        start = self.num_frames
+        stats = self.stats
+        new_task = False
+        indices = []
+        for episode in episodes:
+            n = episode.length
+            task_index, is_new = self._task_index(episode.task)
+            new_task |= is_new
+            default_cols = {
+                "timestamp": (np.arange(n, dtype=np.float32) / np.float32(fps)).astype(np.float32),
+                "frame_index": np.arange(n, dtype=np.int64),
+                "episode_index": np.full(n, ep_index, dtype=np.int64),
+                "index": np.arange(start, start + n, dtype=np.int64),
+                "task_index": np.full(n, task_index, dtype=np.int64),
+            }
+            ep_stats = dict(episode.stats)
+            ep_stats.update(_numeric_stats(default_cols, self.features))
+            ep_table = self._episode_table(episode, default_cols)
 
-        default_cols = {
-            "timestamp": (np.arange(n, dtype=np.float32) / np.float32(fps)).astype(np.float32),
-            "frame_index": np.arange(n, dtype=np.int64),
-            "episode_index": np.full(n, ep_index, dtype=np.int64),
-            "index": np.arange(start, start + n, dtype=np.int64),
-            "task_index": np.full(n, task_index, dtype=np.int64),
-        }
-        ep_stats = dict(episode.stats)
-        ep_stats.update(_numeric_stats(default_cols, self.features))
-        cols: dict[str, Any] = {}
-        for key in self.hf_features:
-            if key in default_cols:
-                cols[key] = default_cols[key]
-            elif self.features[key]["dtype"] == "image":
-                cols[key] = [{"bytes": b, "path": None} for b in episode.columns[key]]
-            else:
-                cols[key] = episode.columns[key]
-        missing = [k for k in self.hf_features if k not in cols]
-        if missing:
-            raise UserError(f"episode lacks feature(s) {', '.join(missing)}")
-        ep_table = datasets.Dataset.from_dict(cols, features=self.hf_features).with_format("arrow")[:]
+            # A new file when the current one would grow past the size cap (LeRobot's rule).
+            if self._data_table is not None and self._data_table.num_rows > 0:
+                cur_mb = self._data_table.nbytes / 2**20
+                if cur_mb + ep_table.nbytes / 2**20 >= self.info["data_files_size_in_mb"]:
+                    self._write_current_files()  # the full file, complete
+                    self._file_n += 1
+                    self._data_table, self._meta_rows = None, []
+            chunk, file = _chunk_file(self._file_n, chunks_size)
 
-        # A new file when the current one would grow past the size cap (LeRobot's rule).
-        if self._data_table is not None and self._data_table.num_rows > 0:
-            cur_mb = self._data_table.nbytes / 2**20
-            if cur_mb + ep_table.nbytes / 2**20 >= self.info["data_files_size_in_mb"]:
-                self._file_n += 1
-                self._data_table, self._meta_rows = None, []
-        chunk, file = _chunk_file(self._file_n, chunks_size)
+            row: dict[str, Any] = {
+                "episode_index": ep_index,
+                "tasks": [episode.task],
+                "length": n,
+                "data/chunk_index": chunk,
+                "data/file_index": file,
+                "dataset_from_index": start,
+                "dataset_to_index": start + n,
+            }
+            for key in self.video_keys:
+                v_chunk, v_file = _chunk_file(ep_index, chunks_size)  # one video file per episode
+                path = self.root / self.info["video_path"].format(video_key=key, chunk_index=v_chunk, file_index=v_file)
+                write_bytes_atomic(path, episode.videos[key])
+                if not self.features[key].get("info"):
+                    self.features[key]["info"] = get_video_info(path)
+                row[f"videos/{key}/chunk_index"] = v_chunk
+                row[f"videos/{key}/file_index"] = v_file
+                row[f"videos/{key}/from_timestamp"] = 0.0
+                row[f"videos/{key}/to_timestamp"] = n / fps
+            row.update({k: _to_meta_value(v) for k, v in flatten_dict({"stats": ep_stats}).items()})
+            row["meta/episodes/chunk_index"] = chunk  # last, in LeRobot's column order
+            row["meta/episodes/file_index"] = file
 
-        row: dict[str, Any] = {
-            "episode_index": ep_index,
-            "tasks": [episode.task],
-            "length": n,
-            "data/chunk_index": chunk,
-            "data/file_index": file,
-            "dataset_from_index": start,
-            "dataset_to_index": start + n,
-        }
-        for key in self.video_keys:
-            v_chunk, v_file = _chunk_file(ep_index, chunks_size)  # one video file per episode
-            path = self.root / self.info["video_path"].format(video_key=key, chunk_index=v_chunk, file_index=v_file)
-            write_bytes_atomic(path, episode.videos[key])
-            if not self.features[key].get("info"):
-                self.features[key]["info"] = get_video_info(path)
-            row[f"videos/{key}/chunk_index"] = v_chunk
-            row[f"videos/{key}/file_index"] = v_file
-            row[f"videos/{key}/from_timestamp"] = 0.0
-            row[f"videos/{key}/to_timestamp"] = n / fps
-        row.update({k: _to_meta_value(v) for k, v in flatten_dict({"stats": ep_stats}).items()})
-        row["meta/episodes/chunk_index"] = chunk  # last, in LeRobot's column order
-        row["meta/episodes/file_index"] = file
+            self._data_table = ep_table if self._data_table is None else pa.concat_tables([self._data_table, ep_table])
+            self._meta_rows.append(row)
+            stats = aggregate_stats([stats, ep_stats]) if stats is not None else ep_stats
+            # Round-trip through what stats.json holds after each episode, so that the numbers
+            # do not depend on grouping or on a resume reading stats.json back.
+            stats = cast_stats_to_numpy(serialize_dict(stats))
+            indices.append(ep_index)
+            ep_index += 1
+            start += n
+        if not episodes:
+            return indices
 
-        self._data_table = ep_table if self._data_table is None else pa.concat_tables([self._data_table, ep_table])
-        self._meta_rows.append(row)
         self._write_current_files()
         if new_task:
             tasks_path = self.root / "meta" / "tasks.parquet"
             tmp = _tmp_path(tasks_path)
             self.tasks.to_parquet(tmp)
             _replace(tmp, tasks_path)
-        stats = aggregate_stats([self.stats, ep_stats]) if self.stats is not None else ep_stats
-        # Keep in memory exactly what stats.json holds, so that a resumed run aggregates the same numbers.
-        self.stats = cast_stats_to_numpy(serialize_dict(stats))
+        self.stats = stats
         write_json_atomic(self.root / "meta" / "stats.json", serialize_dict(self.stats))
-
-        self.info["total_episodes"] = ep_index + 1
-        self.info["total_frames"] = start + n
+        self.info["total_episodes"] = ep_index
+        self.info["total_frames"] = start
         self.info["total_tasks"] = len(self.tasks)
-        self.info["splits"] = {"train": f"0:{ep_index + 1}"}
+        self.info["splits"] = {"train": f"0:{ep_index}"}
         write_json_atomic(self.root / "meta" / "info.json", self.info)  # the commit point
-        return ep_index
+        return indices
 
 
 def remove_dataset(root: Path) -> None:

@@ -7,6 +7,8 @@ It follows the sim contract's interface (reset options, obs keys, info, `close`)
 
 from __future__ import annotations
 
+import os
+import time
 from typing import Any
 
 import gymnasium as gym
@@ -15,6 +17,8 @@ import numpy as np
 from val_lerobot.constants import ACTION_SCALE, ENV_OBS_ENV_STATE, ENV_OBS_IMAGE, ENV_OBS_STATE
 
 FAKE_ENV_ID = "val_lerobot/FakeSawyer-v0"
+STEP_DELAY_VAR = "VAL_FAKE_ENV_STEP_DELAY"
+"""Seconds each step sleeps (default 0): lets a test interrupt a collection midway."""
 FAKE_ENV_STATE_NAMES = ["drawer_opening", "button_pressed", "object_x", "object_y", "object_z"]
 
 
@@ -38,6 +42,7 @@ class FakeSawyerEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
         self.scene_seed = scene_seed
         self._t = 0
+        self._delay = float(os.environ.get(STEP_DELAY_VAR, "0"))
         self._ee = np.zeros(4, np.float32)
         self._background = np.zeros((image_size, image_size, 3), np.uint8)
 
@@ -72,6 +77,8 @@ class FakeSawyerEnv(gym.Env):
         self._ee[:3] = np.clip(self._ee[:3] + ACTION_SCALE * a[:3], -0.5, 0.5)
         self._ee[3] = float(np.clip((a[3] + 1) / 2, 0, 1))
         self._t += 1
+        if self._delay:
+            time.sleep(self._delay)
         return self._obs(), 0.0, False, self._t >= self.max_episode_steps, self._info()
 
 
