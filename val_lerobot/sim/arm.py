@@ -144,7 +144,6 @@ def arm_body(base_pos=(0.0, 0.0, 0.0)) -> str:
 
 def _gripper() -> str:
     """Palm plus two parallel fingers sliding along the hand's y axis; fingers point along hand +z."""
-    travel = FINGER_TRAVEL
     # Hand frame: z along the flange normal (towards the fingertips), fingers open along y.
     # The ee site is turned 180 degrees about x so that it is world-aligned when the hand points down.
     return f"""
@@ -162,7 +161,7 @@ def _gripper() -> str:
         <joint name="{FINGER_JOINTS[1]}" class="finger" axis="0 -1 0"/>
         <geom class="finger" pos="0 -0.006 0.03" size="0.012 0.006 0.03"/>
       </body>
-    """.replace("%TRAVEL%", str(travel))
+    """
 
 
 def arm_extras(kp_finger: float = 400.0, finger_force: float = 20.0) -> str:
