@@ -187,3 +187,26 @@ def test_objects_rest_on_the_table_at_reset(blind_env):
             assert abs(s[IDX["object_z"]]) < 0.005, f"seed {seed}: object at z={s[IDX['object_z']]}"
             tilt = float(np.hypot(s[IDX["object_qx"]], s[IDX["object_qy"]]))
             assert tilt < 0.05, f"seed {seed}: object tipped over at reset (quat xy norm {tilt:.3f})"
+
+
+def test_same_seed_renders_identically_in_another_process(env):
+    """Collection runs in worker processes: a scene must look the same in every process."""
+    import hashlib
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib, numpy as np\n"
+        "from val_lerobot.sim.env import SawyerAffordanceEnv\n"
+        "e = SawyerAffordanceEnv(scene_seed=31)\n"
+        "obs, _ = e.reset()\n"
+        "obs = e.step(np.array([0.5, -0.5, -0.5, 1.0], np.float32))[0]\n"
+        "print(hashlib.sha256(obs['image'].tobytes() + obs['env_state'].tobytes()).hexdigest())\n"
+        "e.close()\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    obs, _ = env.reset(options={"scene_seed": 31})
+    obs = env.step(np.array([0.5, -0.5, -0.5, 1.0], np.float32))[0]
+    here = hashlib.sha256(obs[ENV_OBS_IMAGE].tobytes() + obs[ENV_OBS_ENV_STATE].tobytes()).hexdigest()
+    assert out.stdout.strip().splitlines()[-1] == here
