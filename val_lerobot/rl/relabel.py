@@ -100,6 +100,8 @@ class TransitionSampler:
             ACTION: torch.empty(B, A), REWARD: torch.empty(B), DONE: torch.empty(B),
         }
         self._goal_slot = torch.empty(B, dtype=torch.int64)
+        self._z0 = torch.empty(self.counts["affordance"], D)
+        self._diff = torch.empty(B, D)
 
     def sample(self) -> dict[str, Tensor]:
         """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,)."""
@@ -120,11 +122,10 @@ class TransitionSampler:
             has_goal, table_rows = buf.kept_goals(idx[rows["keep"]])
             goal[rows["keep"]][has_goal] = buf.goals[table_rows[has_goal]]
         if self.counts["affordance"]:
-            z0 = buf.z[buf.first_slots(idx[rows["affordance"]])]
+            z0 = torch.index_select(buf.z, 0, buf.first_slots(idx[rows["affordance"]]), out=self._z0)
             goal[rows["affordance"]] = self._affordance_goals(z0)
 
-        reward = latent_reward(out[NEXT_OBS_LATENT], goal, self.reward.epsilon)
-        out[REWARD].copy_(reward)
+        reward = latent_reward(out[NEXT_OBS_LATENT], goal, self.reward.epsilon, out=out[REWARD], work=self._diff)
         out[DONE].copy_(episode_done(reward, buf.terminal[idx], self.reward.terminate_on_goal))
         return out
 

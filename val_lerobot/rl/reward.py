@@ -25,10 +25,16 @@ class RewardConfig:
             raise ValueError(f"reward epsilon must be > 0, got {self.epsilon}")
 
 
-def latent_reward(z_next: Tensor, z_goal: Tensor, epsilon: float) -> Tensor:
-    """r = -1[ ||z_next - z_goal||_2 > epsilon ] in {-1, 0}: (B, D), (B, D) -> (B,) float32."""
-    dist = torch.linalg.vector_norm(z_next - z_goal, dim=-1)
-    return -(dist > epsilon).float()
+def latent_reward(z_next: Tensor, z_goal: Tensor, epsilon: float, out: Tensor | None = None,
+                  work: Tensor | None = None) -> Tensor:
+    """r = -1[ ||z_next - z_goal||_2 > epsilon ] in {-1, 0}: (B, D), (B, D) -> (B,) float32.
+
+    `out` (B,) and `work` (B, D) are optional preallocated buffers (the sampler's hot path)."""
+    diff = torch.sub(z_next, z_goal, out=work) if work is not None else z_next - z_goal
+    reached = torch.linalg.vector_norm(diff, dim=-1) <= epsilon
+    if out is None:
+        return reached.float() - 1.0
+    return torch.sub(reached.float(), 1.0, out=out)
 
 
 def episode_done(reward: Tensor, terminal: Tensor, terminate_on_goal: bool) -> Tensor:
