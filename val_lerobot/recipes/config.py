@@ -72,6 +72,10 @@ class RepresentConfig(TrainConfig):
 
     model: Literal["vqvae", "ccvae"] = "vqvae"
     """VQ-VAE (VAL) or the context-conditioned VAE (the CCRIG baseline)."""
+    first_channels: int = 64
+    """VQ-VAE channels of the first conv (paper: 64; smaller only for smoke tests)."""
+    hidden_channels: int = 128
+    """VQ-VAE hidden channels (paper: 128; smaller only for smoke tests)."""
 
 
 @dataclass
@@ -86,6 +90,10 @@ class AffordConfig(TrainConfig):
     """Pairs (z_0, z_t) per step (paper: 32)."""
     temperature: float = 1.0
     """Softmax temperature when sampling goals."""
+    channels: int = 144
+    """PixelCNN channels (paper: 144; smaller only for smoke tests)."""
+    num_layers: int = 15
+    """PixelCNN gated layers (paper: 15; fewer only for smoke tests)."""
 
 
 @dataclass

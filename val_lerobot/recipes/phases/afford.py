@@ -44,7 +44,8 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
 
     vqvae_dir = run.done("represent")["model"]  # type: ignore[index]
     policy = PixelCNNPolicy(
-        PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature)
+        PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
+                       channels=c.channels, num_layers=c.num_layers)
     )
     codes = prior_codes(run, art)
     frames = prior_frames(run, art)

@@ -52,6 +52,10 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
             goals[group] = load_goals(path)
         else:
             goals[group] = make_goals(env, scenes, e.episodes_per_task, e.tasks or None, seed=run.cfg.seed)
+            if not goals[group]:
+                log.warning("no expert goal could be made in the %s scenes %s; that group is not evaluated", group, scenes)
+                del goals[group]
+                continue
             save_goals(path, goals[group])
     checkpoints = {p: run.done(p)["model"] for p in ("offline", "online") if p not in run.cfg.skip and run.done(p)}
     if not checkpoints:

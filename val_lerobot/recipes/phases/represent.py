@@ -55,7 +55,10 @@ def phase_represent(run: Run, art: Artifacts) -> dict[str, Any]:
         from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
         from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
 
-        policy = VQVAEPolicy(VQVAEConfig(device="cpu", image_size=size, bf16=c.bf16))
+        policy = VQVAEPolicy(
+            VQVAEConfig(device="cpu", image_size=size, bf16=c.bf16, first_channels=c.first_channels,
+                        hidden_channels=c.hidden_channels)
+        )
         sample = _image_batches(frames.images, c.batch_size)
     else:
         from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig

@@ -1,0 +1,60 @@
+"""The smoke recipe runs every phase end to end through the CLI, and a rerun skips finished phases."""
+
+import json
+import subprocess
+import sys
+
+import yaml
+
+from val_lerobot import constants as K
+from val_lerobot.datasets.open import open_dataset
+
+
+def val_train(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "val_lerobot.cli.train", *args], capture_output=True, text=True,
+                          timeout=600, cwd=cwd)
+
+
+def test_smoke_recipe_end_to_end(tmp_path):
+    run_dir = tmp_path / "run"
+    r = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1")
+    assert r.returncode == 0, r.stderr[-3000:]
+    for phase in ("collect", "represent", "afford", "offline", "online", "evaluate"):
+        assert (run_dir / phase / "DONE.json").is_file(), phase
+    resolved = yaml.safe_load((run_dir / "config.yaml").read_text())
+    assert resolved["name"] == "smoke" and resolved["seed"] == 1 and resolved["online"]["env_steps"] == 12
+
+    # Online experience is an ordinary LeRobot dataset with the goal of each episode.
+    online = open_dataset(run_dir / "online" / "experience")
+    done = json.loads((run_dir / "online" / "DONE.json").read_text())
+    assert online.meta.total_episodes == done["episodes"] >= 2
+    assert K.GOAL_IMAGE in online.meta.features and K.GOAL_LATENT in online.meta.features
+    assert done["env_steps"] >= 12
+
+    # Models load back as the plugin types LeRobot knows.
+    for phase, kind in (("represent", "val_vqvae"), ("afford", "val_pixelcnn"), ("offline", "val_awac")):
+        cfg = json.loads((run_dir / phase / "model" / "config.json").read_text())
+        assert cfg["type"] == kind
+
+    # A rerun of the same command finds every phase done.
+    again = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1")
+    assert again.returncode == 0 and again.stderr.count("already done, skipping") == 6
+
+    # The same run dir with another configuration is refused, naming what differs.
+    other = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=2")
+    assert other.returncode == 2 and "different configuration" in other.stderr and "seed" in other.stderr
+
+
+def test_unknown_recipe_and_key_fail_clearly(tmp_path):
+    r = val_train("recipe=nope")
+    assert r.returncode == 2 and "unknown recipe 'nope'" in r.stderr and "smoke" in r.stderr
+    r = val_train("recipe=smoke", "offline.stpes=3")
+    assert r.returncode == 2 and "unknown option 'offline.stpes'; did you mean offline.steps" in r.stderr
+    r = val_train("recipe=smoke", "skip=represent,teleport")
+    assert r.returncode == 2 and "unknown phase(s) teleport" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_help_lists_recipes_and_keys():
+    r = val_train("--help")
+    assert r.returncode == 0 and "smoke" in r.stdout and "offline.epsilon" in r.stdout

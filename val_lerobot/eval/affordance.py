@@ -1,0 +1,250 @@
+"""Affordance metrics on held-out scenes: do sampled goals land on outcomes the scene affords?
+
+For each scene: the initial image x_0, and for every task possible there the final frames of
+the scripted expert (the reachable outcomes, from the simulator's ground truth). A goal
+sampler proposes K goal latents from x_0. With every latent in the VQ-VAE's 720-d space and
+the reward threshold eps:
+    precision = fraction of samples within eps of some reachable outcome of the scene,
+    coverage  = fraction of the scene's tasks with at least one sample within eps of one of
+                that task's outcomes.
+Samplers: VQ-VAE + PixelCNN (VAL), CC-VAE (its decoded goals, re-encoded by the VQ-VAE so all
+models are judged in one latent space), and two references: codes drawn independently per
+position from their marginal over training frames, and latents of frames of other scenes.
+Also: VQ-VAE reconstruction MSE, PixelCNN test NLL in bits per code, and PNG grids.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import Tensor
+from tqdm.auto import tqdm
+
+from val_lerobot.constants import ENV_OBS_IMAGE
+
+log = logging.getLogger(__name__)
+
+Sampler = Callable[[Tensor, int, int], Tensor]
+"""(initial images (B, 3, H, W) in [0, 1], K, seed) -> goal latents (B*K, D), grouped by image."""
+
+
+@dataclass
+class SceneOutcomes:
+    """A scene's initial frame and the expert outcomes of each task it affords."""
+
+    scene_seed: int
+    initial_image: np.ndarray
+    """uint8 (H, W, 3)."""
+    outcomes: dict[str, np.ndarray] = field(default_factory=dict)
+    """task -> uint8 (n, H, W, 3) final frames of successful expert runs."""
+
+
+def to_tensor(images: np.ndarray) -> Tensor:
+    """uint8 (..., H, W, 3) -> float (..., 3, H, W) in [0, 1]."""
+    return torch.from_numpy(np.ascontiguousarray(images)).movedim(-1, -3).float() / 255.0
+
+
+def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 1, seed: int = 0) -> list[SceneOutcomes]:
+    """Run every possible task's expert in each scene; keep the final frames of successes."""
+    from val_lerobot.sim.experts import expert_goal
+
+    scenes = []
+    for s in tqdm(scene_seeds, desc="expert outcomes", leave=False):
+        obs, info = env.reset(options={"scene_seed": int(s)})
+        scene = SceneOutcomes(int(s), np.asarray(obs[ENV_OBS_IMAGE]).copy())
+        for task in info["tasks"]:
+            frames = []
+            for k in range(experts_per_task):
+                image, _, ok = expert_goal(env, task, int(s), seed + k)
+                if ok:
+                    frames.append(image)
+            if frames:
+                scene.outcomes[task] = np.stack(frames)
+            else:
+                log.warning("scene %d: the %s expert failed; task left out of its coverage", s, task)
+        scenes.append(scene)
+    return scenes
+
+
+def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float) -> dict:
+    """samples (K, D); outcomes task -> (n, D) -> {"precision", "coverage", "tasks_hit"}."""
+    if not outcomes:
+        return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": []}
+    hit_by_task = {t: (torch.cdist(samples.float(), z.float()).min(dim=1).values <= eps) for t, z in outcomes.items()}
+    any_hit = torch.stack(list(hit_by_task.values())).any(dim=0)  # (K,)
+    tasks_hit = sorted(t for t, h in hit_by_task.items() if bool(h.any()))
+    return {
+        "precision": float(any_hit.float().mean()),
+        "coverage": len(tasks_hit) / len(outcomes),
+        "tasks_hit": tasks_hit,
+    }
+
+
+# ----------------------------------------------------------------------------- samplers
+def pixelcnn_sampler(pixelcnn, temperature: float | None = None) -> Sampler:
+    def sample(x0: Tensor, k: int, seed: int) -> Tensor:
+        return pixelcnn.sample_goals(x0, num_samples=k, temperature=temperature, seed=seed)["z"]
+
+    return sample
+
+
+def ccvae_sampler(ccvae, vqvae) -> Sampler:
+    """CC-VAE goals decoded to images, then encoded by the VQ-VAE (one latent space for all)."""
+
+    def sample(x0: Tensor, k: int, seed: int) -> Tensor:
+        return vqvae.encode(ccvae.sample_goals(x0, num_samples=k, seed=seed)["images"])
+
+    return sample
+
+
+def marginal_sampler(vqvae, codes: Tensor) -> Sampler:
+    """Each position's code drawn independently from its frequency over `codes` (N, G, G)."""
+    K = vqvae.config.num_embeddings
+    G = codes.shape[-1]
+    counts = torch.zeros(G * G, K)
+    counts.scatter_add_(1, codes.reshape(-1, G * G).t().long(), torch.ones(G * G, codes.shape[0]))
+    probs = counts / counts.sum(1, keepdim=True)
+
+    def sample(x0: Tensor, k: int, seed: int) -> Tensor:
+        g = torch.Generator().manual_seed(seed)
+        n = x0.shape[0] * k
+        drawn = torch.multinomial(probs, n, replacement=True, generator=g).t().reshape(n, G, G)
+        return vqvae.indices_to_latent(drawn)
+
+    return sample
+
+
+def other_scenes_sampler(pool: dict[int, Tensor], scene_of_row: list[int]) -> Sampler:
+    """Latents of random frames of *other* scenes; `pool` scene -> (n, D), `scene_of_row` the
+    scene of each initial image the sampler will be called with (in order)."""
+
+    def sample(x0: Tensor, k: int, seed: int) -> Tensor:
+        g = torch.Generator().manual_seed(seed)
+        out = []
+        for s in scene_of_row[: x0.shape[0]]:
+            others = torch.cat([z for t, z in pool.items() if t != s])
+            out.append(others[torch.randint(0, len(others), (k,), generator=g)])
+        return torch.cat(out)
+
+    return sample
+
+
+# ----------------------------------------------------------------------------- metrics
+def evaluate_affordances(
+    scenes: list[SceneOutcomes], samplers: dict[str, Sampler], vqvae, k: int = 32, eps: float = 4.0, seed: int = 0
+) -> dict:
+    """Precision and coverage per sampler, mean over scenes and per scene."""
+    x0 = to_tensor(np.stack([s.initial_image for s in scenes]))
+    outcome_z = [{t: vqvae.encode(to_tensor(f)) for t, f in s.outcomes.items()} for s in scenes]
+    report: dict = {"k": k, "eps": eps, "scenes": [s.scene_seed for s in scenes], "models": {}}
+    for name, sampler in samplers.items():
+        z = sampler(x0, k, seed).view(len(scenes), k, -1)
+        per_scene = [precision_coverage(z[i], outcome_z[i], eps) | {"scene_seed": s.scene_seed}
+                     for i, s in enumerate(scenes)]
+        valid = [r for r in per_scene if not math.isnan(r["precision"])]
+        report["models"][name] = {
+            "precision": float(np.mean([r["precision"] for r in valid])) if valid else float("nan"),
+            "coverage": float(np.mean([r["coverage"] for r in valid])) if valid else float("nan"),
+            "per_scene": per_scene,
+        }
+    return report
+
+
+@torch.no_grad()
+def reconstruction_mse(vqvae, images: np.ndarray | Tensor, batch_size: int = 512) -> float:
+    """Mean squared error per pixel value (images in [0, 1]) of encode-quantize-decode."""
+    x = to_tensor(images) if isinstance(images, np.ndarray) else images
+    total = 0.0
+    for i in range(0, len(x), batch_size):
+        xb = x[i : i + batch_size]
+        total += float(((vqvae.reconstruct(xb) - xb) ** 2).sum())
+    return total / x.numel()
+
+
+@torch.no_grad()
+def nll_bits_per_code(pixelcnn, codes_0: Tensor, codes_t: Tensor, batch_size: int = 64) -> float:
+    """Test NLL of codes_t given codes_0 (both (N, G, G)), in bits per code."""
+    from val_lerobot.constants import LATENT_CODES_0, LATENT_CODES_T
+
+    pixelcnn.eval()
+    total, n = 0.0, 0
+    for i in range(0, len(codes_0), batch_size):
+        loss, _ = pixelcnn.forward({LATENT_CODES_0: codes_0[i : i + batch_size], LATENT_CODES_T: codes_t[i : i + batch_size]})
+        m = len(codes_0[i : i + batch_size])
+        total, n = total + loss.item() * m, n + m
+    return total / n / math.log(2)
+
+
+# ----------------------------------------------------------------------------- figures
+def _to_uint8(x: Tensor) -> np.ndarray:
+    """(..., 3, H, W) float in [0, 1] -> (..., H, W, 3) uint8."""
+    return (x.clamp(0, 1).movedim(-3, -1) * 255).round().to(torch.uint8).numpy()
+
+
+def _save_png(grid: np.ndarray, path: Path, scale: int) -> Path:
+    from PIL import Image
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    img = Image.fromarray(grid)
+    if scale > 1:
+        img = img.resize((grid.shape[1] * scale, grid.shape[0] * scale), Image.NEAREST)
+    tmp = path.with_name(path.stem + ".tmp.png")
+    img.save(tmp)
+    tmp.replace(path)
+    return path
+
+
+def affordance_grid(
+    initial: np.ndarray, blocks: dict[str, np.ndarray], path: str | Path, pad: int = 2, scale: int = 2
+) -> Path:
+    """A column per scene: the initial image on top, then one block of samples per model.
+
+    initial: uint8 (S, H, W, 3); blocks: model -> uint8 (S, n, H, W, 3) decoded samples.
+    Blocks are separated by a wider gap; returns the PNG path.
+    """
+    S, H, W, _ = initial.shape
+    rows = 1 + sum(b.shape[1] for b in blocks.values())
+    gaps = len(blocks) * 3 * pad
+    grid = np.full((rows * (H + pad) + gaps + pad, S * (W + pad) + pad, 3), 255, np.uint8)
+    for s in range(S):
+        x = pad + s * (W + pad)
+        y = pad
+        grid[y : y + H, x : x + W] = initial[s]
+        y += H + pad
+        for b in blocks.values():
+            y += 3 * pad
+            for img in b[s]:
+                grid[y : y + H, x : x + W] = img
+                y += H + pad
+    return _save_png(grid, path, scale)
+
+
+def reconstruction_grid(vqvae, images: dict[str, np.ndarray], path: str | Path, n: int = 8, scale: int = 2) -> Path:
+    """Rows in pairs per group (e.g. "seen objects", "unseen objects"): originals, reconstructions."""
+    rows = []
+    for imgs in images.values():
+        imgs = imgs[:n]
+        rec = _to_uint8(vqvae.reconstruct(to_tensor(imgs)))
+        rows += [imgs, rec]
+    H, W = rows[0].shape[1:3]
+    grid = np.full((len(rows) * (H + 2) + 2, n * (W + 2) + 2, 3), 255, np.uint8)
+    for r, row in enumerate(rows):
+        for c, img in enumerate(row):
+            grid[2 + r * (H + 2) : 2 + r * (H + 2) + H, 2 + c * (W + 2) : 2 + c * (W + 2) + W] = img
+    return _save_png(grid, path, scale)
+
+
+def decoded_blocks(samplers_images: dict[str, Tensor], num_scenes: int, n_show: int) -> dict[str, np.ndarray]:
+    """model -> (S*K, 3, H, W) decoded goal images -> model -> uint8 (S, n_show, H, W, 3)."""
+    out = {}
+    for name, imgs in samplers_images.items():
+        imgs = imgs.view(num_scenes, -1, *imgs.shape[1:])[:, :n_show]
+        out[name] = _to_uint8(imgs)
+    return out

@@ -1,0 +1,1 @@
+"""The recipe layer: `val-train recipe=NAME` runs collect -> represent -> afford -> offline -> online -> evaluate."""
