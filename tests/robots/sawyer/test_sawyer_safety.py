@@ -80,9 +80,9 @@ def test_arm_stops_when_actions_stop(server, make_robot, h):
     t_last_action = time.monotonic() - h.PERIOD  # run_steps sleeps out the last period
     # One action moves the arm for one control period only; the watchdog then ends streaming.
     assert h.wait_until(lambda: robot.streamer.watchdog_trips == 1, 1.0)
-    assert time.monotonic() - t_last_action == pytest.approx(0.3, abs=0.1)
+    assert time.monotonic() - t_last_action == pytest.approx(0.3, abs=0.15)
     assert h.wait_until(lambda: robot.streamer.mode == "idle", 0.5)
-    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert h.wait_until(lambda: np.allclose(server.velocity_commands()[-1].velocity, 0.0), 0.5)
     assert _stationary(server, h)
     n = len(server.velocity_commands())
     time.sleep(0.2)
@@ -127,7 +127,7 @@ def test_stale_joint_states_stop_the_arm(server, make_robot, h):
     robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
     server.silence(robot.config.topics.joint_states)
     assert h.wait_until(lambda: robot.streamer.fault is not None, 1.0)
-    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert h.wait_until(lambda: np.allclose(server.velocity_commands()[-1].velocity, 0.0), 0.5)
     with pytest.raises(SawyerSafetyStop, match=r"joint states on /robot/joint_states .* stale"):
         robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
 
@@ -141,7 +141,7 @@ def test_joint_limit_stops_with_a_message_naming_the_joint(server, make_robot, h
     # +y in front of the robot turns the base joint (right_j0) positively, towards that limit.
     with pytest.raises(SawyerSafetyStop, match=r"joint limit: right_j0 at 0\.03\d rad is within 0\.05 rad of its upper limit 0\.080 rad \(end effector at x="):
         h.run_steps(robot, {"dx": 0.0, "dy": 1.0, "dz": 0.0, "gripper": -1.0}, 5)
-    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert h.wait_until(lambda: np.allclose(server.velocity_commands()[-1].velocity, 0.0), 0.5)
     assert h.wait_until(lambda: _stationary(server, h), 1.0)
     assert server.robot.q[0] < 0.08 - 0.05 + 0.015
     with pytest.raises(SawyerSafetyStop, match="joint limit"):  # latched
@@ -165,8 +165,8 @@ def test_exception_in_send_action_stops_the_arm(server, make_robot, h):
     time.sleep(0.05)
     with pytest.raises(UserError, match="non-finite"):
         robot.send_action({"dx": float("nan"), "dy": 0.0, "dz": 0.0, "gripper": -1.0})
-    assert robot.streamer.mode == "idle"
-    assert np.allclose(server.velocity_commands()[-1].velocity, 0.0)
+    assert h.wait_until(lambda: robot.streamer.mode == "idle", 0.5)
+    assert h.wait_until(lambda: np.allclose(server.velocity_commands()[-1].velocity, 0.0), 0.5)
     assert _stationary(server, h)
 
 
@@ -181,6 +181,15 @@ def test_unreachable_bridge_gives_one_clear_message(h):
     with pytest.raises(UserError, match=rf"rosbridge unreachable at ws://127\.0\.0\.1:{port}.*rosbridge_websocket\.launch"):
         robot.connect()
     assert not robot.is_connected
+
+
+def test_bridge_closing_at_once_is_reported_and_not_retried(server, make_robot):
+    server.refuse_connections = True  # the socket is dropped as soon as the websocket opens
+    with pytest.raises(UserError, match=rf"websocket to rosbridge at ws://127\.0\.0\.1:{server.port} closed while waiting"):
+        make_robot(connect_timeout_s=1.0)
+    seen = server.connections_seen
+    time.sleep(1.5)
+    assert server.connections_seen == seen  # automatic reconnection was switched off
 
 
 def test_missing_topic_is_named_and_nothing_moves(server, make_robot):

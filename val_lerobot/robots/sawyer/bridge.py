@@ -67,6 +67,7 @@ class InteraBridge:
         kwargs = {"transport": self.transport} if self.transport else {}
         try:
             self._ros = roslibpy.Ros(host=self.host, port=self.port, **kwargs)
+            self._ros.on("close", self._on_close)  # before run(): a socket closed right after opening counts
             self._ros.run(timeout=timeout)
         except Exception as exc:  # RosTimeoutError, or a transport error
             if self._ros is not None:
@@ -79,7 +80,6 @@ class InteraBridge:
             ) from exc
         # From here on a drop is a fault, not something to retry behind the user's back.
         _stop_reconnecting(self._ros)
-        self._ros.on("close", self._on_close)
         self._subscribe(self.topics.joint_states, intera.TYPE_JOINT_STATE, "joint_states")
         self._subscribe(self.topics.endpoint_state, intera.TYPE_ENDPOINT_STATE, "endpoint_state")
         self._subscribe(self.topics.robot_state, intera.TYPE_ASSEMBLY_STATE, "robot_state")

@@ -159,12 +159,15 @@ class CommandStreamer:
             self._trip(SawyerSafetyStop(f"the Sawyer command streamer failed ({type(exc).__name__}: {exc}); arm stopped"))
 
     def _trip(self, fault: SawyerSafetyStop) -> None:
+        zero = intera.joint_velocity_command(self.names, np.zeros(len(self.names)))
+        link_up = self.bridge.publish_joint_command(zero)  # the stop goes out before the fault is visible
         self.fault = fault
         logger.error("%s", fault)
-        for _ in range(_ZERO_TICKS):
-            if not self.bridge.publish_joint_command(intera.joint_velocity_command(self.names, np.zeros(len(self.names)))):
+        for _ in range(_ZERO_TICKS - 1):
+            if not link_up:
                 break
             time.sleep(1.0 / self.limits.command_hz)
+            link_up = self.bridge.publish_joint_command(zero)
         with self._lock:
             self._mode = "idle"
         self.idle.set()
