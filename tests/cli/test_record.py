@@ -161,44 +161,49 @@ def test_ctrl_c_keeps_finished_episodes_and_exits_130(tmp_path, capsys):
     assert (tmp_path / "ds.rrd").stat().st_size > 0  # the headless live view went to a file
 
 
-def test_keyboard_teleop_over_a_pty_moves_ends_and_stops(tmp_path):
-    """A person in a plain terminal: 'w' moves +x, Enter ends episode 0 early, 'q' stops in episode 1."""
+def test_keyboard_teleop_over_a_pty_moves_ends_rerecords_and_stops(tmp_path, capsys):
+    """A person at a terminal (a pseudo-terminal here, as over SSH): 'w' moves +x, Enter ends episode 0
+    early, Backspace re-records episode 1, 'q' stops in its second take."""
     root = tmp_path / "ds"
     master, slave = pty.openpty()
-    args = [f"dataset.root={root}", "teleop.type=val_keyboard", "teleop.hold_s=0.5", "dataset.num_episodes=3",
-            "dataset.fps=20", "dataset.episode_time_s=20", "view.mode=off", "progress=false"]
-    lines: list[str] = []
-    proc = _spawn(args, stdin=slave, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    os.close(slave)
-    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
-    reader.start()
-    try:
-        deadline = time.monotonic() + 90
-        while not any("recording into" in ln for ln in lines):
-            assert time.monotonic() < deadline and proc.poll() is None, "".join(lines)[-2000:]
-            time.sleep(0.05)
-        time.sleep(0.3)
+    tty_path = os.ttyname(slave)
+
+    def person():
+        deadline = time.monotonic() + 60
+        while not root.exists():  # the dataset folder appears once robot and keyboard are connected
+            assert time.monotonic() < deadline
+            time.sleep(0.02)
+        time.sleep(0.5)
         for _ in range(6):
             os.write(master, b"w")
             time.sleep(0.1)
         os.write(master, b"\r")  # end episode 0 early
-        _wait_for_episodes(root, 1, proc)
+        while not (root / "meta" / "info.json").is_file():
+            time.sleep(0.02)
         time.sleep(0.3)
-        os.write(master, b"q")  # stop during episode 1 (kept)
-        proc.wait(timeout=30)
+        os.write(master, b"\x7f")  # Backspace: discard episode 1 and record it again, same scene
+        time.sleep(0.5)
+        os.write(master, b"q")  # stop during the re-recorded episode 1 (kept)
+
+    typist = threading.Thread(target=person, daemon=True)
+    typist.start()
+    try:
+        rc = main([f"dataset.root={root}", "teleop.type=val_keyboard", f"teleop.tty={tty_path}", "teleop.hold_s=0.5",
+                   "dataset.num_episodes=3", "dataset.fps=20", "dataset.episode_time_s=20", "view.mode=off", "progress=false"])
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        typist.join(timeout=10)
         os.close(master)
-    reader.join(timeout=5)
-    assert proc.returncode == 0, "".join(lines)[-2000:]
-    assert any("ended: stop" in ln for ln in lines)
+        os.close(slave)
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "ended: stop; re-recorded 1" in out, out
     ds = _load(root)
     assert ds.num_episodes == 2 and ds[0]["task"] == "teleop"
     ep = _column(ds, "episode_index")[:, 0]
     actions = _column(ds, ACTION)
     assert 10 <= (ep == 0).sum() < 200  # ended early by Enter, far before 20 s * 20 fps
     assert actions[ep == 0][:, 0].max() == 1.0 and np.all(actions[:, 1:3] == 0)  # only +x was pressed
+    assert _column(ds, SCENE_SEED)[ep == 1, 0].tolist() == [1] * int((ep == 1).sum())  # re-recorded in scene 1
 
 
 def test_expert_teleop_opens_the_drawer_and_the_goal_image_holds_the_result(tmp_path, capsys):

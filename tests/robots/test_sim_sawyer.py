@@ -1,9 +1,6 @@
 """The simulated Sawyer behind LeRobot's Robot API, also driven by LeRobot's own lerobot-record."""
 
-import os
-import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -72,10 +69,10 @@ def test_scripted_teleop_without_a_sim_robot_says_what_it_needs():
         ScriptedTeleop(ScriptedTeleopConfig()).connect()
 
 
-def test_lerobot_record_records_our_robot_and_teleop_headless(tmp_path):
+def test_lerobot_record_records_our_robot_and_teleop_headless(tmp_path, monkeypatch):
     root = tmp_path / "ds"
-    cmd = [
-        str(Path(sys.executable).with_name("lerobot-record")),
+    argv = [
+        "lerobot-record",
         "--robot.discover_packages_path=val_lerobot.robots",
         "--robot.type=val_sim_sawyer",
         "--robot.scene_seed=11",
@@ -94,9 +91,11 @@ def test_lerobot_record_records_our_robot_and_teleop_headless(tmp_path):
         "--display_data=false",
         "--play_sounds=false",
     ]
-    env = {**os.environ, "HF_LEROBOT_CALIBRATION": str(tmp_path / "calibration")}
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180, env=env)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    # LeRobot's own entry point, unchanged, in this process (a subprocess would re-import torch & co.)
+    from lerobot.scripts import lerobot_record
+
+    monkeypatch.setattr(sys, "argv", argv)
+    lerobot_record.main()
 
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 

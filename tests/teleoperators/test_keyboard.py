@@ -104,3 +104,19 @@ def test_not_a_terminal_gives_one_clear_message(tmp_path):
     with pytest.raises(DeviceUnavailableError, match="not a terminal"):
         kb.connect()
     assert not kb.is_connected
+
+
+def test_reads_stdin_when_it_is_a_terminal(terminal, monkeypatch):
+    """The default (no teleop.tty): the terminal val-record runs in, e.g. an SSH session's pty."""
+    import sys
+
+    master, path, _ = terminal
+    with open(path) as stdin:
+        monkeypatch.setattr(sys, "stdin", stdin)
+        kb = TerminalKeyboard(TerminalKeyboardConfig())
+        kb.connect()
+        try:
+            os.write(master, b"a")
+            assert _vec(kb.get_action()).tolist() == [0, 1, 0, -1]
+        finally:
+            kb.disconnect()
