@@ -132,6 +132,8 @@ class OnlineConfig:
     """Gradient updates per collected transition (paper: 1)."""
     goal_pool: int = 256
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
+    prior_in_buffer: bool = True
+    """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
 
 
 @dataclass

@@ -95,7 +95,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     generator = torch.Generator().manual_seed(run.cfg.seed + 4)
 
     # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
-    if "collect" not in run.cfg.skip:
+    if c.prior_in_buffer:
         frames = prior_frames(run, art)
         z_prior = prior_latents(run, art)
         buffer = LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],

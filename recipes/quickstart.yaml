@@ -1,0 +1,20 @@
+# The README's main job: the whole pipeline on the built-in simulator, small enough for about
+# 15 minutes on 2 CPU cores. Success rates at this budget are far below the paper's; the
+# offline_then_online recipe is the real run.
+data:
+  num_episodes: 200
+  workers: 2
+represent:
+  steps: 600
+afford:
+  steps: 400
+offline:
+  steps: 1500
+online:
+  env_steps: 650
+  scene_seeds: [1000000]
+  goal_pool: 32
+evaluate:
+  episodes_per_task: 10
+  other_scenes: 2
+checkpoint_every: 250
