@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import time
 
 import torch
@@ -39,11 +40,18 @@ def _flops(fn) -> int:
 
 
 def _rate(fn, items: int, iters: int) -> float:
+    """Items/s of the fastest of `iters` single calls after a warm-up call.
+
+    Best-of rather than mean: on the shared machine other processes steal whole time slices,
+    and the fastest call is the closest to what the code does on an idle core pair.
+    """
     fn()  # warm-up (oneDNN primitive creation)
-    t = time.perf_counter()
+    best = float("inf")
     for _ in range(iters):
+        t = time.perf_counter()
         fn()
-    return items * iters / (time.perf_counter() - t)
+        best = min(best, time.perf_counter() - t)
+    return items / best
 
 
 def bench_vqvae(iters: int) -> dict:
@@ -104,7 +112,7 @@ def bench_pixelcnn(iters: int) -> dict:
 
         p.train()
         train_flops = _flops(step) / 32
-        pps = _rate(step, 32, max(1, iters // 2))
+        pps = _rate(step, 32, iters)
         out[prec] = {
             "train_pairs_per_s": pps,
             "train_flop_per_pair": train_flops,
@@ -122,7 +130,7 @@ def bench_pixelcnn(iters: int) -> dict:
         with _autocast(prec == "bf16"):
             p.sample_goals(x0[:2], seed=0)  # warm-up
             times = []
-            for k in range(max(1, iters // 2)):
+            for k in range(iters):
                 t = time.perf_counter()
                 goals = p.sample_goals(x0, seed=k)
                 times.append(time.perf_counter() - t)
@@ -153,9 +161,17 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2, help="torch intra-op threads (machine has 2 cores)")
     ap.add_argument("--iters", type=int, default=5, help="timed iterations per measurement")
     ap.add_argument("--out", default=None, help="also write the JSON summary to this file")
+    ap.add_argument("--parts", default="vqvae,pixelcnn", help="comma-separated subset of: vqvae, pixelcnn")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    res = {"threads": args.threads, "vqvae": bench_vqvae(args.iters), "pixelcnn": bench_pixelcnn(args.iters)}
+    load_before = os.getloadavg()
+    parts = set(args.parts.split(","))
+    res: dict = {"threads": args.threads}
+    if "vqvae" in parts:
+        res["vqvae"] = bench_vqvae(args.iters)
+    if "pixelcnn" in parts:
+        res["pixelcnn"] = bench_pixelcnn(args.iters)
+    res["loadavg_1min_before_after"] = [load_before[0], os.getloadavg()[0]]
     text = json.dumps(res, indent=2)
     print(text)
     if args.out:

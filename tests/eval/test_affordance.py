@@ -1,0 +1,121 @@
+"""Affordance metrics: precision/coverage arithmetic, reference samplers, NLL, grids, outcomes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from val_lerobot.eval.affordance import (
+    SceneOutcomes,
+    affordance_grid,
+    collect_scene_outcomes,
+    evaluate_affordances,
+    marginal_sampler,
+    nll_bits_per_code,
+    other_scenes_sampler,
+    precision_coverage,
+    reconstruction_mse,
+)
+from val_lerobot.policies.pixelcnn.configuration_pixelcnn import PixelCNNConfig
+from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
+from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
+from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+from val_lerobot.testing.model_fixtures import blob_images
+
+
+def _vqvae() -> VQVAEPolicy:
+    torch.manual_seed(0)
+    return VQVAEPolicy(VQVAEConfig(device="cpu", first_channels=16, hidden_channels=32, residual_channels=16)).eval()
+
+
+def test_precision_and_coverage_count_hits_within_eps():
+    outcomes = {"open": torch.tensor([[0.0, 0.0]]), "press": torch.tensor([[10.0, 0.0], [10.0, 5.0]])}
+    samples = torch.tensor([[0.5, 0.0], [10.0, 4.0], [50.0, 50.0], [3.0, 0.0]])
+    r = precision_coverage(samples, outcomes, eps=1.0)
+    assert r["precision"] == pytest.approx(0.5) and r["coverage"] == 1.0 and r["tasks_hit"] == ["open", "press"]
+    r = precision_coverage(samples[:1], outcomes, eps=1.0)
+    assert r["precision"] == 1.0 and r["coverage"] == 0.5 and r["tasks_hit"] == ["open"]
+    assert math.isnan(precision_coverage(samples, {}, eps=1.0)["precision"])
+
+
+def test_reference_samplers():
+    vq = _vqvae()
+    codes = torch.full((5, 12, 12), 7)
+    codes[:, 0, 0] = 3
+    z = marginal_sampler(vq, codes)(torch.zeros(2, 3, 48, 48), 4, 0)
+    expected = codes[:1].expand(8, -1, -1)
+    assert z.shape == (8, 720) and torch.equal(z, vq.indices_to_latent(expected))
+    pool = {1: torch.zeros(3, 720), 2: torch.ones(3, 720), 3: 2 * torch.ones(3, 720)}
+    z = other_scenes_sampler(pool, [1, 2])(torch.zeros(2, 3, 48, 48), 50, 0)
+    assert z.shape == (100, 720)
+    assert (z[:50, 0] != 0).all() and (z[50:, 0] != 1).all()  # never the scene's own frames
+
+
+def test_evaluate_affordances_perfect_and_useless_samplers():
+    vq = _vqvae()
+    imgs = (blob_images(6, seed=2) * 255).round().to(torch.uint8).permute(0, 2, 3, 1).numpy()
+    scenes = [
+        SceneOutcomes(1, imgs[0], {"open": imgs[1:2], "press": imgs[2:3]}),
+        SceneOutcomes(2, imgs[3], {"lift": imgs[4:6]}),
+    ]
+    targets = [vq.encode(torch.from_numpy(imgs[[1, 2]]).permute(0, 3, 1, 2).float() / 255),
+               vq.encode(torch.from_numpy(imgs[[4, 5]]).permute(0, 3, 1, 2).float() / 255)]
+
+    def perfect(x0, k, seed):
+        return torch.cat([t.repeat(k // 2, 1) for t in targets])
+
+    def useless(x0, k, seed):
+        return torch.full((x0.shape[0] * k, 720), 1e3)
+
+    rep = evaluate_affordances(scenes, {"perfect": perfect, "useless": useless}, vq, k=4, eps=1e-3)
+    assert rep["models"]["perfect"]["precision"] == 1.0 and rep["models"]["perfect"]["coverage"] == 1.0
+    assert rep["models"]["useless"]["precision"] == 0.0 and rep["models"]["useless"]["coverage"] == 0.0
+    assert [r["scene_seed"] for r in rep["models"]["perfect"]["per_scene"]] == [1, 2]
+
+
+def test_nll_of_a_uniform_model_is_log2_of_the_codebook():
+    p = PixelCNNPolicy(PixelCNNConfig(device="cpu", channels=16, num_layers=2, head_channels=16))
+    torch.nn.init.zeros_(p.model.head[2].weight)
+    torch.nn.init.zeros_(p.model.head[2].bias)
+    c = torch.randint(0, 512, (3, 12, 12))
+    assert nll_bits_per_code(p, c, c) == pytest.approx(9.0, abs=1e-5)
+
+
+def test_reconstruction_mse_and_grid(tmp_path):
+    from PIL import Image
+
+    vq = _vqvae()
+    imgs = (blob_images(3) * 255).round().to(torch.uint8).permute(0, 2, 3, 1).numpy()
+    mse = reconstruction_mse(vq, imgs)
+    manual = float(((vq.reconstruct(torch.from_numpy(imgs).permute(0, 3, 1, 2).float() / 255)
+                     - torch.from_numpy(imgs).permute(0, 3, 1, 2).float() / 255) ** 2).mean())
+    assert mse == pytest.approx(manual, rel=1e-5)
+    blocks = {"a": np.stack([imgs[:2]] * 3), "b": np.stack([imgs[:1]] * 3)}
+    path = affordance_grid(imgs, blocks, tmp_path / "grid.png", pad=2, scale=1)
+    w, h = Image.open(path).size
+    assert w == 3 * 50 + 2 and h == 4 * 50 + 2 * 3 * 2 + 2
+    assert not list(tmp_path.glob("*.tmp.png"))
+
+
+def test_expert_outcomes_of_a_heldout_scene():
+    import gymnasium as gym
+
+    import val_lerobot.sim  # noqa: F401  registers the env
+    from val_lerobot.constants import GYM_ENV_ID
+    from val_lerobot.sim.splits import HELDOUT_SEEDS
+
+    env = gym.make(GYM_ENV_ID, max_episode_steps=200)
+    try:
+        seed = HELDOUT_SEEDS.start + 3
+        (scene,) = collect_scene_outcomes(env, [seed])
+        _, info = env.reset(options={"scene_seed": seed})
+    finally:
+        env.close()
+    assert scene.scene_seed == seed and scene.initial_image.shape == (48, 48, 3)
+    assert scene.outcomes and set(scene.outcomes) <= set(info["tasks"])
+    for frames in scene.outcomes.values():
+        assert frames.shape[1:] == (48, 48, 3) and frames.dtype == np.uint8
+        assert not np.array_equal(frames[0], scene.initial_image)  # the task changed the scene
