@@ -288,7 +288,7 @@ class Sawyer(Robot):
         obs: dict[str, Any] = {STATE_NAMES[0]: float(p[0]), STATE_NAMES[1]: float(p[1]), STATE_NAMES[2]: float(p[2])}
         obs[STATE_NAMES[3]] = self._gripper_opening()
         for key, cam in self.cameras.items():
-            frame = cam.async_read()
+            frame = cam.read_latest()  # newest frame, no wait (TimeoutError if older than 0.5 s)
             if key == CAMERA:
                 frame = square_resize(frame, self.config.image_size)
             obs[key] = frame
