@@ -35,7 +35,7 @@ class SawyerConfig(RobotConfig):
     port: int = 9090
     """rosbridge websocket port (rosbridge_websocket.launch listens on 9090 by default)."""
     transport: str = "twisted"
-    """roslibpy transport: "twisted" (its default; the tested one) or "asyncio" (untested here; one per process)."""
+    """roslibpy transport: "twisted" (its default; the tested one) or "asyncio" (smoke-tested by hand only; one transport per process)."""
     topics: InteraTopics = field(default_factory=InteraTopics)
     """Intera topic names; change them only for a non-standard robot setup."""
     connect_timeout_s: float = 5.0
