@@ -99,3 +99,34 @@ def test_video_mode_opens_with_pyav(tmp_path):
     img = item[K.OBS_IMAGE].permute(1, 2, 0).numpy() * 255
     assert img.shape == (48, 48, 3)
     assert np.abs(img - ref.images[5]).mean() < 80  # lossy, but the same picture (noise frames are the worst case)
+
+
+def test_play_and_expert_episodes_in_the_sawyer_scene(tmp_path):
+    from val_lerobot.sim.play import PlayPolicy
+    from val_lerobot.sim.state import ENV_STATE_NAMES
+
+    base = {"max_steps": 8, "workers": 2, "repo_id": "local/play"}
+    play = collect(parse_args(CollectConfig, [f"{k}={v}" for k, v in {**base, "num_episodes": 2, "root": tmp_path / "play"}.items()]), progress=False)
+    ds = _open(play.root)
+    assert ds.features[K.OBS_ENV_STATE]["names"] == ENV_STATE_NAMES
+    assert list(ds.meta.tasks.index) == ["play"] and ds.num_episodes == 2
+    env = gym.make(K.GYM_ENV_ID, image_size=48)
+    policy = PlayPolicy(env.unwrapped, seed=policy_seed(0, 1))
+    ref = rollout(env, policy, min(8, policy.episode_length), 1)
+    lo = ds.meta.episodes[1]["dataset_from_index"]
+    for t in (0, ref.num_steps):
+        img = (ds[lo + t][K.OBS_IMAGE].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+        np.testing.assert_array_equal(img, ref.images[t])
+
+    expert = collect(parse_args(CollectConfig, [f"{k}={v}" for k, v in {**base, "num_episodes": 3, "root": tmp_path / "exp", "policy": "expert:open_drawer"}.items()]), progress=False)
+    ds = _open(expert.root)
+    seeds = [int(ds[ep["dataset_from_index"]][K.SCENE_SEED]) for ep in ds.meta.episodes]
+    assert seeds == sorted(seeds) and len(set(seeds)) == 3
+    for seed in seeds:  # only scenes that afford the task
+        _, info = env.reset(options={"scene_seed": seed})
+        assert "open_drawer" in info["tasks"]
+    skipped = [s for s in range(seeds[-1]) if s not in seeds]
+    for seed in skipped:
+        _, info = env.reset(options={"scene_seed": seed})
+        assert "open_drawer" not in info["tasks"]
+    assert list(ds.meta.tasks.index) == ["expert:open_drawer"]

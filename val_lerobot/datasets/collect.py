@@ -50,7 +50,7 @@ class CollectConfig:
     seed: int = 0
     """Base seed of the policies' randomness; the policy of each episode is seeded from (seed, scene seed)."""
     max_steps: int = 75
-    """Control steps per episode at most (the episode has max_steps + 1 frames)."""
+    """Control steps per episode at most (T steps give T + 1 frames); the play policy draws its own length in 50..75 within this cap."""
     repo_id: str = "local/val_play"
     """Dataset repo id (as LeRobotDataset(repo_id, root=...) takes it)."""
     root: Path | None = None
@@ -189,10 +189,7 @@ def make_policy(name: str, env: Any, seed: int, noise: float | None):
     if name.startswith("expert:"):
         from val_lerobot.sim.experts import make_expert
 
-        expert = make_expert(name.split(":", 1)[1], env, seed)
-        if noise is not None and hasattr(expert, "noise"):
-            expert.noise = noise
-        return expert
+        return make_expert(name.split(":", 1)[1], env, seed, **kwargs)
     raise ArgsError(f"unknown policy {name!r}")
 
 
@@ -253,7 +250,9 @@ def _worker_episode(state: _WorkerState, scene_seed: int) -> Any:
         if cfg.policy.split(":", 1)[1] not in info.get("tasks", []):
             return None
     policy = make_policy(cfg.policy, env, policy_seed(cfg.seed, scene_seed), cfg.noise)
-    episode = rollout(env, policy, cfg.max_steps, scene_seed)
+    # The play policy draws its own episode length (50-75 steps); max_steps caps it.
+    steps = min(cfg.max_steps, getattr(policy, "episode_length", cfg.max_steps))
+    episode = rollout(env, policy, steps, scene_seed)
     cols = episode_columns(episode, split_of(scene_seed), state.features)
     return pack_episode(cols, state.features, episode_label(cfg.policy), FPS)
 
@@ -320,9 +319,9 @@ def prepare_root(cfg: CollectConfig, root: Path, manifest: dict) -> str:
 # --------------------------------------------------------------------------- the collection loop
 
 
-WORKER_PRELOAD = ["numpy", "pyarrow", "PIL.Image", "gymnasium", "lerobot.datasets.compute_stats", "val_lerobot.datasets.writer", "val_lerobot.datasets.collect", "val_lerobot.rollout"]
-"""Modules the forkserver imports once, so that each worker starts in milliseconds (LeRobot
-pulls in torch: seconds per process on this CPU). MuJoCo and EGL start only in the worker."""
+WORKER_PRELOAD = ["numpy", "pyarrow", "PIL.Image", "gymnasium", "val_lerobot.datasets.writer", "val_lerobot.datasets.collect", "val_lerobot.rollout"]
+"""Modules the forkserver imports once, so that each worker starts in milliseconds. Workers never
+import LeRobot (torch: seconds per process on this CPU); MuJoCo and EGL start in each worker."""
 
 
 def worker_context() -> Any:
@@ -360,7 +359,7 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
         import lerobot.datasets.compute_stats  # noqa: F401  (slow import, overlapped with the workers' start)
 
         features = workers.wait_ready()["features"]
-        log.info("workers ready after %.1f s", time.perf_counter() - t0)
+        log.info("ready to collect after %.1f s (imports, worker start)", time.perf_counter() - t0)
         if mode == "create":
             root.parent.mkdir(parents=True, exist_ok=True)
             writer = DatasetWriter.create(root, features, FPS, robot_type=ROBOT_TYPE)

@@ -29,7 +29,6 @@ import json
 import logging
 import os
 import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +38,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from val_lerobot.datasets.stats import episode_stats
 from val_lerobot.errors import UserError
 
 log = logging.getLogger(__name__)
@@ -78,37 +78,21 @@ def _png_bytes(frame: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
-def _image_stats(frames: np.ndarray) -> dict[str, np.ndarray]:
-    """LeRobot's image stats: per channel, on its standard frame subsample, scaled to [0, 1]."""
-    from lerobot.datasets.compute_stats import get_feature_stats, sample_indices
-
-    sampled = frames[sample_indices(len(frames))].transpose(0, 3, 1, 2)  # (S, H, W, C) -> (S, C, H, W)
-    stats = get_feature_stats(sampled, axis=(0, 2, 3), keepdims=True)
-    return {k: v if k == "count" else np.squeeze(v / 255.0, axis=0) for k, v in stats.items()}
-
-
 def _encode_mp4(frames: np.ndarray, fps: int, vcodec: str) -> bytes:
-    from PIL import Image
-    from lerobot.datasets.video_utils import encode_video_frames
+    """An mp4 of the frames (yuv420p, a keyframe every 2 frames and crf 30, as LeRobot encodes)."""
+    import av
 
-    with tempfile.TemporaryDirectory(prefix="val_collect_video_") as tmp:
-        tmp_dir = Path(tmp)
-        for i, frame in enumerate(frames):
-            Image.fromarray(frame).save(tmp_dir / f"frame-{i:06d}.png", compress_level=1)
-        out = tmp_dir / "episode.mp4"
-        encode_video_frames(tmp_dir, out, fps, vcodec=vcodec, overwrite=True)
-        return out.read_bytes()
-
-
-def _numeric_stats(columns: dict[str, np.ndarray], features: dict[str, dict]) -> dict[str, dict[str, np.ndarray]]:
-    """LeRobot's per-episode stats of numeric columns (its bool histograms warn harmlessly)."""
-    import warnings
-
-    from lerobot.datasets.compute_stats import compute_episode_stats
-
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Converting input from bool", category=RuntimeWarning)
-        return compute_episode_stats(columns, features)
+    buf = io.BytesIO()
+    with av.open(buf, "w", format="mp4") as out:
+        stream = out.add_stream(vcodec, rate=fps, options={"g": "2", "crf": "30"})
+        stream.pix_fmt = "yuv420p"
+        stream.height, stream.width = frames.shape[1:3]
+        for frame in frames:
+            for packet in stream.encode(av.VideoFrame.from_ndarray(frame, format="rgb24")):
+                out.mux(packet)
+        for packet in stream.encode():
+            out.mux(packet)
+    return buf.getvalue()
 
 
 def pack_episode(
@@ -117,24 +101,18 @@ def pack_episode(
     """Encode images (PNG) or videos (mp4) and compute stats of one episode's frame columns."""
     length = len(next(iter(columns.values())))
     packed: dict[str, Any] = {}
-    numeric: dict[str, np.ndarray] = {}
-    stats: dict[str, dict[str, np.ndarray]] = {}
     videos: dict[str, bytes] = {}
     for key, col in columns.items():
-        dtype = features[key]["dtype"]
         if len(col) != length:
             raise UserError(f"feature '{key}' has {len(col)} frames; expected {length} like the others")
+        dtype = features[key]["dtype"]
         if dtype == "image":
             packed[key] = [_png_bytes(f) for f in col]
-            stats[key] = _image_stats(col)
         elif dtype == "video":
             videos[key] = _encode_mp4(col, fps, vcodec)
-            stats[key] = _image_stats(col)
         else:
             packed[key] = col
-            numeric[key] = col
-    stats.update(_numeric_stats(numeric, features))
-    return PackedEpisode(length=length, task=task, columns=packed, stats=stats, videos=videos)
+    return PackedEpisode(length=length, task=task, columns=packed, stats=episode_stats(columns, features), videos=videos)
 
 
 # --------------------------------------------------------------------------- atomic files
@@ -410,7 +388,7 @@ class DatasetWriter:
                 "task_index": np.full(n, task_index, dtype=np.int64),
             }
             ep_stats = dict(episode.stats)
-            ep_stats.update(_numeric_stats(default_cols, self.features))
+            ep_stats.update(episode_stats(default_cols, self.features))
             ep_table = self._episode_table(episode, default_cols)
 
             # A new file when the current one would grow past the size cap (LeRobot's rule).
