@@ -119,3 +119,30 @@ def test_expert_outcomes_of_a_heldout_scene():
     for frames in scene.outcomes.values():
         assert frames.shape[1:] == (48, 48, 3) and frames.dtype == np.uint8
         assert not np.array_equal(frames[0], scene.initial_image)  # the task changed the scene
+
+
+def test_one_command_writes_the_report_and_grids(tmp_path, capsys):
+    import json
+
+    from val_lerobot.cli.eval_affordance import main
+    from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig
+    from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy
+
+    vq = _vqvae()
+    vq.save_pretrained(tmp_path / "vq")
+    pc = PixelCNNPolicy(PixelCNNConfig(device="cpu", vqvae_path=str(tmp_path / "vq"), channels=16, num_layers=2,
+                                       head_channels=16))
+    pc.save_pretrained(tmp_path / "pc")
+    CCVAEPolicy(CCVAEConfig(device="cpu", channels=(8, 8, 8))).save_pretrained(tmp_path / "cc")
+    rc = main([f"vqvae={tmp_path / 'vq'}", f"pixelcnn={tmp_path / 'pc'}", f"ccvae={tmp_path / 'cc'}",
+               f"out_dir={tmp_path / 'out'}", "heldout_scenes=2", "train_scenes=1", "k=4", "show=2"])
+    assert rc == 0
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert set(report["affordance"]["models"]) == {"val_pixelcnn", "ccrig_ccvae", "ref_marginal_codes", "ref_other_scenes"}
+    for m in report["affordance"]["models"].values():
+        assert 0 <= m["precision"] <= 1 and 0 <= m["coverage"] <= 1 and len(m["per_scene"]) >= 1
+    assert report["vqvae"]["recon_mse_heldout_scenes_heldout_objects"] > 0
+    assert report["pixelcnn"]["test_nll_bits_per_code"] > 0
+    assert (tmp_path / "out" / "affordance_grid.png").is_file() and (tmp_path / "out" / "reconstruction_grid.png").is_file()
+    assert "precision" in capsys.readouterr().out
+    assert main([f"vqvae={tmp_path / 'nothing'}", f"out_dir={tmp_path / 'o2'}"]) == 2  # clear error, exit 2

@@ -137,14 +137,26 @@ def other_scenes_sampler(pool: dict[int, Tensor], scene_of_row: list[int]) -> Sa
 
 # ----------------------------------------------------------------------------- metrics
 def evaluate_affordances(
-    scenes: list[SceneOutcomes], samplers: dict[str, Sampler], vqvae, k: int = 32, eps: float = 4.0, seed: int = 0
+    scenes: list[SceneOutcomes],
+    samplers: dict[str, Sampler],
+    vqvae,
+    k: int = 32,
+    eps: float = 4.0,
+    seed: int = 0,
+    keep_samples: dict[str, Tensor] | None = None,
 ) -> dict:
-    """Precision and coverage per sampler, mean over scenes and per scene."""
+    """Precision and coverage per sampler, mean over scenes and per scene.
+
+    `keep_samples`, if given, receives each sampler's goal latents (S*K, D) (for the grids).
+    """
     x0 = to_tensor(np.stack([s.initial_image for s in scenes]))
     outcome_z = [{t: vqvae.encode(to_tensor(f)) for t, f in s.outcomes.items()} for s in scenes]
     report: dict = {"k": k, "eps": eps, "scenes": [s.scene_seed for s in scenes], "models": {}}
     for name, sampler in samplers.items():
-        z = sampler(x0, k, seed).view(len(scenes), k, -1)
+        z_flat = sampler(x0, k, seed)
+        if keep_samples is not None:
+            keep_samples[name] = z_flat
+        z = z_flat.view(len(scenes), k, -1)
         per_scene = [precision_coverage(z[i], outcome_z[i], eps) | {"scene_seed": s.scene_seed}
                      for i, s in enumerate(scenes)]
         valid = [r for r in per_scene if not math.isnan(r["precision"])]

@@ -1,0 +1,27 @@
+"""`python -m val_lerobot.cli.eval_affordance key=value ...`: representation and affordance metrics."""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+from val_lerobot.cli.args import run_cli
+from val_lerobot.eval.affordance_report import AffordanceEvalConfig, run_affordance_eval
+
+
+def _run(cfg: AffordanceEvalConfig) -> None:
+    report = run_affordance_eval(cfg)
+    for name, m in report["affordance"]["models"].items():
+        print(f"{name:22s} precision {m['precision']:.3f}  coverage {m['coverage']:.3f}")
+    print(f"report: {cfg.out_dir}/report.json")
+
+
+def main(argv: list[str] | None = None) -> int:
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(message)s")
+    return run_cli(AffordanceEvalConfig, _run, argv, prog="val-eval-affordance",
+                   description="VQ-VAE reconstruction, PixelCNN NLL and affordance precision/coverage "
+                               "on held-out scenes, with PNG grids.")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
