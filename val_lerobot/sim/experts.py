@@ -4,8 +4,9 @@
 `act(obs, info)` once per step) that carries out one task of `sim/tasks.py` by reading
 `env.unwrapped.privileged()`. Each expert finishes its script well inside
 EXPERT_EPISODE_STEPS, returns the open hand to the reset pose (except lift_object, which keeps
-the object up) and then holds still, so the last frame of its episode is a clean goal image. `expert_goal(env, task, scene_seed, seed)` rolls one out and returns that frame, the
-final environment state and whether the task's predicate holds there.
+the object up) and then holds still, so the last frame of its episode is a clean goal image.
+`expert_goal(env, task, scene_seed, seed)` rolls one out and returns that frame, the final
+environment state and whether the task's predicate holds there.
 
 Experts exist to specify tasks (goal images for evaluation) and to make prior data; no
 learner ever sees their privileged inputs.
@@ -135,12 +136,12 @@ class PlaceInBoxExpert(ScriptedPolicy):
 
 def _open_drawer_name(p) -> str | None:
     """The open drawer to put the object in: the one open wider (the handle drawer on ties)."""
-    best, best_opening = None, DRAWER_OPEN - 1e-6
-    for name in ("handle_drawer", "button_drawer"):
-        if getattr(p, f"{name}_present") and getattr(p, f"{name}_opening") >= best_opening:
-            if best is None or getattr(p, f"{name}_opening") > best_opening:
-                best, best_opening = name, getattr(p, f"{name}_opening")
-    return best
+    open_drawers = [
+        (getattr(p, f"{name}_opening"), -k, name)
+        for k, name in enumerate(("handle_drawer", "button_drawer"))
+        if getattr(p, f"{name}_present") and getattr(p, f"{name}_opening") >= DRAWER_OPEN
+    ]
+    return max(open_drawers)[2] if open_drawers else None
 
 
 class PlaceInDrawerExpert(ScriptedPolicy):
