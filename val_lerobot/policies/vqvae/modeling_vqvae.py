@@ -93,13 +93,20 @@ class VectorQuantizer(nn.Module):
         self.codebook = nn.Embedding(num_embeddings, embedding_dim)
         self.codebook.weight.data.uniform_(-1.0 / num_embeddings, 1.0 / num_embeddings)
 
-    def indices(self, z_e: Tensor) -> Tensor:
-        """(B, D, H, W) -> (B, H, W) int64 index of the nearest code (squared L2)."""
+    def indices(self, z_e: Tensor, chunk: int = 512) -> Tensor:
+        """(B, D, H, W) -> (B, H, W) int64 index of the nearest code (squared L2).
+
+        argmin_k ||z - e_k||^2 = argmin_k (||e_k||^2 - 2 z.e_k): one addmm per chunk of rows,
+        the (rows, K) distance block kept small enough to stay in cache.
+        """
         B, D, H, W = z_e.shape
         flat = z_e.permute(0, 2, 3, 1).reshape(-1, D).float()  # (B*H*W, D)
         e = self.codebook.weight.float()  # (K, D)
-        dist = flat.pow(2).sum(1, keepdim=True) - 2 * flat @ e.t() + e.pow(2).sum(1)[None]  # (BHW, K)
-        return dist.argmin(1).view(B, H, W)
+        e_sq, e_t = e.pow(2).sum(1), e.t()
+        out = torch.empty(flat.shape[0], dtype=torch.long, device=flat.device)
+        for i in range(0, flat.shape[0], chunk):
+            out[i : i + chunk] = torch.addmm(e_sq, flat[i : i + chunk], e_t, alpha=-2).argmin(1)
+        return out.view(B, H, W)
 
     def lookup(self, indices: Tensor) -> Tensor:
         """(B, H, W) int64 -> (B, D, H, W) code vectors."""
