@@ -18,6 +18,7 @@ class CCVAEConfig(PreTrainedConfig):
 
     Trained on the same (x_0, x_t) pairs as the PixelCNN (same delta-index trick under
     lerobot-train). Goals for a scene: z ~ N(0, I) decoded with the scene's context c(x_0).
+    Note: the layer sizes, beta and the context term weight are ours (docs/paper_deviations.md).
     """
 
     image_key: str = OBS_IMAGE

@@ -78,6 +78,7 @@ class ConditionalGatedPixelCNN(nn.Module):
             GatedMaskedLayer(channels, first_kernel if i == 0 else kernel, mask_a=i == 0, residual=i > 0)
             for i in range(num_layers)
         )
+        # Note: one Linear(720, 2C) per layer (stacked), not one shared bias (docs/paper_deviations.md).
         n_cond = num_layers * 2 * channels
         if conditioning == "global":  # Linear(720, 2C) per layer, stacked into one matmul
             self.cond = nn.Linear(code_dim * grid_size * grid_size, n_cond)

@@ -75,7 +75,7 @@ def random_resized_crop(
 ) -> Tensor:
     """Per-sample crop of area fraction `scale` and aspect `ratio`, resized back to (H, W).
 
-    Bilinear resampling with one `grid_sample` call. The crops are >= 90% of the image, so
+    Note: bilinear resampling with one `grid_sample` call, no antialias filter (docs/paper_deviations.md). The crops are >= 90% of the image, so
     resizing them back up needs no antialiasing filter.
     """
     B, _, H, W = x.shape

@@ -135,6 +135,7 @@ class VQVAE(nn.Module):
 
     def encode_continuous(self, x: Tensor) -> Tensor:
         """Pre-quantization z_e: (B, 3, S, S) in [0, 1] -> (B, D, G, G)."""
+        # Note: inputs centred to [-0.5, 0.5] (docs/paper_deviations.md).
         # channels-last activations: oneDNN's fast conv layout on CPU (same values)
         return self.encoder((x - 0.5).contiguous(memory_format=torch.channels_last))
 
