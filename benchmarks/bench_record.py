@@ -1,10 +1,12 @@
 """val-record timing: does the scripted teleop keep the requested rate, and what does writing cost?
 
-    .venv/bin/python benchmarks/bench_record.py [--seconds 12] [--episodes 2] [--policy play] [--out FILE.json]
+    .venv/bin/python benchmarks/bench_record.py [--seconds 12] [--episodes 2] [--policy play] [--runs 5:off,30:off,30:save] [--out FILE.json]
 
 Records --episodes episodes of --seconds each with the scripted teleoperator in the simulator,
 at 5 Hz and at 30 Hz (live view off), and once more at 30 Hz with the live view saved to an
-.rrd (the headless default), through the same `record()` that val-record calls. Per run:
+.rrd (the headless default), through the same `record()` that val-record calls; then the same
+three with realtime=true (SCHED_FIFO; needs root or CAP_SYS_NICE, else they run at normal
+priority and say so in the log). Per run:
   - achieved rate and tick-interval jitter (std and max deviation of the intervals between tick
     starts, in % of the control period; targets: rate within 1%, std jitter <= 5%);
   - per-frame dataset write cost inside the loop (frame assembly + buffering), and separately the
@@ -30,11 +32,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 
-def run(fps: int, seconds: float, episodes: int, policy: str, view: str, work: Path) -> dict:
+def run(fps: int, seconds: float, episodes: int, policy: str, view: str, work: Path, realtime: bool = False) -> dict:
     from val_lerobot.record import RecordConfig, record
     from val_lerobot.record.config import DatasetOptions, DeviceChoice, ViewOptions
 
-    root = work / f"ds_{fps}hz_{view}"
+    root = work / f"ds_{fps}hz_{view}{'_rt' if realtime else ''}"
     cfg = RecordConfig(
         robot=DeviceChoice("val_sim_sawyer"),
         teleop=DeviceChoice("val_scripted"),
@@ -42,6 +44,7 @@ def run(fps: int, seconds: float, episodes: int, policy: str, view: str, work: P
         view=ViewOptions(mode=view, path=work / f"{root.name}.rrd"),
         progress=False,
         keys=False,
+        realtime=realtime,
     )
     summary = record(cfg, {}, {"policy": policy})
     per_ep = summary.timing
@@ -53,6 +56,7 @@ def run(fps: int, seconds: float, episodes: int, policy: str, view: str, work: P
     return {
         "fps_target": fps,
         "view": view,
+        "realtime": realtime,
         "episodes": len(per_ep),
         "ticks_per_episode": frames,
         "fps_achieved": mean("fps_achieved"),
@@ -74,16 +78,20 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=12.0, help="episode length in seconds")
     ap.add_argument("--episodes", type=int, default=2, help="episodes per run")
     ap.add_argument("--policy", default="play", help="scripted policy: play, random or a task name")
+    ap.add_argument(
+        "--runs",
+        default="5:off,30:off,30:save,5:off:rt,30:off:rt,30:save:rt",
+        help="comma-separated rate:view[:rt] runs (view off|save; rt = realtime=true, SCHED_FIFO)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = ap.parse_args()
 
     work = Path(tempfile.mkdtemp(prefix="bench_record_"))
     try:
-        results = [
-            run(5, args.seconds, args.episodes, args.policy, "off", work),
-            run(30, args.seconds, args.episodes, args.policy, "off", work),
-            run(30, args.seconds, args.episodes, args.policy, "save", work),
-        ]
+        results = []
+        for spec in args.runs.split(","):
+            rate, view, *rt = spec.split(":")
+            results.append(run(int(rate), args.seconds, args.episodes, args.policy, view, work, realtime=rt == ["rt"]))
     finally:
         shutil.rmtree(work, ignore_errors=True)
     report = {
@@ -91,11 +99,11 @@ def main() -> None:
         "when": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "runs": results,
     }
-    print("| rate | view | achieved Hz | jitter std / max (% of period) | missed | write/frame ms (% period) | live view/frame ms (% period) | tick work % | commit ms/frame |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| rate | view | priority | achieved Hz | jitter std / max (% of period) | missed | write/frame ms (% period) | live view/frame ms (% period) | tick work % | commit ms/frame |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         print(
-            f"| {r['fps_target']} Hz | {r['view']} | {r['fps_achieved']:.3f} | {r['jitter_std_pct']:.2f} / {r['jitter_max_pct']:.1f} "
+            f"| {r['fps_target']} Hz | {r['view']} | {'SCHED_FIFO' if r['realtime'] else 'normal'} | {r['fps_achieved']:.3f} | {r['jitter_std_pct']:.2f} / {r['jitter_max_pct']:.1f} "
             f"| {r['missed_ticks']} | {r['write_mean_ms']:.3f} ({r['write_mean_pct']:.2f}%) "
             f"| {r['view_mean_ms']:.3f} ({r['view_mean_pct']:.2f}%) | {r['work_mean_pct']:.1f} "
             f"| {r['commit_ms_per_frame']:.2f} |"

@@ -211,8 +211,10 @@ def test_expert_teleop_opens_the_drawer_and_the_goal_image_holds_the_result(tmp_
 
     root = tmp_path / "ds"
     rc = main([f"dataset.root={root}", "teleop.policy=open_drawer", "scene.seed=0", "dataset.fps=100",
-               "dataset.episode_time_s=0.6", "dataset.num_episodes=1", "goal_image=true", "view.mode=off", "progress=false"])
+               "dataset.episode_time_s=0.6", "dataset.num_episodes=1", "goal_image=true", "view.mode=off", "progress=false",
+               "realtime=true"])
     assert rc == 0, capsys.readouterr().err
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER  # the real-time scheduler was only for the session
     ds = _load(root)
     opening = _column(ds, OBS_ENV_STATE)[:, IDX["handle_drawer_opening"]]
     assert opening[0] < 0.01 and opening[-1] > 0.065  # the expert opened the drawer (task threshold 0.065 m)

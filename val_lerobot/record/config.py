@@ -75,6 +75,9 @@ class RecordConfig:
     folder: a goal image for evaluation (e.g. on the real robot later)."""
     progress: bool = True
     """Show a progress line per episode."""
+    realtime: bool = False
+    """Run the control loop under the real-time scheduler (Linux SCHED_FIFO; needs root or
+    CAP_SYS_NICE) so that other busy processes cannot delay its ticks; falls back with a warning."""
 
     def __post_init__(self) -> None:
         d = self.dataset

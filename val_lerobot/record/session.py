@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import signal
 import time
 from dataclasses import dataclass, field
@@ -90,6 +91,32 @@ class _Signals:
     def __exit__(self, *exc) -> None:
         for sig, old in self._old.items():
             signal.signal(sig, old)
+
+
+class _RealtimePriority:
+    """SCHED_FIFO for the calling thread while recording (restored after); a warning if not allowed."""
+
+    PRIORITY = 10
+    """Low among real-time priorities (1-99): above every normal process, below kernel threads."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled and hasattr(os, "sched_setscheduler")
+        self._old = None
+
+    def __enter__(self) -> "_RealtimePriority":
+        if self.enabled:
+            try:
+                self._old = (os.sched_getscheduler(0), os.sched_getparam(0))
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.PRIORITY))
+                log.info("control loop runs under SCHED_FIFO priority %d", self.PRIORITY)
+            except (PermissionError, OSError) as e:
+                self._old = None
+                log.warning("realtime=true: cannot switch to the real-time scheduler (%s); recording at normal priority", e)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._old is not None:
+            os.sched_setscheduler(0, self._old[0], self._old[1])
 
 
 # --------------------------------------------------------------------------- dataset checks
@@ -327,7 +354,7 @@ def record(cfg: RecordConfig, robot_options: dict[str, str] | None = None, teleo
     summary = RecordSummary(root=root)
     controls = EpisodeControls(teleop, cfg.keys)
     view = None
-    with _Signals() as signals:
+    with _Signals() as signals, _RealtimePriority(cfg.realtime):
         try:
             robot.connect()
             if schema.sim and hasattr(teleop, "attach"):
