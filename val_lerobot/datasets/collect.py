@@ -13,7 +13,9 @@ from __future__ import annotations
 import json
 import logging
 import multiprocessing as mp
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,6 +65,8 @@ class CollectConfig:
     """Store frames as mp4 video (lossy, needs pyav to decode) instead of lossless PNG images."""
     overwrite: bool = False
     """Delete an existing dataset at root (one collected with other options, or not by val-collect) and start again."""
+    commit_every_s: float = 1.0
+    """Commit finished episodes to disk at least this often (seconds). A SIGKILL loses at most the episodes finished within this time (never a committed one; Ctrl-C loses none); 0 commits every episode the moment it arrives, at ~20 ms of writer CPU each."""
     env_id: str = GYM_ENV_ID
     """Gymnasium id of the env (any env following the sim contract)."""
 
@@ -75,6 +79,8 @@ class CollectConfig:
             raise ArgsError(f"max_steps must be >= 1, got {self.max_steps}")
         if self.image_size < 8 or self.image_size > 1024:
             raise ArgsError(f"image_size must be in 8..1024, got {self.image_size}")
+        if not (0.0 <= self.commit_every_s <= 3600.0):
+            raise ArgsError(f"commit_every_s must be in [0, 3600], got {self.commit_every_s}")
         if self.noise is not None and not (0.0 <= self.noise <= 10.0):
             raise ArgsError(f"noise must be in [0, 10], got {self.noise}")
         if "/" not in self.repo_id or self.repo_id.startswith("/") or self.repo_id.endswith("/"):
@@ -93,8 +99,15 @@ class CollectResult:
     """Episodes this run added."""
     num_frames: int
     seconds: float
-    """Wall time of the collection loop (workers started to last commit)."""
+    """Wall time from starting the workers to the last commit."""
     new_frames: int = 0
+    """Frames this run added."""
+    loop_seconds: float = 0.0
+    """Wall time from workers ready (and the writer open) to the last commit."""
+    worker_cpu_seconds: float = 0.0
+    """CPU time the workers spent on the added episodes."""
+    parent_cpu_seconds: float = 0.0
+    """CPU time of this (writing) process from workers ready to the last commit."""
 
 
 # --------------------------------------------------------------------------- options
@@ -244,6 +257,7 @@ def _worker_episode(state: _WorkerState, scene_seed: int) -> Any:
     from val_lerobot.rollout import rollout
     from val_lerobot.sim.splits import split_of
 
+    cpu0 = time.process_time()
     cfg, env = state.cfg, state.env
     if cfg.policy.startswith("expert:"):
         _, info = env.reset(options={"scene_seed": scene_seed})
@@ -254,7 +268,9 @@ def _worker_episode(state: _WorkerState, scene_seed: int) -> Any:
     steps = min(cfg.max_steps, getattr(policy, "episode_length", cfg.max_steps))
     episode = rollout(env, policy, steps, scene_seed)
     cols = episode_columns(episode, split_of(scene_seed), state.features)
-    return pack_episode(cols, state.features, episode_label(cfg.policy), FPS)
+    packed = pack_episode(cols, state.features, episode_label(cfg.policy), FPS)
+    packed.cpu_seconds = time.process_time() - cpu0
+    return packed
 
 
 # --------------------------------------------------------------------------- the dataset folder
@@ -355,8 +371,9 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
     bar = None
     added = added_frames = 0
     workers = EpisodeWorkers(cfg.workers, _worker_init, (cfg,), _worker_episode, worker_context())
+    old_term = signal.signal(signal.SIGTERM, _stop_on_sigterm) if threading.current_thread() is threading.main_thread() else None
     try:
-        import lerobot.datasets.compute_stats  # noqa: F401  (slow import, overlapped with the workers' start)
+        import lerobot.datasets.utils  # noqa: F401,I001  (slow import: torch; overlapped with the workers' start)
 
         features = workers.wait_ready()["features"]
         log.info("ready to collect after %.1f s (imports, worker start)", time.perf_counter() - t0)
@@ -374,33 +391,43 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
                 )
         next_seed = seed_start if writer.num_episodes == 0 else _last_seed(writer) + 1
         seeds = split_range(cfg.split)
+        t_ready = time.perf_counter()
+        cpu_ready = time.process_time()
+        worker_cpu = 0.0
         bar = tqdm(
             total=cfg.num_episodes, initial=writer.num_episodes, desc=f"val-collect {root.name}",
             unit="ep", disable=not progress, file=sys.stderr,
         )
         depth = 2 * cfg.workers  # tasks in flight: keeps workers busy, bounds memory
+        pending: list = []  # finished episodes not committed yet (at most commit_every_s old)
+        last_commit = time.perf_counter()
         may_skip = cfg.policy.startswith("expert:")
         while writer.num_episodes < cfg.num_episodes:
-            missing = cfg.num_episodes - writer.num_episodes
+            missing = cfg.num_episodes - writer.num_episodes - len(pending)
             wanted = depth if may_skip else min(depth, missing)
             while len(workers.outstanding) < wanted and next_seed in seeds:
                 workers.submit(next_seed)
                 next_seed += 1
-            if not workers.outstanding:
+            if not workers.outstanding and not pending:
                 raise UserError(
                     f"ran out of scene seeds in split '{cfg.split}' after {writer.num_episodes} episodes "
                     f"(the last seed is {seeds.stop - 1})"
                 )
-            # Commit the next episode, and with it later ones that are already done (in order).
-            ready = [workers.next_result()[1]]
-            while workers.outstanding and len(ready) < missing and workers.ready():
-                ready.append(workers.next_result()[1])
-            ready = [p for p in ready if p is not None][:missing]
-            writer.append_many(ready)
-            added += len(ready)
-            added_frames += sum(p.length for p in ready)
-            bar.update(len(ready))
+            # Wait for the next episode in order, but not past the commit deadline.
+            wait = None if not pending else max(0.0, last_commit + cfg.commit_every_s - time.perf_counter())
+            got = workers.next_result(timeout=wait) if workers.outstanding else None
+            if got is not None and got[1] is not None:
+                pending.append(got[1])
+            due = time.perf_counter() - last_commit >= cfg.commit_every_s or not workers.outstanding
+            if pending and (due or writer.num_episodes + len(pending) >= cfg.num_episodes):
+                stats = _commit(writer, pending, bar)
+                added, added_frames, worker_cpu = added + stats[0], added_frames + stats[1], worker_cpu + stats[2]
+                pending = []
+                last_commit = time.perf_counter()
     except KeyboardInterrupt:
+        if writer is not None and pending:  # finished episodes are kept
+            stats = _commit(writer, pending, bar)
+            pending = []
         n = writer.num_episodes if writer is not None else 0
         print(
             f"\nval-collect: interrupted; {n} complete episodes are saved in {root}. "
@@ -410,9 +437,51 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
         raise
     finally:
         workers.close()
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
         if bar is not None:
             bar.close()
-    return CollectResult(root, writer.num_episodes, added, writer.num_frames, time.perf_counter() - t0, added_frames)
+    t_end = time.perf_counter()
+    return CollectResult(
+        root, writer.num_episodes, added, writer.num_frames, t_end - t0, added_frames, t_end - t_ready,
+        worker_cpu, time.process_time() - cpu_ready,
+    )
+
+
+class _DeferSignals:
+    """Hold SIGINT/SIGTERM during a commit, then raise KeyboardInterrupt if one came.
+
+    A commit is a sequence of renames; interrupting it halfway would leave the writer's memory
+    ahead of the disk. (SIGKILL cannot be deferred; the on-disk protocol covers it.)
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __enter__(self) -> "_DeferSignals":
+        self.caught: list[int] = []
+        self.old = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in self.SIGNALS:
+                self.old[sig] = signal.signal(sig, lambda signum, frame: self.caught.append(signum))
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler)
+        if self.caught and exc[0] is None:
+            raise KeyboardInterrupt
+
+
+def _stop_on_sigterm(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt  # `kill <pid>` stops a collection as cleanly as Ctrl-C
+
+
+def _commit(writer: Any, pending: list, bar: Any) -> tuple[int, int, float]:
+    """Commit finished episodes (uninterruptible); returns (episodes, frames, their worker CPU s)."""
+    with _DeferSignals():
+        writer.append_many(pending)
+    bar.update(len(pending))
+    return len(pending), sum(p.length for p in pending), sum(p.cpu_seconds for p in pending)
 
 
 def _last_seed(writer: Any) -> int:

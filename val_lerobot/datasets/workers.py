@@ -113,9 +113,9 @@ class EpisodeWorkers:
         for p in self.procs:
             p.start()
 
-    def _receive(self) -> None:
+    def _receive(self, timeout: float = POLL_S) -> None:
         try:
-            kind, ticket, payload = self.results.get(timeout=POLL_S)
+            kind, ticket, payload = self.results.get(timeout=max(timeout, 0.0))
         except queue.Empty:
             dead = [p for p in self.procs if p.exitcode is not None]
             if dead:
@@ -156,12 +156,22 @@ class EpisodeWorkers:
                 self._done[ticket] = payload
         return self._next in self._done
 
-    def next_result(self) -> tuple[Any, Any]:
-        """(task, result) of the oldest outstanding task, waiting for it if needed."""
+    def next_result(self, timeout: float | None = None) -> tuple[Any, Any] | None:
+        """(task, result) of the oldest outstanding task, waiting for it if needed.
+
+        With a timeout (seconds), None when it is not done by then.
+        """
         if not self.outstanding:
             raise RuntimeError("next_result() with no task outstanding")
+        deadline = None if timeout is None else time.monotonic() + timeout
         while self._next not in self._done:
-            self._receive()
+            if deadline is None:
+                self._receive()
+            else:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return None
+                self._receive(min(left, POLL_S))
         result = self._done.pop(self._next)
         self._next += 1
         return self.outstanding.popleft(), result

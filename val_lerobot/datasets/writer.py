@@ -43,8 +43,9 @@ from val_lerobot.errors import UserError
 
 log = logging.getLogger(__name__)
 
-DATA_FILE_MB = 20
-"""Default cap on one data parquet file; each commit rewrites the current file (<= this size)."""
+DATA_FILE_MB = 5
+"""Default cap on one data parquet file (MB). Each commit rewrites the current file whole, so
+the cap bounds that cost (LeRobot's default is 100 MB; 5 MB holds ~20-50 episodes here)."""
 VIDEO_CODEC = "h264"
 """Codec of video mode (libsvtav1, LeRobot's default, needs frames of at least 64 pixels)."""
 TMP_SUFFIX = ".tmp"
@@ -68,6 +69,8 @@ class PackedEpisode:
     """LeRobot per-episode stats of every feature except LeRobot's default ones."""
     videos: dict[str, bytes] = field(default_factory=dict)
     """Per video feature: the encoded mp4 of the episode."""
+    cpu_seconds: float = 0.0
+    """CPU time the worker spent on this episode (simulation, rendering, encoding, stats)."""
 
 
 def _png_bytes(frame: np.ndarray) -> bytes:
@@ -139,10 +142,10 @@ def write_json_atomic(path: Path, obj: Any) -> None:
     write_bytes_atomic(path, json.dumps(obj, indent=4, ensure_ascii=False).encode())
 
 
-def write_parquet_atomic(path: Path, table: pa.Table) -> None:
+def write_parquet_atomic(path: Path, table: pa.Table, **options: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _tmp_path(path)
-    pq.write_table(table, tmp, compression="snappy", use_dictionary=True)
+    pq.write_table(table, tmp, **{"compression": "snappy", "use_dictionary": True, **options})
     _replace(tmp, path)
 
 
@@ -175,6 +178,8 @@ class DatasetWriter:
         """Rows of the current (last) data file."""
         self._meta_rows: list[dict[str, Any]] = []
         """Episode-metadata rows of the current (last) metadata file."""
+        self._meta_table: pa.Table | None = None
+        """The same rows as a table (grown a row at a time: rebuilding it costs ms per commit)."""
         self._file_n = 0
         """Running number of the current data/metadata file (chunk and file index derive from it)."""
 
@@ -324,6 +329,11 @@ class DatasetWriter:
         self.tasks = new if self.tasks is None else pd.concat([self.tasks, new])
         return idx, True
 
+    def _meta_table_now(self) -> pa.Table:
+        if self._meta_table is None or self._meta_table.num_rows != len(self._meta_rows):
+            self._meta_table = pa.Table.from_pylist(self._meta_rows)
+        return self._meta_table
+
     def _write_current_files(self) -> None:
         chunk, file = _chunk_file(self._file_n, self.info["chunks_size"])
         write_parquet_atomic(
@@ -331,7 +341,8 @@ class DatasetWriter:
         )
         write_parquet_atomic(
             self.root / "meta" / "episodes" / f"chunk-{chunk:03d}" / f"file-{file:03d}.parquet",
-            pa.Table.from_pylist(self._meta_rows),
+            self._meta_table_now(),
+            write_statistics=False,  # ~140 columns: per-column statistics are most of the write time
         )
 
     def _episode_table(self, episode: PackedEpisode, default_cols: dict[str, np.ndarray]) -> pa.Table:
@@ -397,7 +408,7 @@ class DatasetWriter:
                 if cur_mb + ep_table.nbytes / 2**20 >= self.info["data_files_size_in_mb"]:
                     self._write_current_files()  # the full file, complete
                     self._file_n += 1
-                    self._data_table, self._meta_rows = None, []
+                    self._data_table, self._meta_rows, self._meta_table = None, [], None
             chunk, file = _chunk_file(self._file_n, chunks_size)
 
             row: dict[str, Any] = {
@@ -425,6 +436,11 @@ class DatasetWriter:
 
             self._data_table = ep_table if self._data_table is None else pa.concat_tables([self._data_table, ep_table])
             self._meta_rows.append(row)
+            row_table = pa.Table.from_pylist([row])
+            if self._meta_table is not None and self._meta_table.schema.equals(row_table.schema):
+                self._meta_table = pa.concat_tables([self._meta_table, row_table]).combine_chunks()
+            else:
+                self._meta_table = None  # rebuilt from the rows when written
             stats = aggregate_stats([stats, ep_stats]) if stats is not None else ep_stats
             # Round-trip through what stats.json holds after each episode, so that the numbers
             # do not depend on grouping or on a resume reading stats.json back.
