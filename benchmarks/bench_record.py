@@ -34,12 +34,12 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 def run(fps: int, seconds: float, episodes: int, policy: str, view: str, work: Path, realtime: bool = False) -> dict:
     from val_lerobot.record import RecordConfig, record
-    from val_lerobot.record.config import DatasetOptions, DeviceChoice, ViewOptions
+    from val_lerobot.record.config import DatasetOptions, RobotChoice, TeleopChoice, ViewOptions
 
     root = work / f"ds_{fps}hz_{view}{'_rt' if realtime else ''}"
     cfg = RecordConfig(
-        robot=DeviceChoice("val_sim_sawyer"),
-        teleop=DeviceChoice("val_scripted"),
+        robot=RobotChoice("val_sim_sawyer"),
+        teleop=TeleopChoice("val_scripted"),
         dataset=DatasetOptions(root=root, num_episodes=episodes, fps=fps, episode_time_s=seconds),
         view=ViewOptions(mode=view, path=work / f"{root.name}.rrd"),
         progress=False,

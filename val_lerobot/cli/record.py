@@ -1,11 +1,14 @@
 """val-record: record teleoperated (or scripted) episodes into a LeRobotDataset v3.0.
 
+Examples:
     val-record dataset.root=data/play teleop.type=val_scripted teleop.policy=play dataset.num_episodes=10
     val-record dataset.root=data/kb teleop.type=val_keyboard dataset.fps=5 dataset.episode_time_s=30
     val-record robot.type=so101_follower robot.port=/dev/ttyACM0 teleop.type=val_spacemouse ...
 
 Options of the chosen robot and teleoperator are passed as robot.<key>=value and
-teleop.<key>=value (parsed by LeRobot's config parser, as lerobot-record does).
+teleop.<key>=value (decoded by LeRobot's config classes, as lerobot-record does).
+Keys while recording: Enter ends the episode, Backspace re-records it, q stops; Ctrl-C
+stops and discards the episode in progress. See docs/datasets.md, "Recording with a teleoperator".
 """
 
 from __future__ import annotations

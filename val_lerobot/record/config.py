@@ -11,11 +11,26 @@ from val_lerobot.errors import ArgsError
 
 
 @dataclass
-class DeviceChoice:
-    """A LeRobot device chosen by its registered type; its own options go as <group>.<option>=value."""
+class RobotChoice:
+    """A LeRobot robot chosen by its registered type; its own options go as robot.<option>=value."""
 
-    type: str = ""
-    """Registered config type (e.g. val_sim_sawyer, so101_follower, val_keyboard, val_scripted)."""
+    type: str = "val_sim_sawyer"
+    """Registered RobotConfig type: val_sim_sawyer (the simulator) or any installed LeRobot robot
+    (so101_follower, koch_follower, ...). Its options follow as robot.<key>=value, e.g.
+    robot.scene_seed=3, robot.image_size=48 for val_sim_sawyer."""
+
+
+@dataclass
+class TeleopChoice:
+    """A LeRobot teleoperator chosen by its registered type; its options go as teleop.<option>=value."""
+
+    type: str = "val_scripted"
+    """Registered TeleoperatorConfig type: val_scripted, val_keyboard, val_spacemouse, val_gamepad,
+    or any installed LeRobot teleoperator. Its options follow as teleop.<key>=value, e.g.
+    teleop.policy=play (val_scripted), teleop.deadzone=0.1 (val_spacemouse)."""
+
+
+DeviceChoice = RobotChoice | TeleopChoice
 
 
 @dataclass
@@ -58,9 +73,9 @@ class ViewOptions:
 
 @dataclass
 class RecordConfig:
-    robot: DeviceChoice = field(default_factory=lambda: DeviceChoice("val_sim_sawyer"))
+    robot: RobotChoice = field(default_factory=RobotChoice)
     """The robot (type and options)."""
-    teleop: DeviceChoice = field(default_factory=lambda: DeviceChoice("val_scripted"))
+    teleop: TeleopChoice = field(default_factory=TeleopChoice)
     """The teleoperator (type and options)."""
     dataset: DatasetOptions = field(default_factory=DatasetOptions)
     scene: SceneOptions = field(default_factory=SceneOptions)
