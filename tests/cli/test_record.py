@@ -221,3 +221,39 @@ def test_expert_teleop_opens_the_drawer_and_the_goal_image_holds_the_result(tmp_
     assert ds[0]["task"] == "expert:open_drawer"
     goal = json.loads((root / "goals" / "episode_000000.json").read_text())
     assert goal["environment_state"]["handle_drawer_opening"] == pytest.approx(opening[-1])
+
+
+def test_terminal_keys_control_episodes_of_any_teleop(tmp_path, capsys, monkeypatch):
+    """With a non-keyboard teleoperator, Enter / q typed in val-record's terminal end and stop episodes."""
+    root = tmp_path / "ds"
+    master, slave = pty.openpty()
+    stdin = open(os.ttyname(slave))
+    monkeypatch.setattr(sys, "stdin", stdin)
+    for var in ("DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(var, raising=False)
+
+    def person():
+        while not root.exists():
+            time.sleep(0.02)
+        time.sleep(0.4)
+        os.write(master, b"\r")  # end episode 0 early
+        while not (root / "meta" / "info.json").is_file():
+            time.sleep(0.02)
+        time.sleep(0.5)  # through the reset period into episode 1
+        os.write(master, b"q")
+
+    typist = threading.Thread(target=person, daemon=True)
+    typist.start()
+    try:
+        rc = main([f"dataset.root={root}", "teleop.policy=random", "dataset.num_episodes=3", "dataset.fps=20",
+                   "dataset.episode_time_s=20", "dataset.reset_time_s=0.2", "progress=false"])  # view.mode=auto
+    finally:
+        typist.join(timeout=10)
+        stdin.close()
+        os.close(master)
+        os.close(slave)
+    out = capsys.readouterr().out
+    assert rc == 0 and "2 episode(s) saved" in out and "ended: stop" in out, out
+    ep = _column(_load(root), "episode_index")[:, 0]
+    assert 0 < (ep == 0).sum() < 100 and 0 < (ep == 1).sum() < 100  # both ended by keys, not by the 20 s limit
+    assert (tmp_path / "ds.rrd").stat().st_size > 0  # no display: the live view was saved next to the dataset
