@@ -313,3 +313,22 @@ class LinearEncoder48:
 
     def encode(self, images):
         return torch.nn.functional.avg_pool2d(images.float(), 4).flatten(1).repeat(1, 2)[:, :720]
+
+
+def test_bf16_gradients_reach_every_parameter_and_match_fp32():
+    # Regression: a no_grad forward inside the same autocast region cached weight casts without
+    # autograd history, so under bf16 the policy trunk silently got no gradient at all.
+    torch.manual_seed(0)
+    policy = AWACPolicy(small_config(target_action="mean", q_max=None))
+    b = batch()
+    grads = {}
+    for bf16 in (False, True):
+        policy.config.bf16 = bf16
+        policy.zero_grad(set_to_none=True)
+        policy.loss_terms(b)[0].backward()
+        grads[bf16] = {n: p.grad for n, p in policy.named_parameters() if p.requires_grad}
+    for name, g32 in grads[False].items():
+        g16 = grads[True][name]
+        assert g16 is not None, f"{name} gets no gradient under bf16"
+        cos = torch.nn.functional.cosine_similarity(g32.flatten(), g16.flatten(), dim=0)
+        assert cos > 0.98, (name, float(cos))

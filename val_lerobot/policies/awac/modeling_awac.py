@@ -219,14 +219,16 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         z, z_next, z_g, a, r, d = self._transition(batch)
         s = self.state(z, z_g)  # (B, 2D)
         s_next = self.state(z_next, z_g)  # (B, 2D)
+        # --- Bellman target, no gradient ----------------------------------------------------------
+        # Note: its own autocast region. Autocast caches the bf16 copy of each weight for the region;
+        # a copy first made under no_grad has no autograd history, and the policy would get no gradient.
+        with torch.no_grad(), self.autocast():
+            mu_next, log_std_next = self.pi(s_next)
+            a_next = mu_next if c.target_action == "mean" else sample_gaussian(mu_next, log_std_next)
+            q1_next_target, q2_next_target = self.q_target(s_next, a_next)
+            min_q_next_target = torch.min(q1_next_target, q2_next_target)
+            y = bellman_target(r, d, min_q_next_target, c.discount)  # (B,)
         with self.autocast():
-            # --- Bellman target, no gradient ------------------------------------------------------
-            with torch.no_grad():
-                mu_next, log_std_next = self.pi(s_next)
-                a_next = mu_next if c.target_action == "mean" else sample_gaussian(mu_next, log_std_next)
-                q1_next_target, q2_next_target = self.q_target(s_next, a_next)
-                min_q_next_target = torch.min(q1_next_target, q2_next_target)
-                y = bellman_target(r, d, min_q_next_target, c.discount)  # (B,)
             # --- critic: both twins regress on y --------------------------------------------------
             s_features = self.q.obs_features(s)  # (B, 2H), shared with V(s) below
             q = self.q.from_features(s_features, a)  # (2, B)
