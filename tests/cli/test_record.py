@@ -85,6 +85,8 @@ def test_errors_are_one_line_exit_2_and_write_nothing(tmp_path, capsys):
     _assert_error(capsys, main([f"dataset.root={root}", "teleop.type=nope", *FAST]), "unknown teleop.type 'nope'", "val_keyboard")
     _assert_error(capsys, main([f"dataset.root={root}", "robot.image_size=abc", *FAST]), "robot", "image_size")
     _assert_error(capsys, main([f"dataset.root={root}", "teleop.policy=juggle", *BASE]), "unknown scripted policy 'juggle'")
+    # LeRobot's own gamepad teleoperator is found by type, but its actions are not this robot's
+    _assert_error(capsys, main([f"dataset.root={root}", "teleop.type=gamepad", *BASE]), "produces actions", "expects ['dx', 'dy', 'dz', 'gripper']")
     assert not root.exists()
     _assert_error(capsys, main([f"dataset.root={root}", "resume=true", "teleop.type=val_spacemouse", "teleop.vendor_id=65535", *BASE]), "SpaceMouse", "hidapi")
     assert not root.exists() or not any(root.iterdir())

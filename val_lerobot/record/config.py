@@ -30,9 +30,6 @@ class TeleopChoice:
     teleop.policy=play (val_scripted), teleop.deadzone=0.1 (val_spacemouse)."""
 
 
-DeviceChoice = RobotChoice | TeleopChoice
-
-
 @dataclass
 class DatasetOptions:
     root: Path = Path("data/recorded")

@@ -80,8 +80,8 @@ class _Signals:
         return self
 
     def _handle(self, signum, frame) -> None:
-        if self.requested:  # a second Ctrl-C while committing: let the default action happen later
-            log.warning("interrupt again: finishing the commit in progress first")
+        if self.requested:  # a second Ctrl-C: the loop may be stuck in a device call; stop right here
+            raise KeyboardInterrupt
         self.requested = True
 
     def check(self) -> None:
@@ -147,6 +147,21 @@ def check_resume_compatible(info: dict, root: Path, schema: FrameSchema, fps: in
             raise UserError(f"cannot resume {root}: this session records feature '{key}' that the dataset lacks")
         if have[key] != want[key]:
             raise UserError(f"cannot resume {root}: feature '{key}' is {have[key]} in the dataset but {want[key]} now")
+
+
+def check_action_features(robot, teleop) -> None:
+    """The teleoperator's action keys must be the robot's (no processor maps between them here)."""
+    try:
+        produced, expected = set(teleop.action_features), set(robot.action_features)
+    except Exception as e:  # noqa: BLE001 - some LeRobot teleoperators cannot describe their actions
+        log.warning("cannot compare the action features of %s and %s (%s)", teleop.name, robot.name, e)
+        return
+    if produced != expected:
+        raise UserError(
+            f"teleoperator {teleop.name!r} produces actions {sorted(produced)} but robot {robot.name!r} expects "
+            f"{sorted(expected)}; choose a teleoperator made for this robot (val_* teleoperators drive "
+            "end-effector robots such as val_sim_sawyer)"
+        )
 
 
 def _is_empty_dir(path: Path) -> bool:
@@ -348,6 +363,7 @@ class Recorder:
 def record(cfg: RecordConfig, robot_options: dict[str, str] | None = None, teleop_options: dict[str, str] | None = None) -> RecordSummary:
     """Record `cfg.dataset.num_episodes` episodes; see the module docstring for crash behaviour."""
     robot, teleop = make_devices(cfg.robot.type, dict(robot_options or {}), cfg.teleop.type, dict(teleop_options or {}))
+    check_action_features(robot, teleop)
     schema = FrameSchema(robot, video=cfg.dataset.video)
     open_writer = prepare_dataset(cfg, schema, robot.name)  # every check before anything is written
     root = Path(cfg.dataset.root)
@@ -367,7 +383,7 @@ def record(cfg: RecordConfig, robot_options: dict[str, str] | None = None, teleo
             controls.open()
             log.info("recording into %s (open it as %s); %s", root, local_repo_id(root), controls.help)
             Recorder(cfg, robot, teleop, schema, writer, controls, view, signals).run(summary)
-        except _Interrupt:
+        except (_Interrupt, KeyboardInterrupt):  # committed episodes are safe: commits are atomic
             summary.ended_by = "interrupted"
             log.warning("interrupted: the episode in progress was discarded; finished episodes are saved")
         finally:
