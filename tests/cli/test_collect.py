@@ -103,6 +103,15 @@ def test_rerun_of_a_complete_dataset_does_nothing(small, capsys):
     assert dataset_content(small) == before
 
 
+def test_a_folder_killed_before_its_first_episode_starts_again(small, tmp_path, capsys):
+    root = tmp_path / "early"
+    (root / "meta").mkdir(parents=True)
+    (root / "meta" / "val_collect.json").write_text((small / "meta" / "val_collect.json").read_text())
+    code, _, err = _run(fake_args(root, num_episodes=2), capsys)
+    assert code == 0, err
+    assert dataset_content(root) == dataset_content(small)
+
+
 def test_refuses_a_dataset_collected_with_other_options(small, capsys):
     code, _, err = _run(fake_args(small, num_episodes=2, seed_start=7), capsys)
     assert code == 2

@@ -314,18 +314,19 @@ def prepare_root(cfg: CollectConfig, root: Path, manifest: dict) -> str:
                     "pass overwrite=true to replace it, or choose another root"
                 )
             info_path = root / "meta" / "info.json"
-            done = json.loads(info_path.read_text())["total_episodes"] if info_path.is_file() else 0
+            try:
+                done = json.loads(info_path.read_text())["total_episodes"] if info_path.is_file() else 0
+            except (json.JSONDecodeError, KeyError) as e:
+                raise UserError(f"{info_path} is unreadable ({e}); pass overwrite=true to start {root} again") from e
             if done > cfg.num_episodes:
                 raise UserError(
                     f"dataset at {root} already holds {done} episodes, more than num_episodes={cfg.num_episodes}; "
                     "pass overwrite=true to replace it, or choose another root"
                 )
-            write_json_atomic(root / MANIFEST, manifest)  # records the (possibly larger) target
             if not info_path.is_file():  # killed before its first episode: start the folder again
-                for p in sorted(root.rglob("*"), reverse=True):
-                    if p != root / MANIFEST and p != root / "meta":
-                        p.unlink() if p.is_file() else p.rmdir()
+                remove_dataset(root)
                 return "create"
+            write_json_atomic(root / MANIFEST, manifest)  # records the (possibly larger) target
             return "done" if done == cfg.num_episodes else "resume"
     if root.exists():
         root.rmdir()

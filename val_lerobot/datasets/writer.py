@@ -363,8 +363,13 @@ class DatasetWriter:
             elif pa.types.is_fixed_size_list(fld.type):
                 values = pa.array(np.ascontiguousarray(col).reshape(-1), type=fld.type.value_type)
                 arrays.append(pa.FixedSizeListArray.from_arrays(values, type=fld.type))
-            else:
+            elif tuple(self.features[key]["shape"]) == (1,) or len(self.features[key]["shape"]) == 0:
                 arrays.append(pa.array(np.asarray(col).reshape(n), type=fld.type))
+            else:  # 2-D and larger features: let `datasets` encode its ArrayND extension type
+                import datasets
+
+                one = datasets.Features({key: self.hf_features[key]})
+                arrays.append(datasets.Dataset.from_dict({key: list(col)}, features=one).data.column(key).combine_chunks())
         return pa.Table.from_arrays(arrays, schema=schema)
 
     def append(self, episode: PackedEpisode) -> int:
@@ -442,9 +447,6 @@ class DatasetWriter:
             else:
                 self._meta_table = None  # rebuilt from the rows when written
             stats = aggregate_stats([stats, ep_stats]) if stats is not None else ep_stats
-            # Round-trip through what stats.json holds after each episode, so that the numbers
-            # do not depend on grouping or on a resume reading stats.json back.
-            stats = cast_stats_to_numpy(serialize_dict(stats))
             indices.append(ep_index)
             ep_index += 1
             start += n
@@ -457,7 +459,9 @@ class DatasetWriter:
             tmp = _tmp_path(tasks_path)
             self.tasks.to_parquet(tmp)
             _replace(tmp, tasks_path)
-        self.stats = stats
+        # Keep what stats.json holds (float64 survives JSON exactly), so that the numbers do not
+        # depend on how episodes were grouped into commits or on a resume reading the file back.
+        self.stats = cast_stats_to_numpy(serialize_dict(stats))
         write_json_atomic(self.root / "meta" / "stats.json", serialize_dict(self.stats))
         self.info["total_episodes"] = ep_index
         self.info["total_frames"] = start
