@@ -1,9 +1,12 @@
-"""Each model trains under LeRobot's own `lerobot-train` entry point and its checkpoint reloads.
+"""Each model trains under LeRobot's own `lerobot-train` entry point, its checkpoint reloads,
+and it goes to a Hub and back (push_to_hub, then from_pretrained by repo id).
 
-A few steps on the tiny fixture dataset, offline, on CPU; the PixelCNN gets the VQ-VAE that
-the first run saved through `--policy.vqvae_path`. The three runs share one subprocess that
-calls `lerobot.scripts.lerobot_train.main` (what the `lerobot-train` script runs) with each
-command line in turn: importing LeRobot costs more than the training itself here.
+A few steps on the tiny fixture dataset, on CPU; the PixelCNN gets the VQ-VAE that the first
+run saved through `--policy.vqvae_path`. Everything runs in one subprocess that calls
+`lerobot.scripts.lerobot_train.main` (what the `lerobot-train` script runs) with each command
+line in turn, then pushes two checkpoints to the project's local Hub-compatible server
+(val_lerobot.testing.hub_server, HF_ENDPOINT pointing at it): importing LeRobot costs more
+than the training itself here.
 """
 
 from __future__ import annotations
@@ -25,12 +28,22 @@ SMALL_ARGS = {
     "val_ccvae": ["--policy.channels=[8,16,32]"],
 }
 DRIVER = """
-import json, sys
+import json, sys, torch
 from lerobot.scripts.lerobot_train import main
-for argv in json.loads(sys.argv[1]):
+job = json.loads(sys.argv[1])
+for argv in job["train"]:
     sys.argv = ["lerobot-train", *argv]
     main()
+from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
+VQVAEPolicy.from_pretrained(job["vqvae"]).push_to_hub("val-test/vqvae")
+PixelCNNPolicy.from_pretrained(job["pixelcnn"]).push_to_hub("val-test/pixelcnn")
+vq = VQVAEPolicy.from_pretrained("val-test/vqvae")
+pc = PixelCNNPolicy.from_pretrained("val-test/pixelcnn")
+x = torch.load(job["x"])
+torch.save({"z": vq.encode(x), "codes": pc.sample_goals(x, num_samples=2, seed=3)["codes"]}, job["hub_out"])
 """
+HUB_TOKEN = "hf_test_models_token"
 
 
 def _argv(policy_type: str, dataset: Path, out: Path, extra: list[str] = ()) -> list[str]:
@@ -59,6 +72,8 @@ def _ckpt(run: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def runs(tiny_dataset, tmp_path_factory) -> dict[str, Path]:
+    from val_lerobot.testing.hub_server import LocalHub
+
     root = tmp_path_factory.mktemp("lerobot_train")
     out = {t: root / t for t in SMALL_ARGS}
     argvs = [
@@ -66,9 +81,20 @@ def runs(tiny_dataset, tmp_path_factory) -> dict[str, Path]:
         _argv("val_pixelcnn", tiny_dataset, out["val_pixelcnn"], [f"--policy.vqvae_path={_ckpt(out['val_vqvae'])}"]),
         _argv("val_ccvae", tiny_dataset, out["val_ccvae"]),
     ]
-    env = {**os.environ, "HF_HUB_OFFLINE": "1", "WANDB_MODE": "disabled", "OMP_NUM_THREADS": "1"}
-    r = subprocess.run([sys.executable, "-c", DRIVER, json.dumps(argvs)], env=env, capture_output=True,
-                       text=True, timeout=280)
+    torch.save(torch.rand(2, 3, 48, 48, generator=torch.Generator().manual_seed(0)), root / "x.pt")
+    job = {"train": argvs, "vqvae": str(_ckpt(out["val_vqvae"])), "pixelcnn": str(_ckpt(out["val_pixelcnn"])),
+           "x": str(root / "x.pt"), "hub_out": str(root / "hub_out.pt")}
+    hub = LocalHub(root / "hub", tokens={HUB_TOKEN}).start()
+    try:
+        env = {**os.environ, "WANDB_MODE": "disabled", "OMP_NUM_THREADS": "1",
+               "HF_ENDPOINT": hub.url, "HF_HUB_OFFLINE": "0", "HF_TOKEN": HUB_TOKEN, "HF_HOME": str(root / "hf"),
+               "NO_PROXY": "127.0.0.1,localhost", "no_proxy": "127.0.0.1,localhost",
+               "HF_HUB_DISABLE_PROGRESS_BARS": "1"}
+        r = subprocess.run([sys.executable, "-c", DRIVER, json.dumps(job)], env=env, capture_output=True,
+                           text=True, timeout=280)
+        hub_files = hub.files("val-test/pixelcnn", repo_type="model") if r.returncode == 0 else {}
+    finally:
+        hub.stop()
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert (r.stdout + r.stderr).count("step:2 ") == 3
     for run in out.values():
@@ -76,7 +102,8 @@ def runs(tiny_dataset, tmp_path_factory) -> dict[str, Path]:
         assert (ckpt / "model.safetensors").is_file() and (ckpt / "config.json").is_file()
         assert not [f for f in ckpt.rglob("*") if f.suffix in (".bin", ".pt", ".pkl", ".pth")]
         assert not list(ckpt.rglob(".tmp-*"))
-    return {t: _ckpt(run) for t, run in out.items()}
+    return {**{t: _ckpt(run) for t, run in out.items()}, "hub_files": hub_files, "hub_out": root / "hub_out.pt",
+            "x": root / "x.pt"}
 
 
 def test_lerobot_train_vqvae_and_reload(runs):
@@ -109,3 +136,18 @@ def test_lerobot_train_ccvae_and_reload(runs):
     assert tuple(p.config.channels) == (8, 16, 32)
     loss, _ = p.forward({OBS_IMAGE: torch.rand(2, 2, 3, 48, 48)})
     assert torch.isfinite(loss)
+
+
+def test_models_go_to_the_hub_and_back(runs):
+    from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
+    from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+
+    files = set(runs["hub_files"])
+    assert {"config.json", "model.safetensors", "vqvae/config.json", "vqvae/model.safetensors"} <= files
+    assert not [f for f in files if f.endswith((".bin", ".pt", ".pkl", ".pth"))]
+    got = torch.load(runs["hub_out"])
+    x = torch.load(runs["x"])
+    vq = VQVAEPolicy.from_pretrained(runs["val_vqvae"])
+    pc = PixelCNNPolicy.from_pretrained(runs["val_pixelcnn"])
+    assert torch.equal(got["z"], vq.encode(x))
+    assert torch.equal(got["codes"], pc.sample_goals(x, num_samples=2, seed=3)["codes"])

@@ -71,13 +71,22 @@ class PixelCNNPolicy(AtomicSaveMixin, PreTrainedPolicy):
 
     @classmethod
     def from_pretrained(cls, pretrained_name_or_path, *, config: PreTrainedConfig | None = None, **kwargs):
-        """Load a checkpoint; its own `vqvae/` copy replaces the path the config was trained with."""
+        """Load a checkpoint directory or Hub repo; its own `vqvae/` copy replaces the path the
+        config was trained with (a Hub repo is fetched whole, as it holds that sub-folder)."""
         path = Path(pretrained_name_or_path)
+        if not path.is_dir():
+            from huggingface_hub import snapshot_download
+
+            path = Path(snapshot_download(
+                repo_id=str(pretrained_name_or_path), revision=kwargs.get("revision"),
+                cache_dir=kwargs.get("cache_dir"), token=kwargs.get("token"),
+                local_files_only=kwargs.get("local_files_only", False),
+            ))
         if config is None:
-            config = PreTrainedConfig.from_pretrained(pretrained_name_or_path, **kwargs)
+            config = PreTrainedConfig.from_pretrained(path)
         if (path / VQVAE_SUBDIR).is_dir():
             config.vqvae_path = str(path / VQVAE_SUBDIR)
-        return super().from_pretrained(pretrained_name_or_path, config=config, **kwargs)
+        return super().from_pretrained(path, config=config, **kwargs)
 
     # ------------------------------------------------------------------ LeRobot API
     def get_optim_params(self) -> dict:
