@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from val_lerobot.constants import OBS_ENV_STATE, OBS_STATE, SPLIT_IDS
+from val_lerobot.constants import ACTION, OBS_ENV_STATE, OBS_STATE, SPLIT_IDS
 from val_lerobot.datasets.open import local_repo_id
 from val_lerobot.errors import UserError
 from val_lerobot.record.config import RecordConfig
@@ -228,7 +228,7 @@ class Recorder:
         self.task = _task_of(cfg, teleop)
         self.fps = cfg.dataset.fps
         self.image_keys = [k for k, ft in schema.features.items() if ft["dtype"] in ("image", "video")]
-        self.vector_keys = [k for k in ("action", OBS_STATE) if k in schema.features]
+        self.vector_keys = [k for k in (ACTION, OBS_STATE) if k in schema.features]
 
     def scene_seed_for(self, session_index: int) -> int:
         cfg = self.cfg.scene
@@ -252,8 +252,8 @@ class Recorder:
                 stats.view_s.append(time.perf_counter() - t1)
         return self.controls.poll()
 
-    def run_episode(self, session_index: int, summary: RecordSummary):
-        """Record one episode; returns (buffer, scheduler stats, ending event or None, scene seed)."""
+    def run_episode(self, session_index: int):
+        """Record one episode: (frames, scheduler stats, ending event or None, scene seed, final frame)."""
         episode = self.writer.num_episodes
         seed = None
         if self.schema.sim:
@@ -339,7 +339,7 @@ class Recorder:
     def run(self, summary: RecordSummary) -> None:
         session_index = 0
         while len(summary.episodes) < self.cfg.dataset.num_episodes:
-            buffer, stats, ending, seed, final = self.run_episode(session_index, summary)
+            buffer, stats, ending, seed, final = self.run_episode(session_index)
             if ending is EpisodeEvent.RERECORD:
                 summary.rerecorded += 1
                 summary.discarded_frames += len(buffer)
