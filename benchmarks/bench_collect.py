@@ -29,12 +29,13 @@ from val_lerobot.cli.args import parse_args  # noqa: E402
 from val_lerobot.datasets.collect import CollectConfig, collect  # noqa: E402
 
 
-def run_once(workers: int, episodes: int, policy: str, tmp: Path) -> tuple[float, float, int, float, float]:
+def run_once(workers: int, episodes: int, policy: str, tmp: Path, commit_every_s: float = 1.0) -> tuple[float, float, int, float, float]:
     root = tmp / f"w{workers}"
     shutil.rmtree(root, ignore_errors=True)
     cfg = parse_args(
         CollectConfig,
-        [f"num_episodes={episodes}", f"workers={workers}", f"policy={policy}", f"root={root}", "repo_id=local/bench"],
+        [f"num_episodes={episodes}", f"workers={workers}", f"policy={policy}", f"root={root}", "repo_id=local/bench",
+         f"commit_every_s={commit_every_s}"],
     )
     result = collect(cfg, progress=False)
     n = result.new_frames
@@ -46,12 +47,13 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=24)
     ap.add_argument("--repeats", type=int, default=2, help="runs per worker count; the best is reported")
     ap.add_argument("--policy", default="play")
+    ap.add_argument("--commit-every-s", type=float, default=1.0, help="val-collect's commit_every_s")
     args = ap.parse_args()
 
     rows = {}
     with tempfile.TemporaryDirectory(prefix="bench_collect_") as tmp:
         for workers in (1, 2):
-            runs = [run_once(workers, args.episodes, args.policy, Path(tmp)) for _ in range(args.repeats)]
+            runs = [run_once(workers, args.episodes, args.policy, Path(tmp), args.commit_every_s) for _ in range(args.repeats)]
             rows[workers] = max(runs)  # best of: the machine is shared
             for steady, e2e, frames, w, p in runs:
                 print(
