@@ -140,21 +140,27 @@ def test_sigkill_mid_episode_loses_only_that_episode_and_resume_recovers(tmp_pat
 def test_ctrl_c_keeps_finished_episodes_and_exits_130(tmp_path, capsys):
     """A real SIGINT to this process (as Ctrl-C sends) while episode 1 runs."""
     root = tmp_path / "ds"
+    recording = threading.Event()
+    recording.set()
 
     def interrupt_during_episode_1():
         deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
+        while time.monotonic() < deadline and recording.is_set():
             info = root / "meta" / "info.json"
             if info.is_file() and json.loads(info.read_text())["total_episodes"] >= 1:
                 time.sleep(0.3)
-                os.kill(os.getpid(), signal.SIGINT)
+                if recording.is_set():  # never interrupt pytest itself
+                    os.kill(os.getpid(), signal.SIGINT)
                 return
             time.sleep(0.02)
 
     killer = threading.Thread(target=interrupt_during_episode_1, daemon=True)
     killer.start()
-    rc = main([f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=1.5",
-               "view.mode=save", "progress=false", "teleop.policy=random"])
+    try:
+        rc = main([f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=2.5",
+                   "view.mode=save", "progress=false", "teleop.policy=random"])
+    finally:
+        recording.clear()
     killer.join(timeout=5)
     out = capsys.readouterr().out
     assert rc == 130, out
