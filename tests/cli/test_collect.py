@@ -16,7 +16,7 @@ from val_lerobot.datasets.collect import CollectConfig, collect
 from val_lerobot.testing.datasets import assert_stats_close, dataset_content, fake_args
 from val_lerobot.testing.fake_env import STEP_DELAY_VAR
 
-N = 24
+N = 40
 
 
 def _episodes_on_disk(root):
@@ -25,7 +25,7 @@ def _episodes_on_disk(root):
 
 
 def _start(args, log):
-    env = dict(os.environ, **{STEP_DELAY_VAR: "0.01"})  # ~0.12 s per episode: time to interrupt it
+    env = dict(os.environ, **{STEP_DELAY_VAR: "0.02"})  # ~0.25 s per episode: time to interrupt it
     # Output to a file, not a pipe: the forkserver keeps inherited pipes open a while after we stop.
     with open(log, "w") as f:
         return subprocess.Popen([sys.executable, "-m", "val_lerobot.cli.collect", *args], stdout=f, stderr=f, env=env)
@@ -47,7 +47,7 @@ def _open(root):
 
 def test_interrupted_collection_opens_and_resumes_to_the_same_dataset(tmp_path):
     ref = collect(parse_args(CollectConfig, fake_args(tmp_path / "ref", num_episodes=N)), progress=False)
-    args = fake_args(tmp_path / "cut", num_episodes=N)
+    args = fake_args(tmp_path / "cut", num_episodes=N, commit_every_s=0.2)
 
     # Ctrl-C: a clean stop with a message, every finished episode kept.
     log = tmp_path / "collect.log"
