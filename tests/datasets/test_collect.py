@@ -3,6 +3,7 @@
 import os
 import subprocess
 import sys
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -130,3 +131,29 @@ def test_play_and_expert_episodes_in_the_sawyer_scene(tmp_path):
         _, info = env.reset(options={"scene_seed": seed})
         assert "open_drawer" not in info["tasks"]
     assert list(ds.meta.tasks.index) == ["expert:open_drawer"]
+
+
+def test_ctrl_c_during_a_commit_waits_for_it_and_commits_nothing_twice(tmp_path, monkeypatch, capsys):
+    import signal
+
+    from val_lerobot.datasets.writer import DatasetWriter
+
+    real = DatasetWriter.append_many
+    calls = []
+
+    def interrupted_commit(self, episodes):
+        calls.append(len(episodes))
+        if len(calls) == 2:
+            os.kill(os.getpid(), signal.SIGINT)  # arrives halfway through this commit
+            time.sleep(0.05)
+        return real(self, episodes)
+
+    monkeypatch.setattr(DatasetWriter, "append_many", interrupted_commit)
+    cfg = _cfg(tmp_path / "ds", num_episodes=30, commit_every_s=0)
+    with pytest.raises(KeyboardInterrupt):
+        collect(cfg, progress=False)
+    assert "interrupted; " in capsys.readouterr().err
+    ds = _open(tmp_path / "ds")
+    assert ds.num_episodes == sum(calls) < 30
+    assert sorted(set(np.asarray(ds.hf_dataset["episode_index"]).tolist())) == list(range(ds.num_episodes))
+    assert len(ds.hf_dataset) == len(ds)  # no frame written twice or left over

@@ -423,12 +423,12 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
             if pending and (due or writer.num_episodes + len(pending) >= cfg.num_episodes):
                 stats = _commit(writer, pending, bar)
                 added, added_frames, worker_cpu = added + stats[0], added_frames + stats[1], worker_cpu + stats[2]
-                pending = []
                 last_commit = time.perf_counter()
     except KeyboardInterrupt:
         if writer is not None and pending:  # finished episodes are kept
-            stats = _commit(writer, pending, bar)
-            pending = []
+            with _DeferSignals():
+                writer.append_many(pending)
+            pending.clear()
         n = writer.num_episodes if writer is not None else 0
         print(
             f"\nval-collect: interrupted; {n} complete episodes are saved in {root}. "
@@ -450,10 +450,10 @@ def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
 
 
 class _DeferSignals:
-    """Hold SIGINT/SIGTERM during a commit, then raise KeyboardInterrupt if one came.
+    """Hold SIGINT/SIGTERM back during a commit; `caught` says whether one came meanwhile.
 
     A commit is a sequence of renames; interrupting it halfway would leave the writer's memory
-    ahead of the disk. (SIGKILL cannot be deferred; the on-disk protocol covers it.)
+    ahead of the disk. (SIGKILL cannot be held back; the on-disk protocol covers it.)
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -469,8 +469,6 @@ class _DeferSignals:
     def __exit__(self, *exc: Any) -> None:
         for sig, handler in self.old.items():
             signal.signal(sig, handler)
-        if self.caught and exc[0] is None:
-            raise KeyboardInterrupt
 
 
 def _stop_on_sigterm(signum: int, frame: Any) -> None:
@@ -478,11 +476,18 @@ def _stop_on_sigterm(signum: int, frame: Any) -> None:
 
 
 def _commit(writer: Any, pending: list, bar: Any) -> tuple[int, int, float]:
-    """Commit finished episodes (uninterruptible); returns (episodes, frames, their worker CPU s)."""
-    with _DeferSignals():
+    """Commit finished episodes and empty `pending`; returns (episodes, frames, their worker CPU s).
+
+    Raises KeyboardInterrupt afterwards if Ctrl-C/SIGTERM came during the commit.
+    """
+    with _DeferSignals() as held:
         writer.append_many(pending)
     bar.update(len(pending))
-    return len(pending), sum(p.length for p in pending), sum(p.cpu_seconds for p in pending)
+    done = len(pending), sum(p.length for p in pending), sum(p.cpu_seconds for p in pending)
+    pending.clear()
+    if held.caught:
+        raise KeyboardInterrupt
+    return done
 
 
 def _last_seed(writer: Any) -> int:
