@@ -66,7 +66,7 @@ def test_round_trip_two_episodes_then_resume(tmp_path, capsys):
     assert rc == 0, capsys.readouterr().err
     ds = _load(root)
     assert ds.num_episodes == 3 and ds.num_frames == 18
-    assert _column(ds, SCENE_SEED)[-1, 0] == 2  # robot.scene_seed (0) + episode index 2: no scene.seed given
+    assert _column(ds, SCENE_SEED)[-1, 0] == 42  # no scene.seed: the scene after the dataset's highest seed
     assert ds[17]["task"] == "expert:open_drawer" and ds[0]["task"] == "random"
 
 
@@ -265,3 +265,19 @@ def test_terminal_keys_control_episodes_of_any_teleop(tmp_path, capsys, monkeypa
     ep = _column(_load(root), "episode_index")[:, 0]
     assert 0 < (ep == 0).sum() < 100 and 0 < (ep == 1).sum() < 100  # both ended by keys, not by the 20 s limit
     assert (tmp_path / "ds.rrd").stat().st_size > 0  # no display: the live view was saved next to the dataset
+
+
+def test_expert_episodes_skip_scenes_that_do_not_afford_the_task(tmp_path, capsys):
+    from val_lerobot.sim.scene import sample_scene
+
+    bad = next(s for s in range(100) if sample_scene(s).handle_drawer is None)  # no drawer to open
+    root = tmp_path / "ds"
+    rc = main([f"dataset.root={root}", "teleop.policy=open_drawer", f"scene.seed={bad}", "dataset.num_episodes=1", *BASE])
+    assert rc == 0, capsys.readouterr().err
+    used = int(_column(_load(root), SCENE_SEED)[0, 0])
+    assert used > bad and sample_scene(used).handle_drawer is not None
+    # one fixed scene that does not afford the task: a clear refusal
+    rc = main([f"dataset.root={tmp_path / 'ds2'}", "teleop.policy=open_drawer", f"scene.seed={bad}",
+               "scene.new_per_episode=false", *BASE])
+    _assert_error(capsys, rc, f"cannot act in scene {bad}", "scene.seed")
+    assert not (tmp_path / "ds2").exists()

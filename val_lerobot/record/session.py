@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from val_lerobot.constants import ACTION, OBS_ENV_STATE, OBS_STATE, SPLIT_IDS
+from val_lerobot.constants import ACTION, OBS_ENV_STATE, OBS_STATE, SCENE_SEED, SPLIT_IDS
 from val_lerobot.datasets.open import local_repo_id
 from val_lerobot.errors import UserError
 from val_lerobot.record.config import RecordConfig
@@ -36,6 +36,8 @@ log = logging.getLogger(__name__)
 EXIT_INTERRUPTED = 130
 """Exit status after Ctrl-C / SIGTERM (128 + SIGINT), as shells report it."""
 DEFAULT_TASK = "teleop"
+MAX_SCENES_SKIPPED = 1000
+"""Consecutive scene seeds tried for one episode before giving up (a task no scene affords)."""
 
 
 @dataclass
@@ -230,13 +232,31 @@ class Recorder:
         self.image_keys = [k for k, ft in schema.features.items() if ft["dtype"] in ("image", "video")]
         self.vector_keys = [k for k in (ACTION, OBS_STATE) if k in schema.features]
 
-    def scene_seed_for(self, session_index: int) -> int:
-        cfg = self.cfg.scene
-        if cfg.seed is not None:
-            base, offset = cfg.seed, session_index
-        else:  # continue the robot's sequence across resumed sessions
-            base, offset = int(self.robot.config.scene_seed), self.writer.num_episodes
-        return base + offset if cfg.new_per_episode else base
+    def first_scene_seed(self) -> int:
+        """scene.seed if given; else after the highest seed already in the dataset; else robot.scene_seed."""
+        if self.cfg.scene.seed is not None:
+            return self.cfg.scene.seed
+        stats = self.writer.stats or {}
+        if self.writer.num_episodes > 0 and SCENE_SEED in stats:
+            return int(np.max(stats[SCENE_SEED]["max"])) + 1
+        return int(self.robot.config.scene_seed)
+
+    def start_scene(self, seed: int) -> int:
+        """Reset the sim robot to `seed`, or to the next seed whose scene the teleoperator can drive in
+        (a task expert needs its task to be possible there); returns the seed used."""
+        supports = getattr(self.teleop, "supports_scene", None)
+        for _ in range(MAX_SCENES_SKIPPED):
+            info = self.robot.start_episode(seed)
+            if supports is None or supports(info):
+                return seed
+            if not self.cfg.scene.new_per_episode:
+                raise UserError(
+                    f"teleoperator {self.teleop.name!r} cannot act in scene {seed} (possible tasks there: "
+                    f"{', '.join(info.get('tasks', [])) or 'none'}); choose another scene.seed"
+                )
+            log.info("scene %d does not afford %s; trying scene %d", seed, getattr(self.teleop, "task", "it"), seed + 1)
+            seed += 1
+        raise UserError(f"no scene in {MAX_SCENES_SKIPPED} seeds up to {seed} suits teleoperator {self.teleop.name!r}")
 
     def _step(self, buffer: _EpisodeBuffer | None, frame_index: int, episode: int, stats=None) -> set[EpisodeEvent]:
         obs = self.robot.get_observation()
@@ -252,13 +272,12 @@ class Recorder:
                 stats.view_s.append(time.perf_counter() - t1)
         return self.controls.poll()
 
-    def run_episode(self, session_index: int):
-        """Record one episode: (frames, scheduler stats, ending event or None, scene seed, final frame)."""
+    def run_episode(self, seed: int | None):
+        """Record one episode in scene `seed` (sim) or the next one that suits the teleoperator:
+        (frames, scheduler stats, ending event or None, scene seed used, final frame)."""
         episode = self.writer.num_episodes
-        seed = None
         if self.schema.sim:
-            seed = self.scene_seed_for(session_index)
-            self.robot.start_episode(seed)
+            seed = self.start_scene(seed)
         if hasattr(self.teleop, "start_episode"):
             self.teleop.start_episode()
         self.controls.poll()  # drop events typed before the episode started
@@ -337,9 +356,9 @@ class Recorder:
         return index
 
     def run(self, summary: RecordSummary) -> None:
-        session_index = 0
+        seed = self.first_scene_seed() if self.schema.sim else None
         while len(summary.episodes) < self.cfg.dataset.num_episodes:
-            buffer, stats, ending, seed, final = self.run_episode(session_index)
+            buffer, stats, ending, seed, final = self.run_episode(seed)
             if ending is EpisodeEvent.RERECORD:
                 summary.rerecorded += 1
                 summary.discarded_frames += len(buffer)
@@ -350,7 +369,8 @@ class Recorder:
             summary.timing.append(stats.summary())
             if seed is not None:
                 summary.scene_seeds.append(seed)
-            session_index += 1
+                if self.cfg.scene.new_per_episode:
+                    seed += 1
             if ending is EpisodeEvent.STOP:
                 summary.ended_by = "stop"
                 return
@@ -367,6 +387,7 @@ def record(cfg: RecordConfig, robot_options: dict[str, str] | None = None, teleo
     schema = FrameSchema(robot, video=cfg.dataset.video)
     open_writer = prepare_dataset(cfg, schema, robot.name)  # every check before anything is written
     root = Path(cfg.dataset.root)
+    fresh = not root.exists()
     summary = RecordSummary(root=root)
     controls = EpisodeControls(teleop, cfg.keys)
     view = None
@@ -394,6 +415,11 @@ def record(cfg: RecordConfig, robot_options: dict[str, str] | None = None, teleo
                 teleop.disconnect()
             if robot.is_connected:
                 robot.disconnect()
+            if fresh and _is_empty_dir(root):  # nothing was committed: leave no empty dataset folder behind
+                root.rmdir()
+                if summary.rrd_path is not None and summary.rrd_path.is_file():
+                    summary.rrd_path.unlink()
+                    summary.rrd_path = None
     if (root / "meta" / "info.json").is_file():
         summary.total_episodes = int(json.loads((root / "meta" / "info.json").read_text())["total_episodes"])
     return summary

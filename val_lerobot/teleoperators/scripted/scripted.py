@@ -14,7 +14,7 @@ import numpy as np
 from val_lerobot.errors import UserError
 from val_lerobot.teleoperators.base import DeltaTeleoperator
 from val_lerobot.teleoperators.scripted.config_scripted import ScriptedTeleopConfig
-from val_lerobot.teleoperators.scripted.policies import check_policy_name, make_scripted_policy, task_label
+from val_lerobot.teleoperators.scripted.policies import PLAY, RANDOM, check_policy_name, make_scripted_policy, task_label
 
 
 class ScriptedTeleop(DeltaTeleoperator):
@@ -33,6 +33,10 @@ class ScriptedTeleop(DeltaTeleoperator):
     def task(self) -> str:
         """Task string of the episodes this teleoperator records ("play", "expert:<task>", "random")."""
         return task_label(self.config.policy)
+
+    def supports_scene(self, info: dict) -> bool:
+        """Whether this policy can act in the scene of a reset `info` (an expert needs its task possible)."""
+        return self.config.policy in (PLAY, RANDOM) or self.config.policy in info.get("tasks", ())
 
     def attach(self, robot) -> None:
         """Drive this sim robot (instead of looking one up among the connected ones)."""
