@@ -177,7 +177,7 @@ def time_ours(updater, n: int, batch=None, sampler=None) -> float:
 # ============================================================================ learning check
 
 
-def learning_check(n_updates: int, batch_size: int = 256, log_every: int = 100, seed: int = 0) -> dict:
+def learning_check(n_updates: int, batch_size: int = 256, log_every: int = 100, seeds: tuple[int, ...] = (0, 1)) -> dict:
     """Paper-size networks on a point mass in 720-d latent space, fp32 vs bf16, same seed and data.
 
     Batch 256 (the paper's is 1024) keeps the check to a minute or two; the per-sample arithmetic,
@@ -187,40 +187,40 @@ def learning_check(n_updates: int, batch_size: int = 256, log_every: int = 100, 
     from val_lerobot.rl.toy import PointMass, random_actor
 
     radius = 0.15
-    pm = PointMass(latent_dim=D, seed=seed)
     out: dict = {"n_updates": n_updates, "batch_size": batch_size, "radius": radius, "episodes": 400,
-                 "episode_len": 25}
-    for name, bf16 in (("fp32", False), ("bf16", True)):
-        gen = torch.Generator().manual_seed(seed)
-        data = pm.random_data(400, 25, gen)
-        buf = LatentReplayBuffer.from_arrays(data["z"], data["episode_index"], data["actions"])
-        sampler = TransitionSampler(buf, batch_size, RelabelConfig(keep=0.0, future=0.7, affordance=0.0, rollout=0.3),
-                                    RewardConfig(epsilon=radius), generator=gen)
-        # Note: lr 1e-3 (paper 3e-4) so that the check learns within a benchmark's minutes.
-        # (and 2-d actions: the point mass has no dz or gripper).
-        updater = make_ours(bf16, seed=seed, action_dim=2, policy_lr=1e-3, q_lr=1e-3)
-        updater.policy.config.batch_size = batch_size
-        policy = updater.policy
-        curve = []
-        t = time.perf_counter()
-        for i in range(0, n_updates, log_every):
-            sums: dict[str, float] = {}
-            for _ in range(log_every):
-                stats = updater.step(sampler.sample())
-                for k in ("loss_q", "loss_pi", "q_mean"):
-                    sums[k] = sums.get(k, 0.0) + float(stats[k])
-            curve.append({"updates": i + log_every, **{k: v / log_every for k, v in sums.items()}})
-        seconds = time.perf_counter() - t
+                 "episode_len": 25, "seeds": list(seeds), "runs": []}
+    for seed in seeds:
+        pm = PointMass(latent_dim=D, seed=seed)
+        for name, bf16 in (("fp32", False), ("bf16", True)):
+            gen = torch.Generator().manual_seed(seed)
+            data = pm.random_data(400, 25, gen)
+            buf = LatentReplayBuffer.from_arrays(data["z"], data["episode_index"], data["actions"])
+            sampler = TransitionSampler(buf, batch_size, RelabelConfig(keep=0.0, future=0.7, affordance=0.0, rollout=0.3),
+                                        RewardConfig(epsilon=radius), generator=gen)
+            # Note: lr 1e-3 (paper 3e-4) so that the check learns within a benchmark's minutes,
+            # and 2-d actions: the point mass has no dz or gripper.
+            updater = make_ours(bf16, seed=seed, action_dim=2, policy_lr=1e-3, q_lr=1e-3)
+            policy = updater.policy
+            curve = []
+            t = time.perf_counter()
+            for i in range(0, n_updates, log_every):
+                sums: dict[str, float] = {}
+                for _ in range(log_every):
+                    stats = updater.step(sampler.sample())
+                    for k in ("loss_q", "loss_pi", "q_mean"):
+                        sums[k] = sums.get(k, 0.0) + float(stats[k])
+                curve.append({"updates": i + log_every, **{k: v / log_every for k, v in sums.items()}})
+            seconds = time.perf_counter() - t
 
-        def act(z, z_g):
-            return policy.select_action({OBS_LATENT: z, GOAL_LATENT: z_g}, deterministic=True)
+            def act(z, z_g, policy=policy):
+                return policy.select_action({OBS_LATENT: z, GOAL_LATENT: z_g}, deterministic=True)
 
-        success = pm.success_rate(act, 1000, 30, radius, torch.Generator().manual_seed(123))
-        out[name] = {"curve": curve, "success": success, "seconds": seconds}
-        print(f"  learning {name}: success {success:.3f}, final loss_q {curve[-1]['loss_q']:.4f}, "
-              f"loss_pi {curve[-1]['loss_pi']:.3f} ({seconds:.0f} s)", flush=True)
-    out["random_success"] = pm.success_rate(random_actor(torch.Generator().manual_seed(7)), 1000, 30, radius,
-                                            torch.Generator().manual_seed(123))
+            success = pm.success_rate(act, 1000, 30, radius, torch.Generator().manual_seed(123 + seed))
+            out["runs"].append({"precision": name, "seed": seed, "curve": curve, "success": success, "seconds": seconds})
+            print(f"  learning seed {seed} {name}: success {success:.3f}, final loss_q {curve[-1]['loss_q']:.4f}, "
+                  f"loss_pi {curve[-1]['loss_pi']:.3f} ({seconds:.0f} s)", flush=True)
+        out.setdefault("random_success", []).append(pm.success_rate(
+            random_actor(torch.Generator().manual_seed(7)), 1000, 30, radius, torch.Generator().manual_seed(123 + seed)))
     return out
 
 
@@ -229,7 +229,7 @@ def learning_check(n_updates: int, batch_size: int = 256, log_every: int = 100, 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=5, help="interleaved timing rounds (medians reported)")
+    ap.add_argument("--rounds", type=int, default=7, help="interleaved timing rounds (medians reported)")
     ap.add_argument("--updates", type=int, default=20, help="updates per variant per round")
     ap.add_argument("--threads", type=int, default=torch.get_num_threads(), help="intra-op threads (all variants)")
     ap.add_argument("--learning-updates", type=int, default=1000, help="updates per precision in the learning check (0: skip)")
@@ -265,12 +265,15 @@ def main() -> None:
     if client is not None:
         client.ask("time 3")
 
-    times: dict[str, list[float]] = {k: [] for k in [*ours, *([] if client is None else ["d3rlpy AWAC"])]}
+    names = [*ours, *([] if client is None else ["d3rlpy AWAC"])]
+    times: dict[str, list[float]] = {k: [] for k in names}
     for r in range(args.rounds):
-        for name, (upd, sampler) in ours.items():
-            times[name].append(args.updates / time_ours(upd, args.updates, batch, sampler))
-        if client is not None:
-            times["d3rlpy AWAC"].append(args.updates / client.ask(f"time {args.updates}")["seconds"])
+        for name in names[r % len(names):] + names[: r % len(names)]:  # rotate: no variant always first
+            if name == "d3rlpy AWAC":
+                times[name].append(args.updates / client.ask(f"time {args.updates}")["seconds"])
+            else:
+                upd, sampler = ours[name]
+                times[name].append(args.updates / time_ours(upd, args.updates, batch, sampler))
         print(f"round {r + 1}/{args.rounds}: " + ", ".join(f"{k} {v[-1]:.1f}/s" for k, v in times.items()), flush=True)
     if client is not None:
         client.close()
@@ -311,14 +314,16 @@ def markdown(res: dict) -> str:
                      f"{s['fraction_of_notes_peak']:.0%} | {'' if vs is None else f'{vs:.2f}x'} |")
     if "learning" in res:
         L = res["learning"]
-        lines += ["", f"Learning check ({L['n_updates']} updates of batch {L['batch_size']} each, point mass in 720-d latents, success radius "
-                  f"{L['radius']}, 1000 start/goal pairs; random actions: {L['random_success']:.1%}):", "",
-                  "| precision | success | loss_q (first -> last window) | loss_pi (first -> last) | seconds |",
-                  "|---|---|---|---|---|"]
-        for name in ("fp32", "bf16"):
-            c = L[name]["curve"]
-            lines.append(f"| {name} | {L[name]['success']:.1%} | {c[0]['loss_q']:.4f} -> {c[-1]['loss_q']:.4f} | "
-                         f"{c[0]['loss_pi']:.3f} -> {c[-1]['loss_pi']:.3f} | {L[name]['seconds']:.0f} |")
+        chance = ", ".join(f"{x:.1%}" for x in L["random_success"])
+        lines += ["", f"Learning check ({L['n_updates']} updates of batch {L['batch_size']} per run, paper-size networks, "
+                  f"point mass in 720-d latents, success radius {L['radius']}, 1000 start/goal pairs per run; "
+                  f"random actions: {chance}):", "",
+                  "| seed | precision | success | loss_q (first -> last 100) | loss_pi (first -> last 100) | seconds |",
+                  "|---|---|---|---|---|---|"]
+        for run in L["runs"]:
+            c = run["curve"]
+            lines.append(f"| {run['seed']} | {run['precision']} | {run['success']:.1%} | {c[0]['loss_q']:.3f} -> "
+                         f"{c[-1]['loss_q']:.3f} | {c[0]['loss_pi']:.3f} -> {c[-1]['loss_pi']:.3f} | {run['seconds']:.0f} |")
     return "\n".join(lines)
 
 
