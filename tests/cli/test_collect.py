@@ -142,6 +142,7 @@ def test_refuses_a_foreign_folder_unless_overwrite(tmp_path, capsys):
         (["policy=dance"], "'policy': accepted values are play, random, expert:<task>"),
         (["policy=expert:juggle"], "unknown task 'juggle'"),
         (["video=maybe"], "expected true or false"),
+        (["video=true", "image_size=49"], "needs an even image_size"),
         (["seed_start=999998", "num_episodes=5"], "scene seeds 999998..1000002 are outside split 'train'"),
         (["split=heldout", "seed_start=5"], "outside split 'heldout'"),
     ],

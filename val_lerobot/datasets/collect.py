@@ -79,6 +79,8 @@ class CollectConfig:
             raise ArgsError(f"max_steps must be >= 1, got {self.max_steps}")
         if self.image_size < 8 or self.image_size > 1024:
             raise ArgsError(f"image_size must be in 8..1024, got {self.image_size}")
+        if self.video and self.image_size % 2:
+            raise ArgsError(f"video=true needs an even image_size (yuv420p video), got {self.image_size}")
         if not (0.0 <= self.commit_every_s <= 3600.0):
             raise ArgsError(f"commit_every_s must be in [0, 3600], got {self.commit_every_s}")
         if self.noise is not None and not (0.0 <= self.noise <= 10.0):
