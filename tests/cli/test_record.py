@@ -264,7 +264,13 @@ def test_terminal_keys_control_episodes_of_any_teleop(tmp_path, capsys, monkeypa
     assert rc == 0 and "2 episode(s) saved" in out and "ended: stop" in out, out
     ep = _column(_load(root), "episode_index")[:, 0]
     assert 0 < (ep == 0).sum() < 100 and 0 < (ep == 1).sum() < 100  # both ended by keys, not by the 20 s limit
-    assert (tmp_path / "ds.rrd").stat().st_size > 0  # no display: the live view was saved next to the dataset
+    import rerun as rr  # no display: the live view was saved next to the dataset, a readable recording
+
+    recording = rr.dataframe.load_recording(str(tmp_path / "ds.rrd"))
+    columns = [str(c) for c in recording.schema().component_columns()]
+    assert any("episode_0/observation.images.front" in c and "Image" in c for c in columns), columns
+    rows = recording.view(index="frame_index", contents="/episode_1/**").select().read_all().num_rows
+    assert rows == (ep == 1).sum()  # one logged frame per recorded frame
 
 
 def test_expert_episodes_skip_scenes_that_do_not_afford_the_task(tmp_path, capsys):
