@@ -287,3 +287,15 @@ def test_expert_episodes_skip_scenes_that_do_not_afford_the_task(tmp_path, capsy
                "scene.new_per_episode=false", *BASE])
     _assert_error(capsys, rc, f"cannot act in scene {bad}", "scene.seed")
     assert not (tmp_path / "ds2").exists()
+
+
+def test_expert_episode_can_end_when_the_expert_has_finished(tmp_path, capsys):
+    root = tmp_path / "ds"
+    rc = main([f"dataset.root={root}", "teleop.policy=open_drawer", "teleop.end_when_finished=true", "scene.seed=0",
+               "dataset.fps=100", "dataset.episode_time_s=5", "dataset.num_episodes=1", "view.mode=off", "progress=false"])
+    assert rc == 0, capsys.readouterr().err
+    ds = _load(root)
+    assert ds.num_frames < 150  # far less than 5 s * 100 fps: it ended when the script did
+    from val_lerobot.sim.state import IDX
+
+    assert _column(ds, OBS_ENV_STATE)[-1, IDX["handle_drawer_opening"]] > 0.065

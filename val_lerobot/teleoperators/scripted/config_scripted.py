@@ -19,5 +19,8 @@ class ScriptedTeleopConfig(TeleoperatorConfig):
     """Seed of the policy's randomness; episode k uses seed + k."""
     noise: float = 0.1
     """Action noise of the play policy (ignored by experts and "random")."""
+    end_when_finished: bool = False
+    """End the episode (keeping it) as soon as a task expert has finished its script and holds
+    still: the last frame is then the expert's goal image. Ignored by play and random."""
     robot_id: str | None = None
     """id of the connected val_sim_sawyer robot to read the simulator from; None = the only one."""

@@ -13,6 +13,7 @@ import numpy as np
 
 from val_lerobot.errors import UserError
 from val_lerobot.teleoperators.base import DeltaTeleoperator
+from val_lerobot.teleoperators.events import EpisodeEvent
 from val_lerobot.teleoperators.scripted.config_scripted import ScriptedTeleopConfig
 from val_lerobot.teleoperators.scripted.policies import PLAY, RANDOM, check_policy_name, make_scripted_policy, task_label
 
@@ -28,6 +29,7 @@ class ScriptedTeleop(DeltaTeleoperator):
         self._robot = robot
         self._policy = None
         self._policy_episode: int | None = None
+        self._ended = False
 
     @property
     def task(self) -> str:
@@ -70,4 +72,9 @@ class ScriptedTeleop(DeltaTeleoperator):
             )
             self._policy.reset(obs, info)
             self._policy_episode = robot.episode_index
-        return np.asarray(self._policy.act(obs, info), dtype=np.float32)
+            self._ended = False
+        action = np.asarray(self._policy.act(obs, info), dtype=np.float32)
+        if self.config.end_when_finished and getattr(self._policy, "finished", False) and not self._ended:
+            self._ended = True
+            self._emit(EpisodeEvent.END_EPISODE)
+        return action
