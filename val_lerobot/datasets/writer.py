@@ -238,7 +238,9 @@ class DatasetWriter:
         chunks_size = self.info["chunks_size"]
         self._remove_temp_files()
         meta_files = self._meta_files()
-        meta = pa.concat_tables([pq.read_table(p) for p in meta_files]).to_pylist() if meta_files else []
+        meta = sorted(
+            (row for p in meta_files for row in pq.read_table(p).to_pylist()), key=lambda r: int(r["episode_index"])
+        )
         if len(meta) < n_eps:
             raise UserError(
                 f"cannot resume {self.root}: meta/info.json announces {n_eps} episodes but "
