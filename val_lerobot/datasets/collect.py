@@ -30,7 +30,8 @@ log = logging.getLogger(__name__)
 
 MANIFEST = "meta/val_collect.json"
 """Options a dataset was collected with; a rerun resumes only when they match."""
-ROBOT_TYPE = "sawyer_sim"
+ROBOT_TYPE = "val_sim_sawyer"
+"""info.json robot_type: the name of the simulated Sawyer robot plugin (robots/sim_sawyer), as val-record writes."""
 RESUME_KEYS = ("env_id", "split", "seed_start", "policy", "noise", "seed", "max_steps", "image_size", "video")
 """Options that define the content of a dataset (num_episodes may grow; workers do not matter)."""
 
