@@ -41,7 +41,7 @@ class SyntheticSpec:
     repo_id: str = "val-test/tiny"
     fps: int = 5
     image_size: int = IMAGE_SIZE
-    robot_type: str = "sim_sawyer"
+    robot_type: str = "val_sim_sawyer"
     episodes: list[EpisodeSpec] = field(default_factory=lambda: [
         EpisodeSpec("play", scene_seed=100, split="train", frames=6),
         EpisodeSpec("expert:open_drawer", scene_seed=9001, split="heldout", frames=5),

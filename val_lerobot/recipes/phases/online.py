@@ -84,6 +84,7 @@ def online_features(run: Run, env, latent_dim: int) -> dict:
 
 
 def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
+    from val_lerobot.datasets.collect import ROBOT_TYPE
     from val_lerobot.datasets.features import FPS
     from val_lerobot.datasets.writer import DatasetWriter, pack_episode
     from val_lerobot.rollout import rollout
@@ -137,7 +138,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             from val_lerobot.datasets.writer import remove_dataset
 
             remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
-        writer = DatasetWriter.create(data_root, features, FPS, robot_type="val_sim_sawyer")
+        writer = DatasetWriter.create(data_root, features, FPS, robot_type=ROBOT_TYPE)
         torch.manual_seed(run.cfg.seed + 5)
 
     metrics_path = out / "metrics.jsonl"
