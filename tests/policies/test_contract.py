@@ -79,3 +79,14 @@ def test_model_contract(policy_type, tmp_path):
     # not an action policy: says so instead of returning garbage
     with pytest.raises(NotImplementedError):
         policy.select_action(batch)
+
+
+@pytest.mark.parametrize("policy_type", sorted(BATCHES))
+def test_a_dataset_without_the_camera_key_is_refused_by_name(policy_type):
+    from lerobot.configs.types import FeatureType, PolicyFeature
+
+    _register_all()
+    cfg = make_policy_config(policy_type, device="cpu")
+    cfg.input_features = {"observation.images.wrist": PolicyFeature(type=FeatureType.VISUAL, shape=(3, 48, 48))}
+    with pytest.raises(ValueError, match=r"no camera key 'observation.images.front' \(its cameras: \['observation.images.wrist'\]\)"):
+        get_policy_class(policy_type)(cfg)

@@ -74,8 +74,10 @@ class CCVAEConfig(PreTrainedConfig):
 
     def validate_features(self) -> None:
         if self.input_features and self.image_key not in self.input_features:
+            cams = sorted(k for k in self.input_features if k.startswith("observation.images."))
             raise ValueError(
-                f"image_key '{self.image_key}' is not among the input features {sorted(self.input_features)}"
+                f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "
+                "set --policy.image_key to one of them"
             )
 
     @property

@@ -19,7 +19,7 @@ from torch import Tensor, nn
 
 
 def gate(x: Tensor) -> Tensor:
-    """tanh(a) * sigmoid(b) over the two channel halves of the last-but-spatial axis (dim 1)."""
+    """tanh(a) * sigmoid(b) of the two halves of the channel axis (dim 1)."""
     a, b = x.chunk(2, dim=1)
     return torch.tanh(a) * torch.sigmoid(b)
 
@@ -132,7 +132,8 @@ class ConditionalGatedPixelCNN(nn.Module):
 
         Caches, per layer l: `vbuf[l]` its vertical input (B, C, G+p, G+2p) zero-padded,
         `hbuf[l]` its horizontal input (B, G, G+p, C) channel-last, `v2h[l]` the v->h term of
-        the current row plus the h bias and conditioning (B, G, 2C). Row i: every layer's vertical row from rows < i (all final).
+        the current row plus the h bias and conditioning (B, G, 2C).
+        Row i: every layer's vertical row from rows < i (all final by then).
         Position (i, j): every layer's horizontal output from (i, j-p..j), then the head.
         """
         B, G, C, dev = z0.shape[0], self.G, self.C, z0.device
@@ -174,7 +175,8 @@ class ConditionalGatedPixelCNN(nn.Module):
                 v_pre_cl = v_pre[:, :, 0].transpose(1, 2)  # (B, G, 2C)
                 c = cond_cl[l][:, i] if spatial else cond_cl[l][:, 0]  # (B, G|1, 2C)
                 # v->h term plus everything else constant along the row: h bias and conditioning.
-                v2h[l] = torch.addmm(vh_b[l] + h_b[l], v_pre_cl.reshape(B * G, 2 * C), vh_w[l]).view(B, G, 2 * C) + c
+                v2h[l] = torch.addmm(vh_b[l] + h_b[l], v_pre_cl.reshape(B * G, 2 * C), vh_w[l]).view(B, G, 2 * C)
+                v2h[l] = v2h[l] + c
                 if l + 1 < L:
                     v_out = gate((v_pre_cl + c).transpose(1, 2))  # (B, C, G)
                     q = ps[l + 1]
