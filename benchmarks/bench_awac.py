@@ -238,8 +238,14 @@ def main() -> None:
                     help="python of the separate venv that has d3rlpy")
     ap.add_argument("--no-d3rlpy", action="store_true", help="skip the d3rlpy side")
     ap.add_argument("--out", type=Path, default=ROOT / "outputs" / "bench_awac.json")
+    ap.add_argument("--report", type=Path, help="only print the Markdown summary of a saved JSON")
     ap.add_argument("--worker-d3rlpy", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.report:
+        res = json.loads(args.report.read_text())
+        add_speedups(res)
+        print(markdown(res))
+        return
     torch.set_num_threads(args.threads)
     if args.worker_d3rlpy:
         return d3rlpy_worker()
@@ -288,9 +294,7 @@ def main() -> None:
                        "fraction_of_peak": ups * flops / 1e9 / res["peak_gflops"][precision],
                        "fraction_of_notes_peak": ups * flops / 1e9 / {"fp32": 330.0, "bf16": 1430.0}[precision]}
     res["speed"] = speed
-    if "d3rlpy AWAC" in speed:
-        base = speed["d3rlpy AWAC"]["updates_per_s"]
-        res["speedup_vs_d3rlpy"] = {k: v["updates_per_s"] / base for k, v in speed.items()}
+    add_speedups(res)
 
     if args.learning_updates:
         res["learning"] = learning_check(args.learning_updates, args.learning_batch)
@@ -300,18 +304,32 @@ def main() -> None:
     print(markdown(res))
 
 
+def add_speedups(res: dict) -> None:
+    """Speed-ups over d3rlpy: ratio of medians, and the median of per-round ratios (the rounds run
+    back to back, so a round's ratio is taken under one load)."""
+    speed = res["speed"]
+    if "d3rlpy AWAC" not in speed:
+        return
+    base = speed["d3rlpy AWAC"]
+    res["speedup_vs_d3rlpy"] = {k: v["updates_per_s"] / base["updates_per_s"] for k, v in speed.items()}
+    res["speedup_vs_d3rlpy_per_round_median"] = {
+        k: statistics.median(a / b for a, b in zip(v["all_rounds"], base["all_rounds"])) for k, v in speed.items()}
+
+
 def markdown(res: dict) -> str:
     lines = [f"threads {res['threads']}, torch {res['torch']}, load average {res['load_avg_start'][0]:.1f} -> "
              f"{res['load_avg_end'][0]:.1f}; matmul peak measured in the run: fp32 "
              f"{res['peak_gflops']['fp32']:.0f}, bf16 {res['peak_gflops']['bf16']:.0f} GFLOP/s", "",
-             "| variant | updates/s (median) | rounds | GFLOP/update | GFLOP/s | of run peak | of notes peak | vs d3rlpy |",
+             "| variant | updates/s (median) | rounds | GFLOP/update | GFLOP/s | of run peak | of notes peak | "
+             "vs d3rlpy (ratio of medians; median of per-round ratios) |",
              "|---|---|---|---|---|---|---|---|"]
     for name, s in res["speed"].items():
         flops = res["flops_per_update"]["d3rlpy" if name.startswith("d3rlpy") else "val_awac"] / 1e9
         vs = res.get("speedup_vs_d3rlpy", {}).get(name)
+        vs_round = res.get("speedup_vs_d3rlpy_per_round_median", {}).get(name)
         lines.append(f"| {name} | {s['updates_per_s']:.1f} | {', '.join(f'{x:.1f}' for x in s['all_rounds'])} | "
                      f"{flops:.2f} | {s['gflops_per_s']:.0f} | {s['fraction_of_peak']:.0%} | "
-                     f"{s['fraction_of_notes_peak']:.0%} | {'' if vs is None else f'{vs:.2f}x'} |")
+                     f"{s['fraction_of_notes_peak']:.0%} | {'' if vs is None else f'{vs:.2f}x; {vs_round:.2f}x'} |")
     if "learning" in res:
         L = res["learning"]
         chance = ", ".join(f"{x:.1%}" for x in L["random_success"])
