@@ -93,9 +93,12 @@ class LatentReplayBuffer:
             raise UserError(f"replay buffer: episode(s) {bad} have a single frame; an episode needs >= 2 "
                             f"frames to hold a transition")
         first = int(starts[keep][0]) if keep.any() else n
-        sel = torch.as_tensor(order[first:])
         buf = cls(capacity, z_t.shape[1], a_t.shape[1], max_episodes)
-        buf._write_many(z_t[sel], a_t[sel], term[sel], lengths[keep])
+        if first == 0 and bool((order[1:] > order[:-1]).all()):  # already grouped: no reordered copy
+            buf._write_many(z_t, a_t, term, lengths[keep])
+        else:
+            sel = torch.as_tensor(order[first:])
+            buf._write_many(z_t[sel], a_t[sel], term[sel], lengths[keep])
         return buf
 
     def add_episode(self, z, actions, terminals=None, goal=None) -> int:
