@@ -104,6 +104,9 @@ class LatentReplayBuffer:
     def add_episode(self, z, actions, terminals=None, goal=None) -> int:
         """Append one episode of T >= 2 frames (z (T, D), actions (T, A); the last action is unused).
 
+        `terminals[t]` (T,) marks that the env terminated on the transition from frame t to t+1
+        (time limits are not terminations).
+
         `goal` (D,) is the goal the episode was collected with (kept by the "keep" relabelling).
         Returns the episode id.
         """
