@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from safetensors.torch import load_model
 
 from val_lerobot.errors import UserError
 
@@ -71,3 +72,36 @@ def load_training_state(folder: Path) -> TrainingState:
     except Exception as e:  # a truncated or foreign file
         raise UserError(f"checkpoint state {path} cannot be read ({type(e).__name__}: {e}); delete it to restart") from e
     return TrainingState(step=int(raw["step"]), optimizer=raw["optimizer"], generators=raw["generators"], extra=raw["extra"])
+
+
+def training_generators(policy, batches: torch.Generator) -> dict[str, torch.Generator]:
+    """Every generator whose state decides what training does next: the batch sampler's and the
+    policy's own (e.g. the VQ-VAE's augmentation noise). The global torch RNG is saved beside them."""
+    own = {f"policy.{k}": g for k, g in vars(policy).items() if isinstance(g, torch.Generator)}
+    return {"batches": batches, **own}
+
+
+def checkpoint(folder: Path, policy, step: int, optimizer_state: dict, generators: dict[str, torch.Generator],
+               extra: dict[str, Any] | None = None) -> Path:
+    """Save policy, optimizer, step and the state of `generators` and of the global torch RNG."""
+    states = {name: g.get_state() for name, g in generators.items()}
+    states["torch_global"] = torch.get_rng_state()
+    return save_checkpoint(folder, policy, TrainingState(step, optimizer_state, states, extra or {}))
+
+
+def resume(folder: Path, policy, generators: dict[str, torch.Generator]) -> TrainingState | None:
+    """Load the checkpoint at `folder` (if any) into `policy`, `generators` and the global torch RNG.
+
+    Returns its TrainingState (the caller restores its optimizer from `.optimizer`), or None.
+    """
+    found = find_checkpoint(folder)
+    if found is None:
+        return None
+    state = load_training_state(found)
+    load_model(policy, str(found / "model" / "model.safetensors"))
+    for name, g in generators.items():
+        if name not in state.generators:
+            raise UserError(f"checkpoint {found} has no state for generator '{name}'; it was written by another version")
+        g.set_state(state.generators[name])
+    torch.set_rng_state(state.generators["torch_global"])
+    return state

@@ -16,18 +16,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 import torch
-from safetensors.torch import load_model
 from tqdm.auto import tqdm
 
 from val_lerobot.errors import UserError
-from val_lerobot.recipes.checkpoint import TrainingState, find_checkpoint, load_training_state, save_checkpoint
+from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 
 log = logging.getLogger(__name__)
-
-
-def _policy_generators(policy) -> dict[str, torch.Generator]:
-    """Generators a policy owns (e.g. the VQ-VAE's augmentation noise): part of the resume state."""
-    return {f"policy.{k}": g for k, g in vars(policy).items() if isinstance(g, torch.Generator)}
 
 
 def fit(
@@ -54,18 +48,13 @@ def fit(
     optimizer = torch.optim.Adam(policy.get_optim_params(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     torch.manual_seed(seed)
+    generators = training_generators(policy, generator)
+    state = resume(ckpt_dir, policy, generators)
     start = 0
-    found = find_checkpoint(ckpt_dir)
-    if found is not None:
-        state = load_training_state(found)
-        load_model(policy, str(found / "model" / "model.safetensors"))
+    if state is not None:
         optimizer.load_state_dict(state.optimizer)
-        generator.set_state(state.generators["batches"])
-        torch.set_rng_state(state.generators["torch_global"])
-        for name, g in _policy_generators(policy).items():
-            g.set_state(state.generators[name])
         start = state.step
-        log.info("%s: resuming from step %d (%s)", desc, start, found)
+        log.info("%s: resuming from step %d (%s)", desc, start, ckpt_dir)
     metrics_path = out_dir / "metrics.jsonl"
     if start == 0 and metrics_path.exists():
         metrics_path.unlink()
@@ -95,17 +84,7 @@ def fit(
             bar.set_postfix(loss=f"{last['loss']:.4g}")
             sums, count, t0 = {}, 0, time.perf_counter()
         if done % checkpoint_every == 0 or done == steps:
-            state = TrainingState(
-                step=done,
-                optimizer=optimizer.state_dict(),
-                generators={
-                    "batches": generator.get_state(),
-                    "torch_global": torch.get_rng_state(),
-                    **{name: g.get_state() for name, g in _policy_generators(policy).items()},
-                },
-                extra={},
-            )
-            save_checkpoint(ckpt_dir, policy, state)
+            checkpoint(ckpt_dir, policy, done, optimizer.state_dict(), generators)
     bar.close()
     if last and not all(math.isfinite(v) for v in last.values()):
         raise UserError(f"{desc}: non-finite loss terms {last}")

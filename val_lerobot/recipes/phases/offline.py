@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 import torch
-from safetensors.torch import load_file, load_model, save_file
+from safetensors.torch import load_file, save_file
 
 from val_lerobot import constants as K
 from val_lerobot.errors import UserError
-from val_lerobot.recipes.checkpoint import TrainingState, find_checkpoint, load_training_state, save_checkpoint
+from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.phases.common import (
     Artifacts,
     load_pretrained,
@@ -117,13 +117,10 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     policy = make_awac(run, z.shape[1])
     updater = AWACUpdater(policy)
     ckpt = out / "checkpoint"
-    found = find_checkpoint(ckpt)
-    if found is not None:
-        state = load_training_state(found)
-        load_model(policy, str(found / "model" / "model.safetensors"))
+    generators = training_generators(policy, generator)
+    state = resume(ckpt, policy, generators)
+    if state is not None:
         updater.load_state_dict(state.optimizer)
-        generator.set_state(state.generators["batches"])
-        torch.set_rng_state(state.generators["torch_global"])
         log.info("offline AWAC: resuming at update %d", updater.num_updates)
     else:
         torch.manual_seed(run.cfg.seed + 3)
@@ -134,9 +131,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
         last = run_updates(updater, sampler, n, log_every=n, desc=f"offline AWAC ({updater.num_updates}/{c.steps})")
         with log_path.open("a") as f:
             f.write(json.dumps({"step": updater.num_updates, **last}) + "\n")
-        save_checkpoint(ckpt, policy, TrainingState(
-            step=updater.num_updates, optimizer=updater.state_dict(),
-            generators={"batches": generator.get_state(), "torch_global": torch.get_rng_state()}, extra={}))
+        checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators)
     policy.eval()
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy

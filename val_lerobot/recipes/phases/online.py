@@ -15,12 +15,11 @@ from typing import Any
 
 import numpy as np
 import torch
-from safetensors.torch import load_model
 from tqdm.auto import tqdm
 
 from val_lerobot import constants as K
 from val_lerobot.errors import UserError
-from val_lerobot.recipes.checkpoint import TrainingState, find_checkpoint, load_training_state, save_checkpoint
+from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.phases.common import Artifacts, prior_frames, representation
 from val_lerobot.recipes.phases.offline import (
     affordance_model,
@@ -121,14 +120,11 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     data_root = out / "experience"
     features = online_features(run, env, vqvae.config.latent_dim)
     ckpt = out / "checkpoint"
-    found = find_checkpoint(ckpt)
+    generators = training_generators(policy, generator)
+    state = resume(ckpt, policy, generators)
     episodes_done, env_steps = 0, 0
-    if found is not None:
-        state = load_training_state(found)
-        load_model(policy, str(found / "model" / "model.safetensors"))
+    if state is not None:
         updater.load_state_dict(state.optimizer)
-        generator.set_state(state.generators["batches"])
-        torch.set_rng_state(state.generators["torch_global"])
         episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
         writer = DatasetWriter.open(data_root)
         _replay_saved_episodes(writer, data_root, episodes_done, vqvae, buffer)
@@ -166,10 +162,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         with metrics_path.open("a") as f:
             f.write(json.dumps({"episode": episodes_done, "env_steps": env_steps, "scene": scene,
                                 "latent_goal_reached": reached, **stats}) + "\n")
-        save_checkpoint(ckpt, policy, TrainingState(
-            step=updater.num_updates, optimizer=updater.state_dict(),
-            generators={"batches": generator.get_state(), "torch_global": torch.get_rng_state()},
-            extra={"episodes": episodes_done, "env_steps": env_steps}))
+        checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
+                   extra={"episodes": episodes_done, "env_steps": env_steps})
         bar.update(n_new)
     bar.close()
     env.close()
