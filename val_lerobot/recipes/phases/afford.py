@@ -5,25 +5,21 @@ from __future__ import annotations
 import logging
 from typing import Any
 
-import numpy as np
 import torch
 
-from val_lerobot import constants as K
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_codes, prior_frames
+from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_latents
 
 log = logging.getLogger(__name__)
 
 
-def _code_pair_batches(codes: np.ndarray, starts: np.ndarray, batch_size: int):
-    data = torch.from_numpy(codes.astype(np.int64))
-    first = torch.from_numpy(starts)
+def _code_pair_batches(latents, batch_size: int):
+    """sample_batch for fit(): codes of (x_0, x_t) pairs, x_t uniform over the prior frames."""
 
     def sample(gen: torch.Generator) -> dict:
-        t = torch.randint(len(data), (batch_size,), generator=gen)
-        return {K.LATENT_CODES_0: data[first[t]], K.LATENT_CODES_T: data[t]}
+        return latents.pixelcnn_pairs(torch.randint(len(latents), (batch_size,), generator=gen))
 
     return sample
 
@@ -47,11 +43,10 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
         PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
                        channels=c.channels, num_layers=c.num_layers)
     )
-    codes = prior_codes(run, art)
-    frames = prior_frames(run, art)
+    latents = prior_latents(run, art)
     last = fit(
         policy,
-        _code_pair_batches(codes, frames.episode_starts, c.batch_size),
+        _code_pair_batches(latents, c.batch_size),
         steps=c.steps,
         lr=c.lr,
         out_dir=out,

@@ -8,14 +8,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import torch
-
 from val_lerobot.datasets.frames import FrameTable, load_frames
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.run import Run
 
 log = logging.getLogger(__name__)
+
 
 @dataclass
 class Artifacts:
@@ -25,8 +23,8 @@ class Artifacts:
     frames: FrameTable | None = None
     representation: Any = None
     """The trained VQ-VAE (or CVAE) policy."""
-    codes: np.ndarray | None = None
-    """(N, G, G) int16 code indices of every prior frame (VQ-VAE only)."""
+    latents: Any = None
+    """The LatentCache of the prior frames (VQ-VAE code indices; z = codebook[codes])."""
     affordance: Any = None
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -73,25 +71,14 @@ def representation(run: Run, art: Artifacts):
     return art.representation
 
 
-@torch.no_grad()
-def encode_codes(vqvae, images: np.ndarray, batch_size: int = 1024) -> np.ndarray:
-    """Code indices (N, G, G) int16 of uint8 frames (N, H, W, 3), in batches."""
-    vqvae.eval()
-    out = []
-    for i in range(0, len(images), batch_size):
-        x = torch.from_numpy(images[i : i + batch_size]).permute(0, 3, 1, 2).float().div_(255.0)
-        out.append(vqvae.encode_indices(x).to(torch.int16).numpy())
-    return np.concatenate(out) if out else np.zeros((0, 0, 0), dtype=np.int16)
+def prior_latents(run: Run, art: Artifacts):
+    """The latent cache of the prior dataset for this run's VQ-VAE (built beside the dataset once,
+    keyed by the encoder's hash, and shared by every run that uses the same data and encoder)."""
+    if art.latents is None:
+        from val_lerobot.datasets.latent_cache import build_latent_cache
 
-
-def prior_codes(run: Run, art: Artifacts) -> np.ndarray:
-    if art.codes is None:
-        path = run.phase_dir("represent") / "codes.npy"
-        if path.is_file():
-            art.codes = np.load(path)
-        else:
-            art.codes = encode_codes(representation(run, art), prior_frames(run, art).images)
-            tmp = path.with_name("codes.tmp.npy")
-            np.save(tmp, art.codes)
-            tmp.replace(path)
-    return art.codes
+        frames = prior_frames(run, art)
+        art.latents = build_latent_cache(art.prior_root, representation(run, art))
+        if len(art.latents) != len(frames):
+            raise UserError(f"latent cache {art.latents.path} has {len(art.latents)} rows for {len(frames)} frames")
+    return art.latents

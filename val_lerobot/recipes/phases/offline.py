@@ -17,9 +17,8 @@ from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generato
 from val_lerobot.recipes.phases.common import (
     Artifacts,
     load_pretrained,
-    prior_codes,
     prior_frames,
-    representation,
+    prior_latents,
 )
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.goal_pool import GoalPool, presample
@@ -34,13 +33,10 @@ PRIOR_GOALS_PER_EPISODE = 4
 """Affordance goals presampled per prior episode's first frame for offline relabelling."""
 
 
-def prior_latents(run: Run, art: Artifacts) -> torch.Tensor:
-    """z (N, 720) of every prior frame: the codebook vectors of its code indices."""
+def prior_z(run: Run, art: Artifacts) -> torch.Tensor:
+    """z (N, 720) of every prior frame: the codebook vectors of its cached code indices."""
     if "z" not in art.extra:
-        vqvae = representation(run, art)
-        codes = torch.from_numpy(prior_codes(run, art).astype(np.int64))
-        with torch.no_grad():
-            art.extra["z"] = torch.cat([vqvae.indices_to_latent(c) for c in codes.split(4096)])
+        art.extra["z"] = prior_latents(run, art).z()
     return art.extra["z"]
 
 
@@ -66,11 +62,11 @@ def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> Goa
     path = run.phase_dir("offline") / "prior_goals.safetensors"
     frames = prior_frames(run, art)
     firsts = np.flatnonzero(frames.frame_index == 0)
-    z = prior_latents(run, art)
+    z = prior_z(run, art)
     if path.is_file():
         goals = load_file(path)["goals"]
     else:
-        codes0 = torch.from_numpy(prior_codes(run, art)[firsts].astype(np.int64))
+        codes0 = prior_latents(run, art).codes[torch.from_numpy(firsts)]
         goals = presample(
             lambda c, k, s: sample_goal_latents(pixelcnn, c, k, s),
             codes0,
@@ -104,7 +100,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
         art.extra["awac"] = load_pretrained(c.path, "val_awac")
         return {"model": c.path, "trained": False}
     frames = prior_frames(run, art)
-    z = prior_latents(run, art)
+    z = prior_z(run, art)
     buffer = LatentReplayBuffer.from_arrays(
         z, frames.episode_index, frames.vectors[K.ACTION], capacity=max(len(z), 1_000_000)
     )

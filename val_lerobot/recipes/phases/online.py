@@ -25,7 +25,7 @@ from val_lerobot.recipes.phases.offline import (
     affordance_model,
     awac_policy,
     make_awac,
-    prior_latents,
+    prior_z,
     sample_goal_latents,
 )
 from val_lerobot.recipes.run import Run
@@ -45,7 +45,9 @@ def make_env(run: Run, max_steps: int):
         raise UserError("env=real needs the real-robot env wrapper, which this version does not include yet")
     import gymnasium as gym
 
-    import val_lerobot.sim  # noqa: F401  registers the env id
+    import val_lerobot.sim as _sim  # registers the env id
+
+    del _sim
 
     return gym.make(K.GYM_ENV_ID, image_size=run.cfg.data.image_size, max_episode_steps=max_steps)
 
@@ -97,7 +99,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
     if c.prior_in_buffer:
         frames = prior_frames(run, art)
-        z_prior = prior_latents(run, art)
+        z_prior = prior_z(run, art)
         buffer = LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],
                                                 capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
     else:
