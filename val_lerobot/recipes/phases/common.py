@@ -51,6 +51,8 @@ def load_pretrained(path: str, expected_type: str):
 
     for sub in ("vqvae", "pixelcnn", "ccvae", "awac"):  # each sub-package registers its config type
         importlib.import_module(f"val_lerobot.policies.{sub}")
+    if not Path(path).exists() and (path.startswith((".", "/", "~")) or path.count("/") != 1):
+        raise UserError(f"model {path!r} not found: expected a folder written by save_pretrained or a Hub repo id 'namespace/name'")
     try:
         cfg = PreTrainedConfig.from_pretrained(path)
     except Exception as e:

@@ -40,7 +40,7 @@ def evaluation_scenes(run: Run) -> dict[str, list[int]]:
 def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     e = run.cfg.evaluate
     out = run.phase_dir("evaluate")
-    env = make_env(run, e.episode_steps)
+    env = make_env(run)
     vqvae = representation(run, art)
     groups = evaluation_scenes(run)
     goals = {}

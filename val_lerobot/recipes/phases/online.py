@@ -39,7 +39,12 @@ from val_lerobot.rl.update import AWACUpdater, run_updates
 log = logging.getLogger(__name__)
 
 
-def make_env(run: Run, max_steps: int):
+ENV_STEP_LIMIT = 10_000
+"""The env's own time limit; episode lengths are set by each rollout (experts need ~75 steps,
+policies get online/evaluate.episode_steps)."""
+
+
+def make_env(run: Run):
     """The env the online and evaluate phases act in (sim; a real robot arrives through the same API)."""
     if run.cfg.env == "real":
         raise UserError("env=real needs the real-robot env wrapper, which this version does not include yet")
@@ -49,7 +54,7 @@ def make_env(run: Run, max_steps: int):
 
     del _sim
 
-    return gym.make(K.GYM_ENV_ID, image_size=run.cfg.data.image_size, max_episode_steps=max_steps)
+    return gym.make(K.GYM_ENV_ID, image_size=run.cfg.data.image_size, max_episode_steps=ENV_STEP_LIMIT)
 
 
 def encode_frames(vqvae, images: np.ndarray) -> torch.Tensor:
@@ -93,7 +98,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     c, off = run.cfg.online, run.cfg.offline
     out = run.phase_dir("online")
     vqvae = representation(run, art)
-    env = make_env(run, c.episode_steps)
+    env = make_env(run)
     generator = torch.Generator().manual_seed(run.cfg.seed + 4)
 
     # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
