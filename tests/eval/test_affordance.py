@@ -13,6 +13,7 @@ from val_lerobot.eval.affordance import (
     affordance_grid,
     collect_scene_outcomes,
     evaluate_affordances,
+    latent_scale,
     marginal_sampler,
     nll_bits_per_code,
     other_scenes_sampler,
@@ -74,6 +75,12 @@ def test_evaluate_affordances_perfect_and_useless_samplers():
     assert rep["models"]["perfect"]["precision"] == 1.0 and rep["models"]["perfect"]["coverage"] == 1.0
     assert rep["models"]["useless"]["precision"] == 0.0 and rep["models"]["useless"]["coverage"] == 0.0
     assert [r["scene_seed"] for r in rep["models"]["perfect"]["per_scene"]] == [1, 2]
+    scale = latent_scale(scenes, vq)
+    within = float(torch.dist(targets[0][0], targets[0][1]))  # scene 1's two outcomes (scene 2's: one task, two frames)
+    within2 = float(torch.dist(targets[1][0], targets[1][1]))
+    # torch.median of two values is the lower one
+    assert scale["median_distance_within_scene"] == pytest.approx(min(within, within2), rel=1e-4)
+    assert scale["median_distance_across_scenes"] > 0
 
 
 def test_nll_of_a_uniform_model_is_log2_of_the_codebook():
@@ -142,6 +149,7 @@ def test_one_command_writes_the_report_and_grids(tmp_path, capsys):
     for m in report["affordance"]["models"].values():
         assert 0 <= m["precision"] <= 1 and 0 <= m["coverage"] <= 1 and len(m["per_scene"]) >= 1
     assert report["vqvae"]["recon_mse_heldout_scenes_heldout_objects"] > 0
+    assert report["latent_scale"]["median_distance_across_scenes"] > 0
     assert report["pixelcnn"]["test_nll_bits_per_code"] > 0
     assert (tmp_path / "out" / "affordance_grid.png").is_file() and (tmp_path / "out" / "reconstruction_grid.png").is_file()
     assert "precision" in capsys.readouterr().out

@@ -11,6 +11,9 @@ from val_lerobot.eval.affordance_report import AffordanceEvalConfig, run_afforda
 
 def _run(cfg: AffordanceEvalConfig) -> None:
     report = run_affordance_eval(cfg)
+    scale = report["latent_scale"]
+    print(f"eps {report['affordance']['eps']:.3f}; median outcome distance within a scene "
+          f"{scale['median_distance_within_scene']:.3f}, across scenes {scale['median_distance_across_scenes']:.3f}")
     for name, m in report["affordance"]["models"].items():
         print(f"{name:22s} precision {m['precision']:.3f}  coverage {m['coverage']:.3f}")
     print(f"report: {cfg.out_dir}/report.json")

@@ -168,6 +168,16 @@ def evaluate_affordances(
     return report
 
 
+def latent_scale(scenes: list[SceneOutcomes], vqvae) -> dict[str, float]:
+    """Median latent distances between outcomes: of different tasks within a scene, and across
+    scenes. A hit threshold eps means little without them (precision 1 at an eps above both)."""
+    z = [vqvae.encode(to_tensor(np.concatenate(list(s.outcomes.values())))) for s in scenes if s.outcomes]
+    within = [torch.pdist(zi) for zi in z if len(zi) > 1]
+    across = [torch.cdist(z[i], z[j]).flatten() for i in range(len(z)) for j in range(i + 1, len(z))]
+    med = lambda ds: float(torch.cat(ds).median()) if ds else float("nan")  # noqa: E731
+    return {"median_distance_within_scene": med(within), "median_distance_across_scenes": med(across)}
+
+
 @torch.no_grad()
 def reconstruction_mse(vqvae, images: np.ndarray | Tensor, batch_size: int = 512) -> float:
     """Mean squared error per pixel value (images in [0, 1]) of encode-quantize-decode."""

@@ -49,6 +49,9 @@ class AffordanceEvalConfig:
     """Goals sampled per scene."""
     eps: float = 4.0
     """Hit threshold on the 720-d latent distance (the reward's epsilon)."""
+    eps_relative: float = 0.0
+    """If > 0, use eps = eps_relative x the median distance between outcome latents of different
+    held-out scenes instead of `eps` (the latent scale depends on the VQ-VAE's training)."""
     temperature: float = 1.0
     """PixelCNN sampling temperature."""
     experts_per_task: int = 1
@@ -125,8 +128,12 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
     if len(heldout) > 1:
         pool = {s.scene_seed: vqvae.encode(A.to_tensor(_frames([s]))) for s in heldout}
         samplers["ref_other_scenes"] = A.other_scenes_sampler(pool, [s.scene_seed for s in heldout])
+    report["latent_scale"] = A.latent_scale(heldout, vqvae)
+    eps = cfg.eps
+    if cfg.eps_relative > 0:
+        eps = cfg.eps_relative * report["latent_scale"]["median_distance_across_scenes"]
     kept: dict[str, torch.Tensor] = {}
-    report["affordance"] = A.evaluate_affordances(heldout, samplers, vqvae, cfg.k, cfg.eps, cfg.seed, keep_samples=kept)
+    report["affordance"] = A.evaluate_affordances(heldout, samplers, vqvae, cfg.k, eps, cfg.seed, keep_samples=kept)
 
     decoded = {name: vqvae.decode(z) for name, z in kept.items()}
     initial = np.stack([s.initial_image for s in heldout])
@@ -142,5 +149,5 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
     tmp.write_text(json.dumps(report, indent=2) + "\n")
     os.replace(tmp, out / "report.json")
     for name, m in report["affordance"]["models"].items():
-        log.info("%s: precision %.3f coverage %.3f (K=%d, eps=%.2f)", name, m["precision"], m["coverage"], cfg.k, cfg.eps)
+        log.info("%s: precision %.3f coverage %.3f (K=%d, eps=%.3f)", name, m["precision"], m["coverage"], cfg.k, eps)
     return report
