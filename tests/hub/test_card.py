@@ -16,11 +16,11 @@ def test_card_renders_counts_tasks_scenes_features_and_citation(tiny_dataset, re
     assert front == {
         "license": "cc-by-4.0",
         "task_categories": ["robotics"],
-        "tags": ["LeRobot", "val_lerobot", "sim_sawyer", "drawer"],
+        "tags": ["LeRobot", "val_lerobot", "val_sim_sawyer", "drawer"],
         "configs": [{"config_name": "default", "data_files": "data/*/*.parquet"}],
     }
     body = card.split("---\n", 2)[2]
-    for row in ("| Robot type | `sim_sawyer` |", "| Frames per second | 5 |", "| Episodes | 2 |",
+    for row in ("| Robot type | `val_sim_sawyer` |", "| Frames per second | 5 |", "| Episodes | 2 |",
                 "| Frames | 11 |", "| Tasks | 2 |", "| License | cc-by-4.0 |",
                 "| `play` | 1 | 6 |", "| `expert:open_drawer` | 1 | 5 |",
                 "| train | 1 | 1 | 100 |", "| heldout | 1 | 1 | 9001 |",
