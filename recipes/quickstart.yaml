@@ -5,9 +5,9 @@ data:
   num_episodes: 200
   workers: 2
 represent:
-  steps: 600
+  steps: 500
 afford:
-  steps: 400
+  steps: 150
 offline:
   steps: 1500
 online:

@@ -168,6 +168,10 @@ class RecipeConfig:
     """Phases not to run, e.g. skip=online,evaluate (see PHASES)."""
     checkpoint_every: int = 1000
     """Steps between checkpoints of a training phase (resume point after a kill)."""
+    threads: int = 0
+    """Torch intra-op threads; 0 = torch's default (one per core). On a machine busy with other
+    jobs, threads=1 can be several times faster: 2-thread kernels stall when one thread is
+    descheduled (measured: VQ-VAE step 0.3 s with 1 thread vs 1-14 s with 2, at load 4 on 2 cores)."""
     data: DataConfig = field(default_factory=DataConfig)
     """Prior data."""
     represent: RepresentConfig = field(default_factory=lambda: RepresentConfig(steps=10_000, batch_size=128, lr=1e-3))
@@ -185,6 +189,8 @@ class RecipeConfig:
         unknown = [p for p in self.skip if p not in PHASES]
         if unknown:
             raise ArgsError(f"skip: unknown phase(s) {', '.join(unknown)}; accepted values are {', '.join(PHASES)}")
+        if self.threads < 0:
+            raise ArgsError(f"threads must be >= 0, got {self.threads}")
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         if self.run_dir is None:

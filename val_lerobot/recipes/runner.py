@@ -42,6 +42,10 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
             f"phase(s) {', '.join(missing)} are not implemented in this version; "
             f"add skip={','.join(sorted(set(cfg.skip) | set(missing)))} to run the others"
         )
+    if cfg.threads:
+        import torch
+
+        torch.set_num_threads(cfg.threads)
     run = Run(cfg)
     run.prepare()
     art = Artifacts()
