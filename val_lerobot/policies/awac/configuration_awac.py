@@ -9,6 +9,7 @@ from lerobot.configs.types import FeatureType, NormalizationMode, PolicyFeature
 from lerobot.optim.optimizers import AdamConfig
 
 from val_lerobot.constants import ACTION, GOAL_LATENT, OBS_IMAGE, OBS_LATENT
+from val_lerobot.policies.common.config import identity_normalization
 
 
 @PreTrainedConfig.register_subclass("val_awac")
@@ -110,14 +111,7 @@ class AWACConfig(PreTrainedConfig):
     """Directory (or Hub id) of a `val_vqvae` checkpoint. Needed only when `select_action` is given
     images (current frame or goal) instead of latents."""
 
-    normalization_mapping: dict[str, NormalizationMode] = field(
-        default_factory=lambda: {
-            "VISUAL": NormalizationMode.IDENTITY,
-            "STATE": NormalizationMode.IDENTITY,
-            "ENV": NormalizationMode.IDENTITY,
-            "ACTION": NormalizationMode.IDENTITY,
-        }
-    )
+    normalization_mapping: dict[str, NormalizationMode] = field(default_factory=identity_normalization)
     """No normalization: latents are used as the VQ-VAE gives them, actions are already in [-1, 1]."""
 
     def __post_init__(self) -> None:

@@ -6,14 +6,14 @@ from dataclasses import dataclass, field
 
 from lerobot.configs.policies import PreTrainedConfig
 from lerobot.configs.types import NormalizationMode
-from lerobot.optim.optimizers import AdamConfig
 
 from val_lerobot.constants import IMAGE_SIZE, OBS_IMAGE
+from val_lerobot.policies.common.config import ImageModelConfigMixin, identity_normalization
 
 
 @PreTrainedConfig.register_subclass("val_ccvae")
 @dataclass
-class CCVAEConfig(PreTrainedConfig):
+class CCVAEConfig(ImageModelConfigMixin, PreTrainedConfig):
     """CC-VAE (Nair et al. 2019): q(z | x_t, x_0), p(x_t | z, c(x_0)), prior N(0, I).
 
     Trained on the same (x_0, x_t) pairs as the PixelCNN (same delta-index trick under
@@ -44,14 +44,7 @@ class CCVAEConfig(PreTrainedConfig):
     optimizer_grad_clip_norm: float = 0.0
     """Gradient clipping norm; 0 disables."""
 
-    normalization_mapping: dict[str, NormalizationMode] = field(
-        default_factory=lambda: {
-            "VISUAL": NormalizationMode.IDENTITY,
-            "STATE": NormalizationMode.IDENTITY,
-            "ENV": NormalizationMode.IDENTITY,
-            "ACTION": NormalizationMode.IDENTITY,
-        }
-    )
+    normalization_mapping: dict[str, NormalizationMode] = field(default_factory=identity_normalization)
     """No normalization: images are used in [0, 1]."""
 
     def __post_init__(self) -> None:
@@ -66,28 +59,6 @@ class CCVAEConfig(PreTrainedConfig):
         """Size of the goal latent (z, c) the CCRIG policy is conditioned on."""
         return self.latent_dim + self.context_dim
 
-    def get_optimizer_preset(self) -> AdamConfig:
-        return AdamConfig(lr=self.optimizer_lr, grad_clip_norm=self.optimizer_grad_clip_norm)
-
-    def get_scheduler_preset(self) -> None:
-        return None
-
-    def validate_features(self) -> None:
-        if self.input_features and self.image_key not in self.input_features:
-            cams = sorted(k for k in self.input_features if k.startswith("observation.images."))
-            raise ValueError(
-                f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "
-                "set --policy.image_key to one of them"
-            )
-
     @property
     def observation_delta_indices(self) -> list[int]:
         return [-self.first_frame_offset, 0]
-
-    @property
-    def action_delta_indices(self) -> None:
-        return None
-
-    @property
-    def reward_delta_indices(self) -> None:
-        return None

@@ -6,16 +6,16 @@ from dataclasses import dataclass, field
 
 from lerobot.configs.policies import PreTrainedConfig
 from lerobot.configs.types import NormalizationMode
-from lerobot.optim.optimizers import AdamConfig
 
 from val_lerobot.constants import OBS_IMAGE
+from val_lerobot.policies.common.config import ImageModelConfigMixin, identity_normalization
 
 CONDITIONING_MODES = ("global", "spatial")
 
 
 @PreTrainedConfig.register_subclass("val_pixelcnn")
 @dataclass
-class PixelCNNConfig(PreTrainedConfig):
+class PixelCNNConfig(ImageModelConfigMixin, PreTrainedConfig):
     """Gated PixelCNN p(codes_t | z_0) over the VQ-VAE's 12x12 code grid (PAPER_NOTES.md).
 
     Training pairs under `lerobot-train`: the config asks the dataset for the image at two
@@ -53,14 +53,7 @@ class PixelCNNConfig(PreTrainedConfig):
     optimizer_grad_clip_norm: float = 0.0
     """Gradient clipping norm; 0 disables."""
 
-    normalization_mapping: dict[str, NormalizationMode] = field(
-        default_factory=lambda: {
-            "VISUAL": NormalizationMode.IDENTITY,
-            "STATE": NormalizationMode.IDENTITY,
-            "ENV": NormalizationMode.IDENTITY,
-            "ACTION": NormalizationMode.IDENTITY,
-        }
-    )
+    normalization_mapping: dict[str, NormalizationMode] = field(default_factory=identity_normalization)
     """No normalization: images are used in [0, 1]."""
 
     def __post_init__(self) -> None:
@@ -74,28 +67,6 @@ class PixelCNNConfig(PreTrainedConfig):
         if self.temperature <= 0:
             raise ValueError(f"temperature must be > 0, got {self.temperature}")
 
-    def get_optimizer_preset(self) -> AdamConfig:
-        return AdamConfig(lr=self.optimizer_lr, grad_clip_norm=self.optimizer_grad_clip_norm)
-
-    def get_scheduler_preset(self) -> None:
-        return None
-
-    def validate_features(self) -> None:
-        if self.input_features and self.image_key not in self.input_features:
-            cams = sorted(k for k in self.input_features if k.startswith("observation.images."))
-            raise ValueError(
-                f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "
-                "set --policy.image_key to one of them"
-            )
-
     @property
     def observation_delta_indices(self) -> list[int]:
         return [-self.first_frame_offset, 0]
-
-    @property
-    def action_delta_indices(self) -> None:
-        return None
-
-    @property
-    def reward_delta_indices(self) -> None:
-        return None

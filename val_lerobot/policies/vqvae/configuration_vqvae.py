@@ -6,14 +6,14 @@ from dataclasses import dataclass, field
 
 from lerobot.configs.policies import PreTrainedConfig
 from lerobot.configs.types import NormalizationMode
-from lerobot.optim.optimizers import AdamConfig
 
 from val_lerobot.constants import IMAGE_SIZE, OBS_IMAGE
+from val_lerobot.policies.common.config import ImageModelConfigMixin, identity_normalization
 
 
 @PreTrainedConfig.register_subclass("val_vqvae")
 @dataclass
-class VQVAEConfig(PreTrainedConfig):
+class VQVAEConfig(ImageModelConfigMixin, PreTrainedConfig):
     """The paper's VQ-VAE: 48x48 RGB -> 12x12 grid of 5-d codes from a 512-entry codebook.
 
     Defaults follow PAPER_NOTES.md (rlkit `vq_vae.py`); the latent `z` used by the policy and the
@@ -63,14 +63,7 @@ class VQVAEConfig(PreTrainedConfig):
     optimizer_grad_clip_norm: float = 0.0
     """Gradient clipping norm; 0 disables (the paper does not clip)."""
 
-    normalization_mapping: dict[str, NormalizationMode] = field(
-        default_factory=lambda: {
-            "VISUAL": NormalizationMode.IDENTITY,
-            "STATE": NormalizationMode.IDENTITY,
-            "ENV": NormalizationMode.IDENTITY,
-            "ACTION": NormalizationMode.IDENTITY,
-        }
-    )
+    normalization_mapping: dict[str, NormalizationMode] = field(default_factory=identity_normalization)
     """No normalization: images are used in [0, 1]; other features are ignored."""
 
     def __post_init__(self) -> None:
@@ -92,28 +85,6 @@ class VQVAEConfig(PreTrainedConfig):
         """Floats in the continuous latent z (720 by default)."""
         return self.embedding_dim * self.grid_size**2
 
-    def get_optimizer_preset(self) -> AdamConfig:
-        return AdamConfig(lr=self.optimizer_lr, grad_clip_norm=self.optimizer_grad_clip_norm)
-
-    def get_scheduler_preset(self) -> None:
-        return None
-
-    def validate_features(self) -> None:
-        if self.input_features and self.image_key not in self.input_features:
-            cams = sorted(k for k in self.input_features if k.startswith("observation.images."))
-            raise ValueError(
-                f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "
-                "set --policy.image_key to one of them"
-            )
-
     @property
     def observation_delta_indices(self) -> None:
-        return None
-
-    @property
-    def action_delta_indices(self) -> None:
-        return None
-
-    @property
-    def reward_delta_indices(self) -> None:
         return None

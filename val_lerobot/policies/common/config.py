@@ -1,0 +1,39 @@
+"""What the image models' configs (`val_vqvae`, `val_pixelcnn`, `val_ccvae`) share."""
+
+from __future__ import annotations
+
+from lerobot.configs.types import NormalizationMode
+from lerobot.optim.optimizers import AdamConfig
+
+
+def identity_normalization() -> dict[str, NormalizationMode]:
+    """No normalization of any feature type: images are used in [0, 1], latents and actions as they are."""
+    return {kind: NormalizationMode.IDENTITY for kind in ("VISUAL", "STATE", "ENV", "ACTION")}
+
+
+class ImageModelConfigMixin:
+    """Adam from `optimizer_lr` / `optimizer_grad_clip_norm`, no scheduler, a camera-key check on the
+    dataset's features, and no action or reward history. Put it before PreTrainedConfig in the bases."""
+
+    def get_optimizer_preset(self) -> AdamConfig:
+        return AdamConfig(lr=self.optimizer_lr, grad_clip_norm=self.optimizer_grad_clip_norm)  # type: ignore[attr-defined]
+
+    def get_scheduler_preset(self) -> None:
+        return None
+
+    def validate_features(self) -> None:
+        features = self.input_features  # type: ignore[attr-defined]
+        if features and self.image_key not in features:  # type: ignore[attr-defined]
+            cams = sorted(k for k in features if k.startswith("observation.images."))
+            raise ValueError(
+                f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "  # type: ignore[attr-defined]
+                "set --policy.image_key to one of them"
+            )
+
+    @property
+    def action_delta_indices(self) -> None:
+        return None
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None
