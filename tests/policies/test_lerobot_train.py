@@ -40,7 +40,7 @@ VQVAEPolicy.from_pretrained(job["vqvae"]).push_to_hub("val-test/vqvae")
 PixelCNNPolicy.from_pretrained(job["pixelcnn"]).push_to_hub("val-test/pixelcnn")
 vq = VQVAEPolicy.from_pretrained("val-test/vqvae")
 pc = PixelCNNPolicy.from_pretrained("val-test/pixelcnn")
-x = torch.load(job["x"])
+x = torch.load(job["x"], weights_only=True)
 torch.save({"z": vq.encode(x), "codes": pc.sample_goals(x, num_samples=2, seed=3)["codes"]}, job["hub_out"])
 """
 HUB_TOKEN = "hf_test_models_token"
@@ -145,8 +145,8 @@ def test_models_go_to_the_hub_and_back(runs):
     files = set(runs["hub_files"])
     assert {"config.json", "model.safetensors", "vqvae/config.json", "vqvae/model.safetensors"} <= files
     assert not [f for f in files if f.endswith((".bin", ".pt", ".pkl", ".pth"))]
-    got = torch.load(runs["hub_out"])
-    x = torch.load(runs["x"])
+    got = torch.load(runs["hub_out"], weights_only=True)
+    x = torch.load(runs["x"], weights_only=True)
     vq = VQVAEPolicy.from_pretrained(runs["val_vqvae"])
     pc = PixelCNNPolicy.from_pretrained(runs["val_pixelcnn"])
     assert torch.equal(got["z"], vq.encode(x))
