@@ -29,7 +29,7 @@ from val_lerobot.cli.args import parse_args  # noqa: E402
 from val_lerobot.datasets.collect import CollectConfig, collect  # noqa: E402
 
 
-def run_once(workers: int, episodes: int, policy: str, tmp: Path, commit_every_s: float = 1.0) -> tuple[float, float, int, float, float]:
+def run_once(workers: int, episodes: int, policy: str, tmp: Path, commit_every_s: float = 0.0) -> tuple[float, float, int, float, float]:
     root = tmp / f"w{workers}"
     shutil.rmtree(root, ignore_errors=True)
     cfg = parse_args(
@@ -47,7 +47,7 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=24)
     ap.add_argument("--repeats", type=int, default=2, help="runs per worker count; the best is reported")
     ap.add_argument("--policy", default="play")
-    ap.add_argument("--commit-every-s", type=float, default=1.0, help="val-collect's commit_every_s")
+    ap.add_argument("--commit-every-s", type=float, default=0.0, help="val-collect's commit_every_s")
     args = ap.parse_args()
 
     rows = {}

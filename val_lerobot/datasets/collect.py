@@ -66,8 +66,8 @@ class CollectConfig:
     """Store frames as mp4 video (lossy, needs pyav to decode) instead of lossless PNG images."""
     overwrite: bool = False
     """Delete an existing dataset at root (one collected with other options, or not by val-collect) and start again."""
-    commit_every_s: float = 1.0
-    """Commit finished episodes to disk at least this often (seconds). A SIGKILL loses at most the episodes finished within this time (never a committed one; Ctrl-C loses none); 0 commits every episode the moment it arrives, at ~20 ms of writer CPU each."""
+    commit_every_s: float = 0.0
+    """0 (default): commit every episode the moment it arrives, so a SIGKILL loses no finished episode (~20 ms of writer CPU each). > 0: group commits at most this often (seconds) for throughput; a SIGKILL then loses the episodes finished within that window (never a committed one; Ctrl-C loses none)."""
     env_id: str = GYM_ENV_ID
     """Gymnasium id of the env (any env following the sim contract)."""
 

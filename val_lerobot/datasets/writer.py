@@ -43,7 +43,7 @@ from val_lerobot.errors import UserError
 
 log = logging.getLogger(__name__)
 
-DATA_FILE_MB = 5
+DATA_FILE_MB = 1
 """Default cap on one data parquet file (MB). Each commit rewrites the current file whole, so
 the cap bounds that cost (LeRobot's default is 100 MB; 5 MB holds ~20-50 episodes here)."""
 VIDEO_CODEC = "h264"
