@@ -35,6 +35,7 @@ from lerobot.robots import Robot
 from lerobot.utils.errors import DeviceAlreadyConnectedError, DeviceNotConnectedError
 
 from val_lerobot.constants import ACTION_NAMES, CAMERA, STATE_NAMES
+from val_lerobot.robots import features as sawyer_features
 from val_lerobot.errors import ArgsError, UserError
 from val_lerobot.robots.sawyer import intera
 from val_lerobot.robots.sawyer.bridge import InteraBridge
@@ -117,12 +118,11 @@ class Sawyer(Robot):
     # --- features -------------------------------------------------------------------------
     @property
     def observation_features(self) -> dict:
-        size = self.config.image_size
-        return {**{name: float for name in STATE_NAMES}, CAMERA: (size, size, 3)}
+        return sawyer_features.observation_features(self.config.image_size)
 
     @property
     def action_features(self) -> dict:
-        return {name: float for name in ACTION_NAMES}
+        return sawyer_features.action_features()
 
     @property
     def is_connected(self) -> bool:

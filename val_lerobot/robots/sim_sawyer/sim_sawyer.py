@@ -19,7 +19,6 @@ from lerobot.robots import Robot
 from lerobot.utils.errors import DeviceAlreadyConnectedError, DeviceNotConnectedError
 
 from val_lerobot.constants import (
-    ACTION_NAMES,
     CAMERA,
     ENV_OBS_ENV_STATE,
     ENV_OBS_IMAGE,
@@ -27,6 +26,7 @@ from val_lerobot.constants import (
     GYM_ENV_ID,
     STATE_NAMES,
 )
+from val_lerobot.robots import features as sawyer_features
 from val_lerobot.robots.sim_sawyer import live
 from val_lerobot.robots.sim_sawyer.config_sim_sawyer import SimSawyerConfig
 from val_lerobot.teleoperators.base import action_dict, action_vector
@@ -78,12 +78,11 @@ class SimSawyer(Robot):
     # --- features -------------------------------------------------------------------------
     @property
     def observation_features(self) -> dict:
-        size = self.config.image_size
-        return {**{name: float for name in STATE_NAMES}, CAMERA: (size, size, 3)}
+        return sawyer_features.observation_features(self.config.image_size)
 
     @property
     def action_features(self) -> dict:
-        return {name: float for name in ACTION_NAMES}
+        return sawyer_features.action_features()
 
     # --- lifecycle ------------------------------------------------------------------------
     @property
