@@ -71,6 +71,8 @@ class DeltaTeleoperator(Teleoperator):
         self.config = config
         self._connected = False
         self._events: list[EpisodeEvent] = []
+        self._gripper = GripperToggle()
+        """Gripper state for devices that toggle it with a button (keyboard, SpaceMouse, gamepad)."""
 
     # --- LeRobot Teleoperator API ---------------------------------------------------------
     @property
@@ -126,6 +128,7 @@ class DeltaTeleoperator(Teleoperator):
     def start_episode(self) -> None:
         """Called by val-record before each episode (the gripper starts open)."""
         self._events.clear()
+        self._gripper.reset()
 
     # --- for subclasses ----------------------------------------------------------------
     def _emit(self, event: EpisodeEvent) -> None:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from val_lerobot.teleoperators.base import DeltaTeleoperator, GripperToggle, apply_deadzone
+from val_lerobot.teleoperators.base import DeltaTeleoperator, apply_deadzone
 from val_lerobot.teleoperators.events import EpisodeEvent
 from val_lerobot.teleoperators.gamepad.config_gamepad import EvdevGamepadConfig
 from val_lerobot.teleoperators.unavailable import device_unavailable
@@ -83,7 +83,6 @@ class EvdevGamepad(DeltaTeleoperator):
         self._device = None
         self._ranges: dict[int, tuple[float, float]] = {}
         self._axes = {code: 0.0 for code in STICK_AXES}
-        self._gripper = GripperToggle()
 
     def _connect(self) -> None:
         self._device = self._injected if self._injected is not None else open_gamepad(self.config.device)
@@ -96,10 +95,6 @@ class EvdevGamepad(DeltaTeleoperator):
         device, self._device = self._device, None
         if device is not None:
             device.close()
-
-    def start_episode(self) -> None:
-        super().start_episode()
-        self._gripper.reset()
 
     def _normalize(self, code: int, value: int) -> float:
         low, high = self._ranges[code]

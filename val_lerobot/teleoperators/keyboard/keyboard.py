@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from val_lerobot.teleoperators.base import DeltaTeleoperator, GripperToggle
+from val_lerobot.teleoperators.base import DeltaTeleoperator
 from val_lerobot.teleoperators.events import EpisodeEvent
 from val_lerobot.teleoperators.keyboard.config_keyboard import TerminalKeyboardConfig
 from val_lerobot.teleoperators.keyboard.terminal import TerminalKeys
@@ -56,7 +56,6 @@ class TerminalKeyboard(DeltaTeleoperator):
         super().__init__(config)
         self._keys = TerminalKeys(config.tty)
         self._clock = clock
-        self._gripper = GripperToggle()
         # Per component: time of the last press of the + key and of the - key, and whether a
         # press arrived since the last action (so a tap always yields one step of motion).
         self._last_press = np.full((3, 2), -np.inf)
@@ -70,7 +69,6 @@ class TerminalKeyboard(DeltaTeleoperator):
 
     def start_episode(self) -> None:
         super().start_episode()
-        self._gripper.reset()
         self._last_press[:] = -np.inf
         self._fresh[:] = False
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from val_lerobot.teleoperators.base import DeltaTeleoperator, GripperToggle, apply_deadzone
+from val_lerobot.teleoperators.base import DeltaTeleoperator, apply_deadzone
 from val_lerobot.teleoperators.events import EpisodeEvent
 from val_lerobot.teleoperators.spacemouse.config_spacemouse import SpaceMouseConfig
 from val_lerobot.teleoperators.spacemouse.reports import SpaceMouseState, apply_report
@@ -82,7 +82,6 @@ class SpaceMouse(DeltaTeleoperator):
         self._injected = hid_device
         self._device = None
         self._state = SpaceMouseState()
-        self._gripper = GripperToggle()
 
     def _connect(self) -> None:
         self._device = self._injected if self._injected is not None else open_spacemouse(
@@ -94,10 +93,6 @@ class SpaceMouse(DeltaTeleoperator):
         device, self._device = self._device, None
         if device is not None:
             device.close()
-
-    def start_episode(self) -> None:
-        super().start_episode()
-        self._gripper.reset()
 
     def _poll(self) -> None:
         for _ in range(MAX_REPORTS_PER_STEP):
