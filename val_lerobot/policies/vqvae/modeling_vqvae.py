@@ -24,6 +24,10 @@ from val_lerobot.policies.vqvae.augment import color_jitter, random_resized_crop
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 
 
+ENCODE_CHUNK = 256
+"""Frames per encoder call inside `encode_indices` (a cache-friendly size on this CPU)."""
+
+
 class ResidualStack(nn.Module):
     """`n` blocks of x + conv1x1(relu(conv3x3(relu(x)))), then a final ReLU."""
 
@@ -243,10 +247,18 @@ class VQVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
 
     @torch.no_grad()
     def encode_indices(self, images: Tensor) -> Tensor:
-        """Images (B, 3, S, S) float in [0, 1] or uint8 (CHW/HWC) -> code indices (B, G, G) int64."""
-        with self._autocast():
-            z_e = self.model.encode_continuous(self._images(images).to(self.code_usage.device))
-        return self.model.quantizer.indices(z_e)
+        """Images (B, 3, S, S) float in [0, 1] or uint8 (CHW/HWC) -> code indices (B, G, G) int64.
+
+        Large batches are encoded ENCODE_CHUNK frames at a time: the activations of 256 frames
+        stay in cache, and chunking 512 frames this way was 1.3x faster here (docs/benchmarks.md).
+        """
+        x = self._images(images).to(self.code_usage.device)
+        out = []
+        for i in range(0, max(len(x), 1), ENCODE_CHUNK):
+            with self._autocast():
+                z_e = self.model.encode_continuous(x[i : i + ENCODE_CHUNK])
+            out.append(self.model.quantizer.indices(z_e))
+        return out[0] if len(out) == 1 else torch.cat(out)
 
     @torch.no_grad()
     def encode(self, images: Tensor) -> Tensor:
