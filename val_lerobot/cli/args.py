@@ -87,6 +87,8 @@ def type_name(tp: Any) -> str:
     elif origin in (list, tuple):
         args = [a for a in typing.get_args(inner) if a is not Ellipsis]
         name = f"{origin.__name__}[{type_name(args[0]) if args else 'str'}]"
+    elif origin is dict or inner is dict:
+        name = "group of sub-keys"
     elif isinstance(inner, type):
         name = inner.__name__
     else:
@@ -182,6 +184,12 @@ def parse_value(key: str, raw: Any, tp: Any) -> Any:
         return str(raw)
     if inner is Path:
         return Path(str(raw)).expanduser()
+    if _is_free_group(inner):
+        # A free-form group (e.g. a LeRobot robot's own options): sub-keys kept as given, checked
+        # later by whoever consumes them.
+        if isinstance(raw, dict):
+            return dict(raw)
+        raise ArgsError(f"invalid value {raw!r} for '{key}': expected a group of sub-keys {key}.<name>")
     if _is_dataclass_type(inner):
         if isinstance(raw, dict):
             return from_dict(inner, raw, prefix=key + ".")
@@ -213,6 +221,12 @@ def flat_fields(cls: type, prefix: str = "") -> dict[str, tuple[Any, Any, str]]:
         else:
             out[prefix + f.name] = (tp, default, docs.get(f.name, ""))
     return out
+
+
+def _is_free_group(tp: Any) -> bool:
+    """A dict-typed field: its sub-keys are free-form (e.g. a LeRobot robot's own options)."""
+    inner, _ = _strip_optional(tp)
+    return inner is dict or typing.get_origin(inner) is dict
 
 
 def _unknown(key: str, known: list[str]) -> ArgsError:
@@ -336,8 +350,9 @@ def parse_args(cls: type[T], argv: list[str], base: dict[str, Any] | None = None
         raise HelpRequested(help_text(cls, "val"))
     flat = split_argv(argv)
     known = flat_fields(cls)
+    groups = [k for k, (tp, _, _) in known.items() if _is_free_group(tp)]
     for key in flat:
-        if key not in known:
+        if key not in known and not any(key.startswith(g + ".") for g in groups):
             # A key may address a whole nested group given as YAML-ish: not supported on the CLI.
             raise _unknown(key, list(known))
     tree = nest(flat)

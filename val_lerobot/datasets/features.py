@@ -36,10 +36,17 @@ FPS = CONTROL_HZ
 """Dataset frame rate = control rate (constants.CONTROL_HZ)."""
 
 
-def collect_features(image_size: int, env_state_names: Sequence[str], video: bool = False) -> dict[str, dict]:
-    """LeRobot `features` dict for sim trajectories (LeRobot adds index/timestamp/... itself)."""
+def collect_features(image_size: int, env_state_names: Sequence[str] | None, video: bool = False) -> dict[str, dict]:
+    """LeRobot `features` dict for our trajectories (LeRobot adds index/timestamp/... itself).
+
+    `env_state_names` None: a real robot's episodes, which have no ground-truth scene state.
+    """
     if image_size < 8:
         raise UserError(f"image_size must be >= 8 pixels, got {image_size}")
+    if env_state_names is None:
+        feats = collect_features(image_size, ["_"], video)
+        del feats[OBS_ENV_STATE]
+        return feats
     names = list(env_state_names)
     if not names:
         raise UserError("the environment state has no named components (sim/state.py ENV_STATE_NAMES)")
@@ -73,13 +80,14 @@ def episode_columns(episode: Episode, split: str, features: dict[str, dict]) -> 
     cols = {
         OBS_IMAGE: episode.observations[ENV_OBS_IMAGE],
         OBS_STATE: episode.observations[ENV_OBS_STATE],
-        OBS_ENV_STATE: episode.observations[ENV_OBS_ENV_STATE],
         ACTION: actions,
         REWARD: rewards,
         DONE: done,
         SCENE_SEED: np.full((n, 1), episode.scene_seed, dtype=np.int64),
         SCENE_SPLIT: np.full((n, 1), SPLIT_IDS[split], dtype=np.int64),
     }
+    if OBS_ENV_STATE in features:
+        cols[OBS_ENV_STATE] = episode.observations[ENV_OBS_ENV_STATE]
     for key, col in cols.items():
         ft = features[key]
         want_dtype = np.uint8 if ft["dtype"] in ("image", "video") else np.dtype(ft["dtype"])

@@ -106,3 +106,36 @@ def load_goals(path: Path) -> list[Goal]:
             Goal(str(t), int(s), int(e), i, st)
             for t, s, e, i, st in zip(f["task"], f["scene_seed"], f["expert_seed"], f["image"], f["env_state"])
         ]
+
+
+def load_captured_goals(root: Path, image_size: int, camera: str | None = None) -> list[Goal]:
+    """Goal images captured on a robot by `val-record goal_image=true`: `<root>/goals/episode_*.json`
+    with their PNGs. No simulator state comes with them (`env_state` is empty): success on a real
+    robot is judged by the operator. The task is the recorded episode's task string."""
+    import json
+
+    from PIL import Image
+
+    from val_lerobot.constants import CAMERA
+    from val_lerobot.record.goals import GOALS_DIR
+
+    camera = camera or CAMERA
+    folder = Path(root) / GOALS_DIR
+    metas = sorted(folder.glob("episode_*.json"))
+    if not metas:
+        raise UserError(
+            f"no captured goal images in {folder} (expected goals/episode_<i>.json and .{camera}.png, "
+            "written by `val-record ... goal_image=true`)"
+        )
+    goals = []
+    for meta_path in metas:
+        meta = json.loads(meta_path.read_text())
+        png = folder / f"{meta_path.stem}.{camera}.png"
+        if not png.is_file():
+            raise UserError(f"{meta_path} has no image of camera '{camera}' ({png.name} missing)")
+        image = np.asarray(Image.open(png).convert("RGB"))
+        if image.shape != (image_size, image_size, 3):
+            raise UserError(f"goal image {png} is {image.shape[1]}x{image.shape[0]}; the models read {image_size}x{image_size}")
+        goals.append(Goal(str(meta.get("task") or "goal"), int(meta.get("scene_seed") or 0),
+                          int(meta.get("episode_index", 0)), image, np.zeros(0, dtype=np.float32)))
+    return goals

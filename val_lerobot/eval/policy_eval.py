@@ -55,7 +55,7 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.eval.success import results_table, run_goals, summarize
     from val_lerobot.recipes.phases.common import load_pretrained
-    from val_lerobot.recipes.phases.online import ENV_STEP_LIMIT
+    from val_lerobot.recipes.envs import ENV_STEP_LIMIT
     from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
 
     del _sim

@@ -10,7 +10,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from val_lerobot.eval.goals import Goal
-from val_lerobot.rollout import Policy, rollout
+from val_lerobot.rollout import Episode, Policy, rollout
 
 
 @dataclass
@@ -32,17 +32,25 @@ def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, flo
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], episode_steps: int,
-              desc: str = "evaluate") -> list[EpisodeResult]:
-    """One episode per goal: the agent sees the goal image only; success = the task's predicate
-    on (goal env state, final env state), computed here from the simulator, not by the learner."""
+Judge = Callable[[Goal, Episode, int], bool]
+"""`judge(goal, episode, index)` -> did episode `index` reach `goal`?"""
+
+
+def predicate_judge(goal: Goal, episode: Episode, index: int) -> bool:
+    """The simulator's task predicate on (goal env state, final env state): never the learner's latents."""
     from val_lerobot.sim.tasks import TASKS
 
+    return bool(TASKS[goal.task].success(goal.env_state, np.asarray(episode.env_states[-1])))
+
+
+def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], episode_steps: int,
+              desc: str = "evaluate", judge: Judge = predicate_judge) -> list[EpisodeResult]:
+    """One episode per goal: the agent sees the goal image only; success is decided by `judge`,
+    outside the learner (the sim's predicates by default; the operator on a real robot)."""
     results = []
-    for g in tqdm(goals, desc=desc, leave=False):
+    for i, g in enumerate(tqdm(goals, desc=desc, leave=False)):
         ep = rollout(env, make_agent(g), episode_steps, g.scene_seed)
-        final = np.asarray(ep.env_states[-1])
-        results.append(EpisodeResult(g.task, g.scene_seed, bool(TASKS[g.task].success(g.env_state, final)), ep.num_steps))
+        results.append(EpisodeResult(g.task, g.scene_seed, bool(judge(g, ep, i)), ep.num_steps))
     return results
 
 

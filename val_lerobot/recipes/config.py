@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from val_lerobot.errors import ArgsError
 
@@ -150,6 +150,22 @@ class EvaluateConfig:
     """Tasks to evaluate; default: every task the scenes afford."""
     episode_steps: int = 65
     """Control steps the policy gets per evaluation episode."""
+    goal_images: Path | None = None
+    """env=real: a dataset recorded with `val-record goal_image=true`; its goals/ images are the
+    evaluation goals and the operator judges success (there is no simulator predicate)."""
+    repeats: int = 1
+    """env=real: episodes per captured goal image."""
+
+
+@dataclass
+class RealConfig:
+    """env=real: how episodes on a physical robot are run (the robot itself is `robot.*`)."""
+
+    reset: Literal["prompt", "none"] = "prompt"
+    """Between episodes the arm goes home, then `prompt` waits for the operator to reset the scene
+    and press Enter (q stops the run after a checkpoint); `none` goes on unattended."""
+    scene_seed: int = 0
+    """Label of the physical scene being practised in, stored with every episode."""
 
 
 @dataclass
@@ -172,6 +188,11 @@ class RecipeConfig:
     """Torch intra-op threads; 0 = torch's default (one per core). On a machine busy with other
     jobs, threads=1 can be several times faster: 2-thread kernels stall when one thread is
     descheduled (measured: VQ-VAE step 0.3 s with 1 thread vs 1-14 s with 2, at load 4 on 2 cores)."""
+    robot: dict[str, Any] = field(default_factory=lambda: {"type": "val_sawyer"})
+    """env=real: the LeRobot robot, `robot.type=<registered type>` plus its own options, e.g.
+    robot.host=10.0.0.2 robot.cameras='{front: {type: opencv, index_or_path: 0}}' (val_sawyer)."""
+    real: RealConfig = field(default_factory=RealConfig)
+    """env=real: resets and scene label."""
     data: DataConfig = field(default_factory=DataConfig)
     """Prior data."""
     represent: RepresentConfig = field(default_factory=lambda: RepresentConfig(steps=10_000, batch_size=128, lr=1e-3))
@@ -193,5 +214,8 @@ class RecipeConfig:
             raise ArgsError(f"threads must be >= 0, got {self.threads}")
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
+        self.robot.setdefault("type", "val_sawyer")
+        if self.env == "real" and not isinstance(self.robot.get("type"), str):
+            raise ArgsError("env=real needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
         if self.run_dir is None:
             self.run_dir = Path("runs") / f"{self.name}-seed{self.seed}"

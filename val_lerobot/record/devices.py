@@ -43,8 +43,11 @@ def _nested(options: dict[str, Any]) -> dict[str, Any]:
     return tree
 
 
-def _yaml_value(raw: str) -> Any:
+def _yaml_value(raw: Any) -> Any:
     import yaml
+
+    if not isinstance(raw, str):
+        return raw  # already typed (from a YAML file)
 
     try:
         return yaml.safe_load(raw)
@@ -78,6 +81,40 @@ def build_device_config(base: type, group: str, type_name: str, options: dict[st
         raise ArgsError(f"invalid {group} option for {group}.type={type_name}: {cause}") from None
 
 
+def typed_options(tree: dict[str, Any]) -> dict[str, Any]:
+    """Nested options with every string leaf read as a YAML scalar (`"64"` -> 64, `"true"` -> True)."""
+    return {k: typed_options(v) if isinstance(v, dict) else _yaml_value(v) for k, v in tree.items()}
+
+
+def _load_plugins(*option_sets: dict[str, Any]) -> None:
+    for options in option_sets:
+        package = options.pop("discover_packages_path", None)
+        if package:
+            from lerobot.configs.parser import PluginLoadError, load_plugin
+
+            try:
+                load_plugin(package)
+            except PluginLoadError as e:
+                raise ArgsError(f"cannot import plugin package {package!r}: {e}") from None
+
+
+def make_robot(robot_type: str, robot_options: dict[str, Any]):
+    """A LeRobot robot of a registered type with key=value (or nested YAML) options, not connected."""
+    from lerobot.robots import RobotConfig, make_robot_from_config
+
+    import val_lerobot.robots  # noqa: F401  (registers ours)
+
+    options = typed_options(robot_options)
+    if robot_type not in known_types(RobotConfig):
+        import_device_plugins()
+    _load_plugins(options)
+    robot_cfg = build_device_config(RobotConfig, "robot", robot_type, options)
+    try:
+        return make_robot_from_config(robot_cfg)
+    except (ImportError, ValueError, TypeError) as e:
+        raise UserError(f"cannot build robot {robot_type!r}: {e}") from e
+
+
 def make_devices(robot_type: str, robot_options: dict[str, str], teleop_type: str, teleop_options: dict[str, str]):
     """(robot, teleoperator), built but not connected."""
     from lerobot.robots import RobotConfig, make_robot_from_config
@@ -88,15 +125,7 @@ def make_devices(robot_type: str, robot_options: dict[str, str], teleop_type: st
 
     if robot_type not in known_types(RobotConfig) or teleop_type not in known_types(TeleoperatorConfig):
         import_device_plugins()  # ~4 s: only when a type is not one of ours
-    for options in (robot_options, teleop_options):
-        package = options.pop("discover_packages_path", None)
-        if package:
-            from lerobot.configs.parser import PluginLoadError, load_plugin
-
-            try:
-                load_plugin(package)
-            except PluginLoadError as e:
-                raise ArgsError(f"cannot import plugin package {package!r}: {e}") from None
+    _load_plugins(robot_options, teleop_options)
     robot_cfg = build_device_config(RobotConfig, "robot", robot_type, robot_options)
     teleop_cfg = build_device_config(TeleoperatorConfig, "teleop", teleop_type, teleop_options)
     try:

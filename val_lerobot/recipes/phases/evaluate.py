@@ -11,12 +11,13 @@ import logging
 from typing import Any
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import load_goals, make_goals, save_goals
-from val_lerobot.eval.success import results_table, run_goals, summarize
+from val_lerobot.eval.goals import load_captured_goals, load_goals, make_goals, save_goals
+from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, representation
-from val_lerobot.recipes.phases.online import make_env
+from val_lerobot.recipes.envs import make_env
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
+from val_lerobot.robots.robot_env import HumanPrompt
 
 log = logging.getLogger(__name__)
 
@@ -37,11 +38,9 @@ def evaluation_scenes(run: Run) -> dict[str, list[int]]:
     return {"practised": practised, "other": others}
 
 
-def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
+def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]]:
+    """Expert goal images per scene group (made once, then read back from goals_<group>.npz)."""
     e = run.cfg.evaluate
-    out = run.phase_dir("evaluate")
-    env = make_env(run)
-    vqvae = representation(run, art)
     groups = evaluation_scenes(run)
     goals = {}
     for group, scenes in groups.items():
@@ -57,26 +56,60 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
                 del goals[group]
                 continue
             save_goals(path, goals[group])
+    return groups, goals
+
+
+def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:
+    """Goal images captured on the robot (evaluate.goal_images), each repeated evaluate.repeats times."""
+    e = run.cfg.evaluate
+    if e.goal_images is None:
+        raise UserError(
+            "env=real evaluates on goal images captured on the robot: give evaluate.goal_images=<dataset "
+            "recorded with `val-record ... goal_image=true`>, or skip=evaluate"
+        )
+    captured = load_captured_goals(e.goal_images, run.cfg.data.image_size)
+    if e.tasks:
+        captured = [g for g in captured if g.task in e.tasks]
+    return {"practised": [run.cfg.real.scene_seed]}, {"practised": [g for g in captured for _ in range(e.repeats)]}
+
+
+def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
+    e = run.cfg.evaluate
+    out = run.phase_dir("evaluate")
+    vqvae = representation(run, art)
     checkpoints = {p: run.done(p)["model"] for p in ("offline", "online") if p not in run.cfg.skip and run.done(p)}
     if not checkpoints:
         raise UserError("nothing to evaluate: neither the offline nor the online phase produced a policy")
-    results: dict[str, Any] = {"scenes": groups, "episodes_per_task": e.episodes_per_task, "policies": {}}
-    for phase, model_dir in checkpoints.items():
-        policy = load_pretrained(model_dir, "val_awac")
-        policy.eval()
+    real = run.cfg.env == "real"
+    if real:
+        groups, goals = robot_goals(run)  # checked before the robot is connected
+    env = make_env(run)
+    try:
+        judge = predicate_judge
+        if real:
+            prompt = HumanPrompt()
+            judge = lambda goal, ep, i: prompt.judge(goal.task, i)  # noqa: E731
+        else:
+            groups, goals = sim_goals(run, env, out)
+        results: dict[str, Any] = {"scenes": groups, "episodes_per_task": e.episodes_per_task, "policies": {},
+                                   "judged_by": "operator" if real else "simulator predicates"}
+        for phase, model_dir in checkpoints.items():
+            policy = load_pretrained(model_dir, "val_awac")
+            policy.eval()
 
-        def make_agent(goal, policy=policy):
-            z_g = vqvae.encode(images_to_tensor(goal.image)[None])[0]
-            return GoalReachingAgent(policy, vqvae.encode, z_g, deterministic=True)
+            def make_agent(goal, policy=policy):
+                z_g = vqvae.encode(images_to_tensor(goal.image)[None])[0]
+                return GoalReachingAgent(policy, vqvae.encode, z_g, deterministic=True)
 
-        per_group = {}
-        for group, gs in goals.items():
-            res = run_goals(env, make_agent, gs, e.episode_steps, desc=f"evaluate {phase} / {group}")
-            per_group[group] = {"summary": summarize(res), "episodes": results_table(res)}
-            log.info("evaluate %s / %s: %s", phase, group,
-                     {t: round(v["success_rate"], 3) for t, v in per_group[group]["summary"].items()})
-        results["policies"][phase] = per_group
-    env.close()
+            per_group = {}
+            for group, gs in goals.items():
+                res = run_goals(env, make_agent, gs, e.episode_steps, desc=f"evaluate {phase} / {group}", judge=judge)
+                per_group[group] = {"summary": summarize(res), "episodes": results_table(res)}
+                log.info("evaluate %s / %s: %s", phase, group,
+                         {t: round(v["success_rate"], 3) for t, v in per_group[group]["summary"].items()})
+            results["policies"][phase] = per_group
+    finally:
+        env.close()
     path = out / "results.json"
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(results, indent=2))

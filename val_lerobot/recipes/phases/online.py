@@ -20,6 +20,7 @@ from tqdm.auto import tqdm
 from val_lerobot import constants as K
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
+from val_lerobot.recipes.envs import is_real, make_env
 from val_lerobot.recipes.phases.common import Artifacts, prior_frames, representation
 from val_lerobot.recipes.phases.offline import (
     affordance_model,
@@ -39,22 +40,9 @@ from val_lerobot.rl.update import AWACUpdater, run_updates
 log = logging.getLogger(__name__)
 
 
-ENV_STEP_LIMIT = 10_000
-"""The env's own time limit; episode lengths are set by each rollout (experts need ~75 steps,
-policies get online/evaluate.episode_steps)."""
-
-
-def make_env(run: Run):
-    """The env the online and evaluate phases act in (sim; a real robot arrives through the same API)."""
-    if run.cfg.env == "real":
-        raise UserError("env=real needs the real-robot env wrapper, which this version does not include yet")
-    import gymnasium as gym
-
-    import val_lerobot.sim as _sim  # registers the env id
-
-    del _sim
-
-    return gym.make(K.GYM_ENV_ID, image_size=run.cfg.data.image_size, max_episode_steps=ENV_STEP_LIMIT)
+def online_scenes(run: Run) -> list[int]:
+    """The scenes practised in: held-out sim seeds, or the label of the real robot's scene."""
+    return [run.cfg.real.scene_seed] if run.cfg.env == "real" else list(run.cfg.online.scene_seeds)
 
 
 def encode_frames(vqvae, images: np.ndarray) -> torch.Tensor:
@@ -62,19 +50,22 @@ def encode_frames(vqvae, images: np.ndarray) -> torch.Tensor:
     return vqvae.encode(images_to_tensor(images))
 
 
-def scene_goal_pools(run: Run, art: Artifacts, env, generator: torch.Generator) -> dict[int, torch.Tensor]:
-    """Per online scene, `goal_pool` goals sampled from p(z_t | z_0) for its first frame."""
+def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Tensor], dict[int, torch.Tensor]]:
+    """Per online scene: `goal_pool` goals sampled from p(z_t | z_0) for its first frame, and z_0.
+
+    One reset per scene (on a real robot each reset asks the operator to set the scene up)."""
     c = run.cfg.online
     vqvae, pixelcnn = representation(run, art), affordance_model(run, art)
-    pools = {}
-    for scene in c.scene_seeds:
+    if pixelcnn is None:
+        raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
+    pools, first = {}, {}
+    for scene in online_scenes(run):
         obs, _ = env.reset(options={"scene_seed": int(scene)})
         img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
-        if pixelcnn is None:
-            raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
         codes0 = vqvae.encode_indices(img)
         pools[scene] = sample_goal_latents(pixelcnn, codes0, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000)
-    return pools
+        first[scene] = vqvae.indices_to_latent(codes0)[0]
+    return pools, first
 
 
 def online_features(run: Run, env, latent_dim: int) -> dict:
@@ -83,7 +74,7 @@ def online_features(run: Run, env, latent_dim: int) -> dict:
     from val_lerobot.datasets.features import collect_features
 
     size = run.cfg.data.image_size
-    feats = collect_features(size, env_state_names(env))
+    feats = collect_features(size, None if is_real(env) else env_state_names(env))
     feats[K.GOAL_IMAGE] = {"dtype": "image", "shape": (size, size, 3), "names": ["height", "width", "channels"]}
     feats[K.GOAL_LATENT] = {"dtype": "float32", "shape": (latent_dim,), "names": None}
     return feats
@@ -98,7 +89,6 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     c, off = run.cfg.online, run.cfg.offline
     out = run.phase_dir("online")
     vqvae = representation(run, art)
-    env = make_env(run)
     generator = torch.Generator().manual_seed(run.cfg.seed + 4)
 
     # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
@@ -113,67 +103,67 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     policy.train()  # stochastic actions: the only exploration noise
     updater = AWACUpdater(policy)
 
-    pools = scene_goal_pools(run, art, env, generator)
-    scene_first = {}
-    for scene in c.scene_seeds:
-        obs, _ = env.reset(options={"scene_seed": int(scene)})
-        scene_first[scene] = encode_frames(vqvae, obs[K.ENV_OBS_IMAGE][None])[0]
-    pool = GoalPool(torch.stack([scene_first[s] for s in c.scene_seeds]), torch.stack([pools[s] for s in c.scene_seeds]),
-                    generator)
-    relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
-    sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=off.epsilon), affordance=pool,
-                                generator=generator)
+    env = make_env(run)  # connected last: a real robot waits through no data loading
+    try:
+        scenes = online_scenes(run)
+        pools, scene_first = scene_goal_pools(run, art, env)
+        pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
+        relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
+        sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=off.epsilon), affordance=pool,
+                                    generator=generator)
 
-    data_root = out / "experience"
-    features = online_features(run, env, vqvae.config.latent_dim)
-    ckpt = out / "checkpoint"
-    generators = training_generators(policy, generator)
-    state = resume(ckpt, policy, generators)
-    episodes_done, env_steps = 0, 0
-    if state is not None:
-        updater.load_state_dict(state.optimizer)
-        episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
-        writer = DatasetWriter.open(data_root)
-        _replay_saved_episodes(writer, data_root, episodes_done, vqvae, buffer)
-        log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
-    else:
-        if data_root.exists():
-            from val_lerobot.datasets.writer import remove_dataset
+        data_root = out / "experience"
+        features = online_features(run, env, vqvae.config.latent_dim)
+        ckpt = out / "checkpoint"
+        generators = training_generators(policy, generator)
+        state = resume(ckpt, policy, generators)
+        episodes_done, env_steps = 0, 0
+        if state is not None:
+            updater.load_state_dict(state.optimizer)
+            episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
+            writer = DatasetWriter.open(data_root)
+            _replay_saved_episodes(writer, data_root, episodes_done, vqvae, buffer)
+            log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
+        else:
+            if data_root.exists():
+                from val_lerobot.datasets.writer import remove_dataset
 
-            remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
-        writer = DatasetWriter.create(data_root, features, FPS, robot_type=ROBOT_TYPE)
-        torch.manual_seed(run.cfg.seed + 5)
+                remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
+            robot_type = env.unwrapped.robot.name if is_real(env) else ROBOT_TYPE
+            writer = DatasetWriter.create(data_root, features, FPS, robot_type=robot_type)
+            torch.manual_seed(run.cfg.seed + 5)
 
-    metrics_path = out / "metrics.jsonl"
-    owed = 0.0
-    bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
-    while env_steps < c.env_steps:
-        scene = c.scene_seeds[episodes_done % len(c.scene_seeds)]
-        k = int(torch.randint(c.goal_pool, (1,), generator=generator))
-        goal = pools[scene][k]
-        agent = GoalReachingAgent(policy, vqvae.encode, goal, deterministic=False)
-        ep = rollout(env, agent, c.episode_steps, scene)
-        z = encode_frames(vqvae, ep.images)
-        actions = torch.zeros(len(z), 4)
-        actions[:-1] = torch.from_numpy(ep.actions)
-        buffer.add_episode(z, actions, None, goal)
-        n_new = ep.num_steps
-        env_steps += n_new
-        owed += n_new * c.updates_per_env_step
-        stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
-        owed -= int(owed)
-        if writer.num_episodes == episodes_done:  # else: written before a kill, and identical (same seeds)
-            writer.append(pack_episode(_episode_columns(ep, features, vqvae, goal), features, "online:affordance_goal", FPS))
-        episodes_done += 1
-        reached = float(torch.linalg.vector_norm(z[-1] - goal)) <= off.epsilon
-        with metrics_path.open("a") as f:
-            f.write(json.dumps({"episode": episodes_done, "env_steps": env_steps, "scene": scene,
-                                "latent_goal_reached": reached, **stats}) + "\n")
-        checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
-                   extra={"episodes": episodes_done, "env_steps": env_steps})
-        bar.update(n_new)
-    bar.close()
-    env.close()
+        metrics_path = out / "metrics.jsonl"
+        owed = 0.0
+        bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
+        while env_steps < c.env_steps:
+            scene = scenes[episodes_done % len(scenes)]
+            k = int(torch.randint(c.goal_pool, (1,), generator=generator))
+            goal = pools[scene][k]
+            agent = GoalReachingAgent(policy, vqvae.encode, goal, deterministic=False)
+            ep = rollout(env, agent, c.episode_steps, scene)
+            z = encode_frames(vqvae, ep.images)
+            actions = torch.zeros(len(z), 4)
+            actions[:-1] = torch.from_numpy(ep.actions)
+            buffer.add_episode(z, actions, None, goal)
+            n_new = ep.num_steps
+            env_steps += n_new
+            owed += n_new * c.updates_per_env_step
+            stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
+            owed -= int(owed)
+            if writer.num_episodes == episodes_done:  # else: written before a kill, and identical (same seeds)
+                writer.append(pack_episode(_episode_columns(ep, features, vqvae, goal), features, "online:affordance_goal", FPS))
+            episodes_done += 1
+            reached = float(torch.linalg.vector_norm(z[-1] - goal)) <= off.epsilon
+            with metrics_path.open("a") as f:
+                f.write(json.dumps({"episode": episodes_done, "env_steps": env_steps, "scene": scene,
+                                    "latent_goal_reached": reached, **stats}) + "\n")
+            checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
+                       extra={"episodes": episodes_done, "env_steps": env_steps})
+            bar.update(n_new)
+        bar.close()
+    finally:
+        env.close()
     policy.eval()
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy
