@@ -83,6 +83,16 @@ def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data):
     assert (offline["successes"], offline["episodes"]) == (1, 1)
     assert (online_s["successes"], online_s["episodes"]) == (0, 1)
 
+    # val-eval on the robot with the captured goal, twice: the operator's answers are the result.
+    out = tmp_path / "eval.json"
+    r = subprocess.run([sys.executable, "-m", "val_lerobot.cli.eval", f"policy={run_dir / 'online' / 'model'}",
+                        "env=real", f"goal_images={goals}", "repeats=2", "episode_steps=3", f"out={out}",
+                        *robot_args(server.port)], input="\ny\n\nn\n", capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    report = json.loads(out.read_text())
+    assert report["judged_by"] == "operator" and report["summary"]["open the drawer"]["successes"] == 1
+    assert [e["steps"] for e in report["episodes"]] == [3, 3]
+
 
 def test_real_recipe_failures_are_clear(tmp_path, server, real_data):
     prior, goals = real_data
@@ -100,3 +110,39 @@ def test_real_recipe_failures_are_clear(tmp_path, server, real_data):
     bad = [a for a in base if not a.startswith("robot.port=")] + ["robot.port=1"]
     r = val_train([*bad, f"run_dir={tmp_path / 'c'}", f"evaluate.goal_images={goals}"], "\n" * 10)
     assert r.returncode == 2 and "127.0.0.1:1" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_robot_option_typo_fails_before_the_run_starts(tmp_path, real_data):
+    prior, goals = real_data
+    run_dir = tmp_path / "run"
+    r = val_train(["recipe=real_finetune", f"data.root={prior}", f"run_dir={run_dir}", "robot.hots=10.0.0.2"], "")
+    assert r.returncode == 2 and "hots" in r.stderr and "SawyerConfig" in r.stderr
+    assert not run_dir.exists()  # nothing trained, nothing written
+    r = val_train(["recipe=real_finetune", f"run_dir={run_dir}"], "")
+    assert r.returncode == 2 and "prior data recorded on the robot" in r.stderr
+
+
+def test_real_finetune_preset_is_the_papers_ten_trials():
+    from val_lerobot.recipes.registry import load_recipe
+
+    cfg = load_recipe(["recipe=real_finetune", "data.root=/data/prior", "robot.host=10.0.0.2"])
+    assert cfg.env == "real" and cfg.robot == {"type": "val_sawyer", "host": "10.0.0.2"}
+    assert cfg.online.env_steps // cfg.online.episode_steps == 10 and cfg.online.env_steps % cfg.online.episode_steps == 0
+    assert cfg.real.reset == "prompt" and cfg.offline.steps == 25_000
+
+
+def test_operator_stop_then_the_same_command_resumes(tmp_path, server, real_data):
+    prior, _ = real_data
+    run_dir = tmp_path / "run"
+    args = ["recipe=smoke", "env=real", f"run_dir={run_dir}", f"data.root={prior}", "skip=evaluate",
+            *robot_args(server.port)]
+    r = val_train(args, "\n\nq\n")  # goals sampled, episode 1 practised, then q at the next reset
+    assert r.returncode == 2 and "stopped at the operator's request" in r.stderr
+    assert not (run_dir / "online" / "DONE.json").exists()
+    assert open_dataset(run_dir / "online" / "experience").meta.total_episodes == 1
+
+    r = val_train(args, "\n\n")  # resumes: the goals' reset, then the one episode left
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "resuming after episode 1" in r.stderr
+    assert json.loads((run_dir / "online" / "DONE.json").read_text())["episodes"] == 2
+    assert open_dataset(run_dir / "online" / "experience").meta.total_episodes == 2

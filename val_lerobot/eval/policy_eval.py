@@ -6,6 +6,7 @@ import json
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Literal
 
 from val_lerobot.errors import UserError
 
@@ -34,12 +35,29 @@ class PolicyEvalConfig:
     """Seed of the expert goal trajectories."""
     out: Path = Path("eval_results.json")
     """Where to write the per-task summary and every episode's outcome (JSON)."""
+    env: Literal["sim", "real"] = "sim"
+    """sim: expert goal images in held-out scenes, judged by predicates; real: `robot.*` with goal
+    images captured on it (goal_images=), judged by the operator at a prompt."""
+    goal_images: Path | None = None
+    """env=real: a dataset recorded with `val-record ... goal_image=true` (its goals/ folder)."""
+    repeats: int = 1
+    """env=real: episodes per captured goal image."""
+    robot: dict[str, Any] = field(default_factory=lambda: {"type": "val_sawyer"})
+    """env=real: the LeRobot robot, robot.type=<registered type> plus its options (robot.host=...)."""
+    reset: Literal["prompt", "none"] = "prompt"
+    """env=real: between episodes the arm goes home, then `prompt` waits for the operator's Enter."""
 
     def __post_init__(self) -> None:
         if not self.policy:
             raise UserError("give policy=<val_awac checkpoint folder or Hub repo id>")
         if self.episodes_per_task < 1:
             raise UserError(f"episodes_per_task must be >= 1, got {self.episodes_per_task}")
+        self.robot.setdefault("type", "val_sawyer")
+        if self.env == "real":
+            if self.goal_images is None:
+                raise UserError("env=real evaluates on goal images captured on the robot: give goal_images=<dataset "
+                                "recorded with `val-record ... goal_image=true`>")
+            return
         from val_lerobot.sim.splits import HELDOUT_SEEDS
 
         bad = [s for s in self.scene_seeds if s not in HELDOUT_SEEDS]
@@ -48,17 +66,12 @@ class PolicyEvalConfig:
 
 
 def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
-    import gymnasium as gym
-
-    import val_lerobot.sim as _sim  # registers the env id
-    from val_lerobot import constants as K
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.eval.success import results_table, run_goals, summarize
     from val_lerobot.recipes.phases.common import load_pretrained
-    from val_lerobot.recipes.envs import ENV_STEP_LIMIT
+    from val_lerobot.recipes.envs import make_sim_env
     from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
 
-    del _sim
     policy = load_pretrained(cfg.policy, "val_awac")
     policy.eval()
     vqvae_path = cfg.vqvae or policy.config.vqvae_path
@@ -67,17 +80,33 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     vqvae = load_pretrained(str(vqvae_path), "val_vqvae")
     if vqvae.config.image_size != cfg.image_size:
         raise UserError(f"the VQ-VAE at {vqvae_path} reads {vqvae.config.image_size}px images; image_size={cfg.image_size}")
-    env = gym.make(K.GYM_ENV_ID, image_size=cfg.image_size, max_episode_steps=ENV_STEP_LIMIT)
-    try:
-        goals = make_goals(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed)
 
-        def make_agent(goal):
-            return GoalReachingAgent(policy, vqvae.encode, vqvae.encode(images_to_tensor(goal.image)[None])[0], True)
+    def make_agent(goal):
+        return GoalReachingAgent(policy, vqvae.encode, vqvae.encode(images_to_tensor(goal.image)[None])[0], True)
 
-        results = run_goals(env, make_agent, goals, cfg.episode_steps)
-    finally:
-        env.close()
-    report = {"policy": cfg.policy, "vqvae": str(vqvae_path), "scene_seeds": cfg.scene_seeds,
+    if cfg.env == "real":
+        from val_lerobot.eval.goals import load_captured_goals
+        from val_lerobot.recipes.envs import make_robot_env
+        from val_lerobot.robots.robot_env import HumanPrompt
+
+        goals = [g for g in load_captured_goals(cfg.goal_images, cfg.image_size) if not cfg.tasks or g.task in cfg.tasks]
+        goals = [g for g in goals for _ in range(cfg.repeats)]
+        prompt = HumanPrompt()
+        env = make_robot_env(cfg.robot, cfg.image_size, cfg.reset, prompt)
+        try:
+            results = run_goals(env, make_agent, goals, cfg.episode_steps, judge=lambda g, ep, i: prompt.judge(g.task, i))
+        finally:
+            env.close()
+    else:
+        env = make_sim_env(cfg.image_size)
+        try:
+            goals = make_goals(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed)
+            results = run_goals(env, make_agent, goals, cfg.episode_steps)
+        finally:
+            env.close()
+    report = {"policy": cfg.policy, "vqvae": str(vqvae_path), "env": cfg.env,
+              "judged_by": "operator" if cfg.env == "real" else "simulator predicates",
+              "scene_seeds": cfg.scene_seeds if cfg.env == "sim" else [],
               "summary": summarize(results), "episodes": results_table(results)}
     cfg.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = cfg.out.with_suffix(".tmp")

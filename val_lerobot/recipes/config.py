@@ -217,5 +217,10 @@ class RecipeConfig:
         self.robot.setdefault("type", "val_sawyer")
         if self.env == "real" and not isinstance(self.robot.get("type"), str):
             raise ArgsError("env=real needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
+        if self.env == "real" and self.data.root is None and self.data.repo_id is None and "collect" not in self.skip:
+            raise ArgsError(
+                "env=real needs prior data recorded on the robot: data.root=<dataset folder> or "
+                "data.repo_id=<Hub dataset> (the recipe collects play data only in the simulator)"
+            )
         if self.run_dir is None:
             self.run_dir = Path("runs") / f"{self.name}-seed{self.seed}"

@@ -29,15 +29,27 @@ def make_sim_env(image_size: int):
     return gym.make(K.GYM_ENV_ID, image_size=image_size, max_episode_steps=ENV_STEP_LIMIT)
 
 
+def _split(robot: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    options = dict(robot)
+    robot_type = options.pop("type", None)
+    if not isinstance(robot_type, str):
+        raise UserError("a real robot needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
+    return robot_type, options
+
+
+def check_robot(robot: dict[str, Any]) -> None:
+    """Build (not connect) the robot's config: wrong options fail at the start of a run, not hours in."""
+    from val_lerobot.record.devices import robot_config
+
+    robot_config(*_split(robot))
+
+
 def make_robot_env(robot: dict[str, Any], image_size: int, reset: str = "prompt", prompt=None):
     """A LeRobot robot (`{"type": ..., **options}`) connected and wrapped as a `RobotEnv`."""
     from val_lerobot.record.devices import make_robot
     from val_lerobot.robots.robot_env import HumanPrompt, RobotEnv
 
-    options = dict(robot)
-    robot_type = options.pop("type", None)
-    if not isinstance(robot_type, str):
-        raise UserError("a real robot needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
+    robot_type, options = _split(robot)
     device = make_robot(robot_type, options)
     prompt = prompt or HumanPrompt()
     hook = prompt.reset_scene if reset == "prompt" else None

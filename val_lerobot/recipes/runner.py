@@ -46,6 +46,10 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         import torch
 
         torch.set_num_threads(cfg.threads)
+    if cfg.env == "real" and not {"online", "evaluate"} <= set(cfg.skip):
+        from val_lerobot.recipes.envs import check_robot
+
+        check_robot(cfg.robot)
     run = Run(cfg)
     run.prepare()
     art = Artifacts()

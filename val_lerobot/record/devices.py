@@ -98,9 +98,10 @@ def _load_plugins(*option_sets: dict[str, Any]) -> None:
                 raise ArgsError(f"cannot import plugin package {package!r}: {e}") from None
 
 
-def make_robot(robot_type: str, robot_options: dict[str, Any]):
-    """A LeRobot robot of a registered type with key=value (or nested YAML) options, not connected."""
-    from lerobot.robots import RobotConfig, make_robot_from_config
+def robot_config(robot_type: str, robot_options: dict[str, Any]):
+    """The RobotConfig of a registered type with key=value (or nested YAML) options: a typo or a bad
+    value is an ArgsError here, before anything connects."""
+    from lerobot.robots import RobotConfig
 
     import val_lerobot.robots  # noqa: F401  (registers ours)
 
@@ -108,7 +109,14 @@ def make_robot(robot_type: str, robot_options: dict[str, Any]):
     if robot_type not in known_types(RobotConfig):
         import_device_plugins()
     _load_plugins(options)
-    robot_cfg = build_device_config(RobotConfig, "robot", robot_type, options)
+    return build_device_config(RobotConfig, "robot", robot_type, options)
+
+
+def make_robot(robot_type: str, robot_options: dict[str, Any]):
+    """A LeRobot robot of a registered type with key=value (or nested YAML) options, not connected."""
+    from lerobot.robots import make_robot_from_config
+
+    robot_cfg = robot_config(robot_type, robot_options)
     try:
         return make_robot_from_config(robot_cfg)
     except (ImportError, ValueError, TypeError) as e:
