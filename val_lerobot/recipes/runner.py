@@ -32,6 +32,21 @@ PHASE_FNS: dict[str, PhaseFn] = {
 """The function of every phase in PHASES."""
 
 
+def seed_phase(seed: int, phase: str) -> None:
+    """Seed the global RNGs at the start of a phase (model initialization draws from them), from
+    the run's seed and the phase alone: the same whether earlier phases ran in this process, ran in
+    an earlier (killed) invocation, or were loaded from disk."""
+    import random
+
+    import numpy as np
+    import torch
+
+    s = seed * 100 + PHASES.index(phase)
+    random.seed(s)
+    np.random.seed(s % 2**32)
+    torch.manual_seed(s)
+
+
 def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
     """Run every phase of `cfg` not in `cfg.skip`; returns each phase's summary."""
     missing = [p for p in PHASES if p not in cfg.skip and p not in PHASE_FNS]
@@ -63,6 +78,7 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
             summaries[phase] = done
             continue
         log.info("phase %s: starting", phase)
+        seed_phase(cfg.seed, phase)
         t0 = time.perf_counter()
         summary = PHASE_FNS[phase](run, art)
         summary["seconds"] = round(time.perf_counter() - t0, 2)

@@ -1,0 +1,69 @@
+"""SIGKILL a val-train run at two moments (mid offline training, mid online practice); rerunning the
+same command each time resumes, and the run ends with exactly the models and evaluation results
+of an uninterrupted run with the same seed."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from safetensors.torch import load_file
+
+ARGS = ["recipe=smoke", "seed=3", "offline.steps=40", "online.env_steps=36", "checkpoint_every=2", "threads=1"]
+
+
+def command(run_dir: Path) -> list[str]:
+    return [sys.executable, "-m", "val_lerobot.cli.train", *ARGS, f"run_dir={run_dir}"]
+
+
+def run_to_end(run_dir: Path) -> subprocess.CompletedProcess:
+    r = subprocess.run(command(run_dir), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r
+
+
+def kill_when(run_dir: Path, ready, timeout: float = 300) -> None:
+    """Start the command and SIGKILL it as soon as `ready()` holds."""
+    proc = subprocess.Popen(command(run_dir), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + timeout
+    try:
+        while not ready() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert proc.poll() is None, "the run finished before the kill point"
+        os.kill(proc.pid, signal.SIGKILL)
+        assert proc.wait(30) == -signal.SIGKILL
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def weights(path: Path) -> dict:
+    return load_file(path / "model" / "model.safetensors")
+
+
+def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path):
+    ref, killed = tmp_path / "ref", tmp_path / "killed"
+    run_to_end(ref)
+
+    kill_when(killed, lambda: (killed / "offline" / "checkpoint").is_dir())
+    assert not (killed / "offline" / "DONE.json").exists()
+    metrics = killed / "online" / "metrics.jsonl"
+    kill_when(killed, lambda: metrics.is_file() and len(metrics.read_text().splitlines()) >= 2)
+    assert (killed / "offline" / "DONE.json").exists() and not (killed / "online" / "DONE.json").exists()
+    r = run_to_end(killed)
+    assert "online: resuming after episode" in r.stderr
+
+    for phase in ("represent", "afford", "offline", "online"):
+        a, b = weights(ref / phase), weights(killed / phase)
+        assert a.keys() == b.keys()
+        for k in a:
+            assert (a[k] == b[k]).all(), f"{phase}: {k} differs from the uninterrupted run"
+    res_a = json.loads((ref / "evaluate" / "results.json").read_text())
+    res_b = json.loads((killed / "evaluate" / "results.json").read_text())
+    assert res_a["policies"] == res_b["policies"]
