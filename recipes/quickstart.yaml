@@ -11,6 +11,8 @@ afford:
 offline:
   steps: 1500
 online:
+  eval_every: 325
+  eval_episodes_per_task: 3
   env_steps: 650
   scene_seeds: [1000000]
   goal_pool: 32

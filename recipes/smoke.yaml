@@ -17,6 +17,8 @@ offline:
   steps: 4
   batch_size: 64
 online:
+  eval_every: 6
+  eval_episodes_per_task: 1
   env_steps: 12
   episode_steps: 6
   goal_pool: 2

@@ -67,3 +67,6 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path):
     res_a = json.loads((ref / "evaluate" / "results.json").read_text())
     res_b = json.loads((killed / "evaluate" / "results.json").read_text())
     assert res_a["policies"] == res_b["policies"]
+    from val_lerobot.recipes.report import learning_curve
+
+    assert learning_curve(ref) == learning_curve(killed) and len(learning_curve(ref)) >= 3

@@ -36,6 +36,18 @@ def test_smoke_recipe_end_to_end(tmp_path):
         cfg = json.loads((run_dir / phase / "model" / "config.json").read_text())
         assert cfg["type"] == kind
 
+    # The report: metrics, plots, the affordance goals practised on, evaluation episodes, summary.
+    report = run_dir / "report"
+    for name in ("metrics.json", "learning_curve.png", "success.png", "affordance_goals.png",
+                 "evaluation_episodes.rrd", "summary.md"):
+        assert (report / name).is_file() and (report / name).stat().st_size > 0, name
+    metrics = json.loads((report / "metrics.json").read_text())
+    assert [p["env_steps"] for p in metrics["learning_curve"]] == [0, 6, 12]  # online.eval_every=6
+    assert set(metrics["evaluation"]) == {"offline", "online"}
+    summary = (report / "summary.md").read_text()
+    tasks = [t for t in metrics["evaluation"]["online"]["practised"] if t != "mean"]
+    assert tasks and all(f"| {t} |" in summary for t in tasks)
+
     # A rerun of the same command finds every phase done.
     again = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1")
     assert again.returncode == 0 and again.stderr.count("already done, skipping") == 6

@@ -44,14 +44,30 @@ def predicate_judge(goal: Goal, episode: Episode, index: int) -> bool:
 
 
 def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], episode_steps: int,
-              desc: str = "evaluate", judge: Judge = predicate_judge) -> list[EpisodeResult]:
+              desc: str = "evaluate", judge: Judge = predicate_judge,
+              on_episode: Callable[[Goal, Episode, bool], None] | None = None) -> list[EpisodeResult]:
     """One episode per goal: the agent sees the goal image only; success is decided by `judge`,
-    outside the learner (the sim's predicates by default; the operator on a real robot)."""
+    outside the learner (the sim's predicates by default; the operator on a real robot).
+    `on_episode(goal, episode, success)` sees each finished episode (e.g. to keep some for a video)."""
     results = []
     for i, g in enumerate(tqdm(goals, desc=desc, leave=False)):
         ep = rollout(env, make_agent(g), episode_steps, g.scene_seed)
-        results.append(EpisodeResult(g.task, g.scene_seed, bool(judge(g, ep, i)), ep.num_steps))
+        ok = bool(judge(g, ep, i))
+        results.append(EpisodeResult(g.task, g.scene_seed, ok, ep.num_steps))
+        if on_episode is not None:
+            on_episode(g, ep, ok)
     return results
+
+
+def first_per_task(goals: list[Goal], n: int) -> list[Goal]:
+    """The first `n` goals of every task, in their original order."""
+    seen: dict[str, int] = {}
+    out = []
+    for g in goals:
+        if seen.get(g.task, 0) < n:
+            seen[g.task] = seen.get(g.task, 0) + 1
+            out.append(g)
+    return out
 
 
 def summarize(results: list[EpisodeResult]) -> dict[str, dict]:

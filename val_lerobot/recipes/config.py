@@ -134,6 +134,12 @@ class OnlineConfig:
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
     prior_in_buffer: bool = True
     """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
+    eval_every: int = 0
+    """Sim only: every this many env steps (and before the first and after the last episode), the
+    current policy's success on the practised scenes' expert goals goes to online/curve.jsonl, the
+    learning curve of the report; 0 = off."""
+    eval_episodes_per_task: int = 5
+    """Episodes per task of each learning-curve point (the first goals of evaluate's practised set)."""
 
 
 @dataclass

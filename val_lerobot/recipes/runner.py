@@ -85,4 +85,10 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         run.mark_done(phase, summary)
         summaries[phase] = summary
         log.info("phase %s: done in %.1f s", phase, summary["seconds"])
+    from val_lerobot.recipes.report import write_report
+
+    try:
+        log.info("report: %s", write_report(run))
+    except Exception:  # noqa: BLE001 - the trained models are on disk; a broken plot must not hide that
+        log.exception("the report could not be written (the run's models and results are complete)")
     return summaries

@@ -10,6 +10,8 @@ import json
 import logging
 from typing import Any
 
+import numpy as np
+
 from val_lerobot.errors import UserError
 from val_lerobot.eval.goals import load_captured_goals, load_goals, make_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
@@ -59,6 +61,30 @@ def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]
     return groups, goals
 
 
+def practised_goals(run: Run, env) -> list:
+    """The practised scenes' expert goals (the same file the evaluate phase reads), made if missing."""
+    out = run.phase_dir("evaluate")
+    path = out / "goals_practised.npz"
+    if path.is_file():
+        return load_goals(path)
+    e = run.cfg.evaluate
+    goals = make_goals(env, evaluation_scenes(run)["practised"], e.episodes_per_task, e.tasks or None, seed=run.cfg.seed)
+    if goals:
+        save_goals(path, goals)
+    return goals
+
+
+def goal_agent(policy, vqvae, goal) -> GoalReachingAgent:
+    """The deterministic agent that evaluates `policy` on one goal image."""
+    z_g = vqvae.encode(images_to_tensor(goal.image)[None])[0]
+    return GoalReachingAgent(policy, vqvae.encode, z_g, deterministic=True)
+
+
+def success_on(env, policy, vqvae, goals: list, episode_steps: int, desc: str) -> dict:
+    """Deterministic success of `policy` on `goals`, per task (summarize's format)."""
+    return summarize(run_goals(env, lambda g: goal_agent(policy, vqvae, g), goals, episode_steps, desc=desc))
+
+
 def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:
     """Goal images captured on the robot (evaluate.goal_images), each repeated evaluate.repeats times."""
     e = run.cfg.evaluate
@@ -73,6 +99,33 @@ def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:
     return {"practised": [run.cfg.real.scene_seed]}, {"practised": [g for g in captured for _ in range(e.repeats)]}
 
 
+EPISODES_KEPT_PER_TASK = 1
+"""Evaluation episodes per (policy, scene group, task) written to evaluate/episodes.rrd."""
+
+
+def _keeper(kept: list, label: str):
+    """on_episode hook: keep the first EPISODES_KEPT_PER_TASK episodes of each task as EpisodeViews."""
+    from val_lerobot.constants import ACTION, ACTION_NAMES, CONTROL_HZ, OBS_STATE, STATE_NAMES
+    from val_lerobot.viz.episode import EpisodeView
+
+    counts: dict[str, int] = {}
+
+    def keep(goal, ep, success: bool) -> None:
+        if counts.get(goal.task, 0) >= EPISODES_KEPT_PER_TASK:
+            return
+        counts[goal.task] = counts.get(goal.task, 0) + 1
+        actions = np.zeros((ep.num_steps + 1, ep.actions.shape[1]), np.float32)
+        actions[:-1] = ep.actions
+        goal_frames = np.repeat(np.asarray(goal.image)[None], ep.num_steps + 1, axis=0)
+        kept.append(EpisodeView(
+            index=len(kept), fps=CONTROL_HZ, task=f"{label} {goal.task}: {'success' if success else 'failure'}",
+            images={"front": ep.images, "goal": goal_frames},
+            vectors={OBS_STATE: ep.states.astype(np.float32), ACTION: actions},
+            names={OBS_STATE: list(STATE_NAMES), ACTION: list(ACTION_NAMES)}, scene_seed=goal.scene_seed))
+
+    return keep
+
+
 def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     e = run.cfg.evaluate
     out = run.phase_dir("evaluate")
@@ -81,6 +134,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     if not checkpoints:
         raise UserError("nothing to evaluate: neither the offline nor the online phase produced a policy")
     real = run.cfg.env == "real"
+    kept: list = []
     if real:
         groups, goals = robot_goals(run)  # checked before the robot is connected
     env = make_env(run)
@@ -98,18 +152,23 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
             policy.eval()
 
             def make_agent(goal, policy=policy):
-                z_g = vqvae.encode(images_to_tensor(goal.image)[None])[0]
-                return GoalReachingAgent(policy, vqvae.encode, z_g, deterministic=True)
+                return goal_agent(policy, vqvae, goal)
 
             per_group = {}
             for group, gs in goals.items():
-                res = run_goals(env, make_agent, gs, e.episode_steps, desc=f"evaluate {phase} / {group}", judge=judge)
+                keep = _keeper(kept, f"{phase}/{group}")
+                res = run_goals(env, make_agent, gs, e.episode_steps, desc=f"evaluate {phase} / {group}", judge=judge,
+                                on_episode=keep)
                 per_group[group] = {"summary": summarize(res), "episodes": results_table(res)}
                 log.info("evaluate %s / %s: %s", phase, group,
                          {t: round(v["success_rate"], 3) for t, v in per_group[group]["summary"].items()})
             results["policies"][phase] = per_group
     finally:
         env.close()
+    if kept:
+        from val_lerobot.viz.rerun_log import log_episodes
+
+        log_episodes(kept, app_id=f"val_lerobot/{run.cfg.name}/evaluate", rrd_path=out / "episodes.rrd")
     path = out / "results.json"
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(results, indent=2))

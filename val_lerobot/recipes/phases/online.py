@@ -58,14 +58,27 @@ def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Ten
     vqvae, pixelcnn = representation(run, art), affordance_model(run, art)
     if pixelcnn is None:
         raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
-    pools, first = {}, {}
+    pools, first, initial = {}, {}, []
     for scene in online_scenes(run):
         obs, _ = env.reset(options={"scene_seed": int(scene)})
+        initial.append(np.asarray(obs[K.ENV_OBS_IMAGE]))
         img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
         codes0 = vqvae.encode_indices(img)
         pools[scene] = sample_goal_latents(pixelcnn, codes0, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000)
         first[scene] = vqvae.indices_to_latent(codes0)[0]
+    _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], vqvae)
     return pools, first
+
+
+AFFORDANCE_PNG = "affordance_goals.png"
+"""Decoded goals of each practised scene's pool (a column per scene, its first image on top)."""
+
+
+def _affordance_png(path: Path, initial: np.ndarray, pools: list[torch.Tensor], vqvae, n: int = 8) -> None:
+    from val_lerobot.eval.affordance import affordance_grid
+
+    decoded = np.stack([(vqvae.decode(p[:n]).permute(0, 2, 3, 1).numpy() * 255).round().astype(np.uint8) for p in pools])
+    affordance_grid(initial, {"pixelcnn": decoded}, path)
 
 
 def online_features(run: Run, env, latent_dim: int) -> dict:
@@ -134,6 +147,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             torch.manual_seed(run.cfg.seed + 5)
 
         metrics_path = out / "metrics.jsonl"
+        curve = LearningCurve(run, env, policy, vqvae, out / "curve.jsonl")
+        curve.maybe_point(env_steps, force=env_steps == 0)
         owed = 0.0
         bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
         while env_steps < c.env_steps:
@@ -158,6 +173,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             with metrics_path.open("a") as f:
                 f.write(json.dumps({"episode": episodes_done, "env_steps": env_steps, "scene": scene,
                                     "latent_goal_reached": reached, **stats}) + "\n")
+            curve.maybe_point(env_steps, previous=env_steps - n_new, force=env_steps >= c.env_steps)
             checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
                        extra={"episodes": episodes_done, "env_steps": env_steps})
             bar.update(n_new)
@@ -169,6 +185,45 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     art.extra["awac"] = policy
     return {"model": str(out / "model"), "episodes": episodes_done, "env_steps": env_steps,
             "updates": updater.num_updates, "experience": str(data_root)}
+
+
+class LearningCurve:
+    """Success on the practised scenes' expert goals as practice goes on (sim only; online.eval_every)."""
+
+    def __init__(self, run: Run, env, policy, vqvae, path: Path):
+        c = run.cfg.online
+        self.every, self.path, self.run, self.env, self.policy, self.vqvae = c.eval_every, path, run, env, policy, vqvae
+        self.goals = None
+        if self.every > 0 and is_real(env):
+            log.warning("online.eval_every is ignored on a real robot (success there is judged by the operator)")
+            self.every = 0
+
+    def logged(self) -> set[int]:
+        if not self.path.is_file():
+            return set()
+        return {json.loads(line)["env_steps"] for line in self.path.read_text().splitlines() if line.strip()}
+
+    def maybe_point(self, env_steps: int, previous: int | None = None, force: bool = False) -> None:
+        """Evaluate if a multiple of eval_every was crossed since `previous` (or `force`), once per step count."""
+        if self.every <= 0:
+            return
+        crossed = previous is not None and env_steps // self.every > previous // self.every
+        if not (crossed or force) or env_steps in self.logged():
+            return
+        from val_lerobot.eval.success import first_per_task
+        from val_lerobot.recipes.phases.evaluate import practised_goals, success_on
+
+        if self.goals is None:
+            self.goals = first_per_task(practised_goals(self.run, self.env), self.run.cfg.online.eval_episodes_per_task)
+        was_training = self.policy.training
+        self.policy.eval()
+        summary = success_on(self.env, self.policy, self.vqvae, self.goals, self.run.cfg.evaluate.episode_steps,
+                             desc=f"learning curve @ {env_steps} steps")
+        self.policy.train(was_training)
+        with self.path.open("a") as f:
+            f.write(json.dumps({"env_steps": env_steps, "summary": summary}) + "\n")
+        log.info("online @ %d env steps: success %s", env_steps,
+                 {t: round(v["success_rate"], 2) for t, v in summary.items()})
 
 
 def _replay_saved_episodes(writer, root: Path, keep: int, vqvae, buffer: LatentReplayBuffer) -> None:
