@@ -164,6 +164,18 @@ class EvaluateConfig:
 
 
 @dataclass
+class TrackingConfig:
+    """Where metrics go besides each phase's metrics.jsonl."""
+
+    backend: Literal["none", "tensorboard", "wandb"] = "none"
+    """none: jsonl files only; tensorboard: <run_dir>/tensorboard; wandb: a W&B run in <run_dir>/wandb."""
+    project: str = "val_lerobot"
+    """W&B project name."""
+    wandb_mode: Literal["offline", "online"] = "offline"
+    """W&B mode: offline writes locally (sync later with `wandb sync`); online needs a W&B login."""
+
+
+@dataclass
 class RealConfig:
     """env=real: how episodes on a physical robot are run (the robot itself is `robot.*`)."""
 
@@ -199,6 +211,8 @@ class RecipeConfig:
     robot.host=10.0.0.2 robot.cameras='{front: {type: opencv, index_or_path: 0}}' (val_sawyer)."""
     real: RealConfig = field(default_factory=RealConfig)
     """env=real: resets and scene label."""
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    """Metrics to TensorBoard / W&B (besides the jsonl files)."""
     data: DataConfig = field(default_factory=DataConfig)
     """Prior data."""
     represent: RepresentConfig = field(default_factory=lambda: RepresentConfig(steps=10_000, batch_size=128, lr=1e-3))

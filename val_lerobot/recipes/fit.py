@@ -8,7 +8,6 @@ uninterrupted run.
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import time
@@ -19,6 +18,7 @@ import torch
 from tqdm.auto import tqdm
 
 from val_lerobot.errors import UserError
+from val_lerobot.recipes.tracking import record
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 
 log = logging.getLogger(__name__)
@@ -79,8 +79,7 @@ def fit(
         if count == log_every or done == steps:
             last = {k: v / count for k, v in sums.items()}
             rate = count / max(time.perf_counter() - t0, 1e-9)
-            with metrics_path.open("a") as f:
-                f.write(json.dumps({"step": done, "steps_per_s": rate, **last}) + "\n")
+            record(metrics_path, {"step": done, "steps_per_s": rate, **last}, phase=out_dir.name, step=done)
             bar.set_postfix(loss=f"{last['loss']:.4g}")
             sums, count, t0 = {}, 0, time.perf_counter()
         if done % checkpoint_every == 0 or done == steps:

@@ -67,6 +67,18 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         check_robot(cfg.robot)
     run = Run(cfg)
     run.prepare()
+    from val_lerobot.cli.args import to_dict
+    from val_lerobot.recipes import tracking
+
+    tracking.open_tracker(cfg.tracking.backend, run.dir, cfg.tracking.project, cfg.tracking.wandb_mode,
+                          name=f"{cfg.name}-seed{cfg.seed}", config=to_dict(cfg))
+    try:
+        return _run_phases(cfg, run)
+    finally:
+        tracking.close_tracker()
+
+
+def _run_phases(cfg: RecipeConfig, run: Run) -> dict[str, dict[str, Any]]:
     art = Artifacts()
     summaries: dict[str, dict[str, Any]] = {}
     for phase in PHASES:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,7 @@ from val_lerobot.recipes.phases.common import (
     prior_latents,
 )
 from val_lerobot.recipes.run import Run
+from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.goal_pool import GoalPool, presample
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
@@ -125,8 +125,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     while updater.num_updates < c.steps:
         n = min(run.cfg.checkpoint_every, c.steps - updater.num_updates)
         last = run_updates(updater, sampler, n, log_every=n, desc=f"offline AWAC ({updater.num_updates}/{c.steps})")
-        with log_path.open("a") as f:
-            f.write(json.dumps({"step": updater.num_updates, **last}) + "\n")
+        record(log_path, {"step": updater.num_updates, **last}, phase="offline", step=updater.num_updates)
         checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators)
     policy.eval()
     policy.save_pretrained(out / "model")

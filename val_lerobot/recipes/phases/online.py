@@ -30,6 +30,7 @@ from val_lerobot.recipes.phases.offline import (
     sample_goal_latents,
 )
 from val_lerobot.recipes.run import Run
+from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
 from val_lerobot.rl.goal_pool import GoalPool
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
@@ -170,9 +171,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                 writer.append(pack_episode(_episode_columns(ep, features, vqvae, goal), features, "online:affordance_goal", FPS))
             episodes_done += 1
             reached = float(torch.linalg.vector_norm(z[-1] - goal)) <= off.epsilon
-            with metrics_path.open("a") as f:
-                f.write(json.dumps({"episode": episodes_done, "env_steps": env_steps, "scene": scene,
-                                    "latent_goal_reached": reached, **stats}) + "\n")
+            record(metrics_path, {"episode": episodes_done, "env_steps": env_steps, "scene": scene,
+                                  "latent_goal_reached": reached, **stats}, phase="online", step=env_steps)
             curve.maybe_point(env_steps, previous=env_steps - n_new, force=env_steps >= c.env_steps)
             checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
                        extra={"episodes": episodes_done, "env_steps": env_steps})
@@ -220,8 +220,7 @@ class LearningCurve:
         summary = success_on(self.env, self.policy, self.vqvae, self.goals, self.run.cfg.evaluate.episode_steps,
                              desc=f"learning curve @ {env_steps} steps")
         self.policy.train(was_training)
-        with self.path.open("a") as f:
-            f.write(json.dumps({"env_steps": env_steps, "summary": summary}) + "\n")
+        record(self.path, {"env_steps": env_steps, "summary": summary}, phase="online_success", step=env_steps)
         log.info("online @ %d env steps: success %s", env_steps,
                  {t: round(v["success_rate"], 2) for t, v in summary.items()})
 

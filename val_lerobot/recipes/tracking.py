@@ -1,0 +1,97 @@
+"""Metrics of a run: every phase appends rows to its `metrics.jsonl` through `record`, which also
+forwards the numbers to TensorBoard or Weights & Biases (offline by default) when the recipe asks.
+
+    val-train recipe=quickstart tracking.backend=tensorboard   # then: tensorboard --logdir <run_dir>/tensorboard
+    val-train recipe=quickstart tracking.backend=wandb         # offline run in <run_dir>/wandb; `wandb sync` it later
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+from pathlib import Path
+from typing import Any
+
+from val_lerobot.errors import UserError
+
+log = logging.getLogger(__name__)
+
+_backend: Any = None
+"""The open tracker of this process (None: metrics only go to the jsonl files)."""
+
+
+class _TensorBoard:
+    def __init__(self, logdir: Path):
+        try:
+            from torch.utils.tensorboard import SummaryWriter
+        except ImportError as e:
+            raise UserError("tracking.backend=tensorboard needs the tensorboard package: pip install tensorboard "
+                            "(or the project's [tracking] extra)") from e
+        self.writer = SummaryWriter(log_dir=str(logdir))
+
+    def log(self, scalars: dict[str, float], step: int) -> None:
+        for tag, value in scalars.items():
+            self.writer.add_scalar(tag, value, step)
+        self.writer.flush()
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+class _WandB:
+    def __init__(self, run_dir: Path, project: str, mode: str, name: str, config: dict):
+        try:
+            import wandb
+        except ImportError as e:
+            raise UserError("tracking.backend=wandb needs the wandb package: pip install wandb") from e
+        self.run = wandb.init(project=project, dir=str(run_dir), mode=mode, name=name, config=config)
+
+    def log(self, scalars: dict[str, float], step: int) -> None:
+        self.run.log({**scalars, "step": step})
+
+    def close(self) -> None:
+        self.run.finish()
+
+
+def open_tracker(backend: str, run_dir: Path, project: str = "val_lerobot", mode: str = "offline",
+                 name: str = "run", config: dict | None = None) -> None:
+    """Start forwarding `record`ed metrics to `backend` ("none", "tensorboard" or "wandb")."""
+    global _backend
+    close_tracker()
+    if backend == "tensorboard":
+        _backend = _TensorBoard(Path(run_dir) / "tensorboard")
+    elif backend == "wandb":
+        _backend = _WandB(Path(run_dir), project, mode, name, config or {})
+    log.info("metrics: jsonl files%s", f" and {backend}" if _backend is not None else "")
+
+
+def close_tracker() -> None:
+    global _backend
+    if _backend is not None:
+        _backend.close()
+        _backend = None
+
+
+def record(path: Path, row: dict[str, Any], phase: str, step: int) -> None:
+    """Append `row` to the jsonl file at `path`, and its finite numbers to the tracker as `<phase>/<key>`."""
+    with Path(path).open("a") as f:
+        f.write(json.dumps(row) + "\n")
+    if _backend is not None:
+        scalars = {f"{phase}/{k}": float(v) for k, v in _flat(row).items()
+                   if k not in _COUNTERS and isinstance(v, (int, float)) and math.isfinite(v)}
+        _backend.log(scalars, int(step))
+
+
+_COUNTERS = {"step", "env_steps", "episode", "scene"}
+"""Row keys that are the x axis or a label, not a metric."""
+
+
+def _flat(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in row.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}/"))
+        else:
+            out[prefix + k] = v
+    return out
