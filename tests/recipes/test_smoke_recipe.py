@@ -70,3 +70,19 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
 def test_help_lists_recipes_and_keys():
     r = val_train("--help")
     assert r.returncode == 0 and "smoke" in r.stdout and "offline.epsilon" in r.stdout
+
+
+def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
+    run_dir = tmp_path / "ccrig"
+    r = val_train("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae")
+    assert r.returncode == 0, r.stderr[-3000:]
+    rep = json.loads((run_dir / "represent" / "model" / "config.json").read_text())
+    awac = json.loads((run_dir / "offline" / "model" / "config.json").read_text())
+    assert rep["type"] == "val_ccvae" and awac["type"] == "val_awac"
+    goal_dim = rep["latent_dim"] + rep["context_dim"]
+    assert awac["latent_dim"] == goal_dim and awac["vqvae_path"] is None  # acts on CVAE latents
+    online = open_dataset(run_dir / "online" / "experience")
+    assert online.meta.features[K.GOAL_LATENT]["shape"] in ([goal_dim], (goal_dim,))
+    assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
+    results = json.loads((run_dir / "evaluate" / "results.json").read_text())
+    assert set(results["policies"]) == {"offline", "online"}

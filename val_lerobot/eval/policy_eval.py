@@ -70,7 +70,8 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.eval.success import results_table, run_goals, summarize
     from val_lerobot.recipes.phases.common import load_pretrained
     from val_lerobot.recipes.envs import make_sim_env
-    from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
+    from val_lerobot.rl.agent import GoalReachingAgent
+    from val_lerobot.rl.latent_space import VQLatents
 
     policy = load_pretrained(cfg.policy, "val_awac")
     policy.eval()
@@ -82,7 +83,7 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
         raise UserError(f"the VQ-VAE at {vqvae_path} reads {vqvae.config.image_size}px images; image_size={cfg.image_size}")
 
     def make_agent(goal):
-        return GoalReachingAgent(policy, vqvae.encode, vqvae.encode(images_to_tensor(goal.image)[None])[0], True)
+        return GoalReachingAgent(policy, VQLatents(vqvae), goal_image=goal.image, deterministic=True)
 
     if cfg.env == "real":
         from val_lerobot.eval.goals import load_captured_goals

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 import torch
 from torch import Tensor
@@ -18,17 +16,30 @@ def images_to_tensor(images: np.ndarray) -> Tensor:
 
 
 class GoalReachingAgent:
-    """Encodes the current camera frame to z and acts with the policy's a(z, z_g)."""
+    """Encodes the current camera frame to z and acts with the policy's a(z, z_g).
 
-    def __init__(self, policy, encode: Callable[[Tensor], Tensor], goal: Tensor, deterministic: bool):
-        self.policy, self.encode, self.deterministic = policy, encode, deterministic
-        self.goal = goal.reshape(1, -1).float()
+    `space` is a latent space (rl/latent_space.py): frames are encoded given the episode's first
+    frame, captured at reset. The goal is a latent, or a goal image encoded at reset (CCRIG's
+    latent of an image depends on the episode's first frame).
+    """
 
+    def __init__(self, policy, space, goal: Tensor | None = None, deterministic: bool = True,
+                 goal_image: np.ndarray | None = None):
+        if (goal is None) == (goal_image is None):
+            raise ValueError("give exactly one of goal (a latent) or goal_image")
+        self.policy, self.space, self.deterministic = policy, space, deterministic
+        self.goal = None if goal is None else goal.reshape(1, -1).float()
+        self.goal_image = goal_image
+        self.initial: Tensor | None = None
+
+    @torch.no_grad()
     def reset(self, obs, info) -> None:
-        pass
+        self.initial = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
+        if self.goal_image is not None:
+            self.goal = self.space.encode(images_to_tensor(self.goal_image)[None], self.initial).reshape(1, -1).float()
 
     @torch.no_grad()
     def act(self, obs, info) -> np.ndarray:
-        z = self.encode(images_to_tensor(obs[K.ENV_OBS_IMAGE])[None])
+        z = self.space.encode(images_to_tensor(obs[K.ENV_OBS_IMAGE])[None], self.initial)
         a = self.policy.select_action({K.OBS_LATENT: z, K.GOAL_LATENT: self.goal}, deterministic=self.deterministic)
         return a[0].numpy().astype(np.float32)

@@ -73,6 +73,25 @@ def representation(run: Run, art: Artifacts):
     return art.representation
 
 
+def latent_space(run: Run, art: Artifacts):
+    """The policy's latent space and goal sampler: VQ-VAE + PixelCNN (VAL) or the CVAE (CCRIG)."""
+    if "space" not in art.extra:
+        from val_lerobot.rl.latent_space import CVAELatents, VQLatents
+
+        rep = representation(run, art)
+        if run.cfg.represent.model == "ccvae":
+            art.extra["space"] = CVAELatents(rep)
+        else:
+            pixelcnn = None
+            if art.affordance is None:
+                done = run.done("afford")
+                if done is not None and done.get("model") is not None:
+                    art.affordance = load_pretrained(done["model"], "val_pixelcnn")
+            pixelcnn = art.affordance
+            art.extra["space"] = VQLatents(rep, pixelcnn)
+    return art.extra["space"]
+
+
 def prior_latents(run: Run, art: Artifacts):
     """The latent cache of the prior dataset for this run's VQ-VAE (built beside the dataset once,
     keyed by the encoder's hash, and shared by every run that uses the same data and encoder)."""

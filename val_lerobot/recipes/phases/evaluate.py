@@ -15,10 +15,10 @@ import numpy as np
 from val_lerobot.errors import UserError
 from val_lerobot.eval.goals import load_captured_goals, load_goals, make_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
-from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, representation
+from val_lerobot.recipes.phases.common import Artifacts, latent_space, load_pretrained
 from val_lerobot.recipes.envs import make_env
 from val_lerobot.recipes.run import Run
-from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
+from val_lerobot.rl.agent import GoalReachingAgent
 from val_lerobot.robots.robot_env import HumanPrompt
 
 log = logging.getLogger(__name__)
@@ -74,15 +74,14 @@ def practised_goals(run: Run, env) -> list:
     return goals
 
 
-def goal_agent(policy, vqvae, goal) -> GoalReachingAgent:
-    """The deterministic agent that evaluates `policy` on one goal image."""
-    z_g = vqvae.encode(images_to_tensor(goal.image)[None])[0]
-    return GoalReachingAgent(policy, vqvae.encode, z_g, deterministic=True)
+def goal_agent(policy, space, goal) -> GoalReachingAgent:
+    """The deterministic agent that evaluates `policy` on one goal image in latent `space`."""
+    return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True)
 
 
-def success_on(env, policy, vqvae, goals: list, episode_steps: int, desc: str) -> dict:
+def success_on(env, policy, space, goals: list, episode_steps: int, desc: str) -> dict:
     """Deterministic success of `policy` on `goals`, per task (summarize's format)."""
-    return summarize(run_goals(env, lambda g: goal_agent(policy, vqvae, g), goals, episode_steps, desc=desc))
+    return summarize(run_goals(env, lambda g: goal_agent(policy, space, g), goals, episode_steps, desc=desc))
 
 
 def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:
@@ -129,7 +128,7 @@ def _keeper(kept: list, label: str):
 def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     e = run.cfg.evaluate
     out = run.phase_dir("evaluate")
-    vqvae = representation(run, art)
+    space = latent_space(run, art)
     checkpoints = {p: run.done(p)["model"] for p in ("offline", "online") if p not in run.cfg.skip and run.done(p)}
     if not checkpoints:
         raise UserError("nothing to evaluate: neither the offline nor the online phase produced a policy")
@@ -152,7 +151,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
             policy.eval()
 
             def make_agent(goal, policy=policy):
-                return goal_agent(policy, vqvae, goal)
+                return goal_agent(policy, space, goal)
 
             per_group = {}
             for group, gs in goals.items():

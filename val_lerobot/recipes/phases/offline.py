@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from tqdm.auto import tqdm
 from safetensors.torch import load_file, save_file
 
 from val_lerobot import constants as K
@@ -15,6 +16,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.phases.common import (
     Artifacts,
+    latent_space,
     load_pretrained,
     prior_frames,
     prior_latents,
@@ -34,10 +36,25 @@ PRIOR_GOALS_PER_EPISODE = 4
 
 
 def prior_z(run: Run, art: Artifacts) -> torch.Tensor:
-    """z (N, 720) of every prior frame: the codebook vectors of its cached code indices."""
+    """z (N, D) of every prior frame: the codebook vectors of its cached code indices (VAL), or
+    the CVAE latent of each frame given its episode's first frame (CCRIG)."""
     if "z" not in art.extra:
-        art.extra["z"] = prior_latents(run, art).z()
+        if run.cfg.represent.model == "ccvae":
+            art.extra["z"] = _cvae_z(latent_space(run, art), prior_frames(run, art))
+        else:
+            art.extra["z"] = prior_latents(run, art).z()
     return art.extra["z"]
+
+
+def _cvae_z(space, frames, batch: int = 1024) -> torch.Tensor:
+    images = torch.from_numpy(frames.images)
+    first = torch.from_numpy(frames.episode_starts)
+    out = []
+    for i in tqdm(range(0, len(images), batch), desc="CVAE latents of the prior frames", leave=False):
+        x = images[i : i + batch].permute(0, 3, 1, 2).float().div_(255.0)
+        x0 = images[first[i : i + batch]].permute(0, 3, 1, 2).float().div_(255.0)
+        out.append(space.encode(x, x0).float())
+    return torch.cat(out)
 
 
 def affordance_model(run: Run, art: Artifacts):
@@ -56,8 +73,9 @@ def sample_goal_latents(pixelcnn, codes_0: torch.Tensor, num_samples: int, seed:
 
 def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> GoalPool | None:
     """Presampled affordance goals for every prior episode's first frame (cached in the phase dir)."""
-    pixelcnn = affordance_model(run, art)
-    if pixelcnn is None:
+    ccrig = run.cfg.represent.model == "ccvae"
+    pixelcnn = None if ccrig else affordance_model(run, art)
+    if pixelcnn is None and not ccrig:
         return None
     path = run.phase_dir("offline") / "prior_goals.safetensors"
     frames = prior_frames(run, art)
@@ -66,10 +84,18 @@ def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> Goa
     if path.is_file():
         goals = load_file(path)["goals"]
     else:
-        codes0 = prior_latents(run, art).codes[torch.from_numpy(firsts)]
+        if ccrig:  # the CVAE's goals for each first image
+            space = latent_space(run, art)
+            initial = torch.from_numpy(frames.images[firsts]).permute(0, 3, 1, 2).float().div_(255.0)
+            sample = space.sample_goals
+        else:  # the PixelCNN's, from the cached codes of each first frame
+            initial = prior_latents(run, art).codes[torch.from_numpy(firsts)]
+
+            def sample(c, k, s):
+                return sample_goal_latents(pixelcnn, c, k, s)
         goals = presample(
-            lambda c, k, s: sample_goal_latents(pixelcnn, c, k, s),
-            codes0,
+            sample,
+            initial,
             PRIOR_GOALS_PER_EPISODE,
             seed=run.cfg.seed + 7,
             desc="prior affordance goals",
@@ -85,7 +111,8 @@ def make_awac(run: Run, latent_dim: int):
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 
     c = run.cfg.offline
-    vqvae_dir = (run.done("represent") or {}).get("model")
+    # CCRIG's policy acts on CVAE latents: it names no VQ-VAE to encode images with.
+    vqvae_dir = (run.done("represent") or {}).get("model") if run.cfg.represent.model == "vqvae" else None
     cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16,
                      vqvae_path=str(vqvae_dir) if vqvae_dir else None)
     return AWACPolicy(cfg)
@@ -94,8 +121,6 @@ def make_awac(run: Run, latent_dim: int):
 def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     c = run.cfg.offline
     out = run.phase_dir("offline")
-    if run.cfg.represent.model != "vqvae":
-        raise UserError("the offline phase runs on VQ-VAE latents; represent.model=ccvae (CCRIG) is not supported yet")
     if c.path:
         art.extra["awac"] = load_pretrained(c.path, "val_awac")
         return {"model": c.path, "trained": False}

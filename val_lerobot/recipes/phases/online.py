@@ -21,14 +21,8 @@ from val_lerobot import constants as K
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.envs import is_real, make_env
-from val_lerobot.recipes.phases.common import Artifacts, prior_frames, representation
-from val_lerobot.recipes.phases.offline import (
-    affordance_model,
-    awac_policy,
-    make_awac,
-    prior_z,
-    sample_goal_latents,
-)
+from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
+from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_z
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
@@ -46,9 +40,10 @@ def online_scenes(run: Run) -> list[int]:
     return [run.cfg.real.scene_seed] if run.cfg.env == "real" else list(run.cfg.online.scene_seeds)
 
 
-def encode_frames(vqvae, images: np.ndarray) -> torch.Tensor:
-    """z (T, D) of uint8 frames (T, H, W, 3)."""
-    return vqvae.encode(images_to_tensor(images))
+def encode_frames(space, images: np.ndarray) -> torch.Tensor:
+    """z (T, D) of an episode's uint8 frames (T, H, W, 3), given its first frame."""
+    x = images_to_tensor(images)
+    return space.encode(x, x[:1])
 
 
 def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Tensor], dict[int, torch.Tensor]]:
@@ -56,18 +51,17 @@ def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Ten
 
     One reset per scene (on a real robot each reset asks the operator to set the scene up)."""
     c = run.cfg.online
-    vqvae, pixelcnn = representation(run, art), affordance_model(run, art)
-    if pixelcnn is None:
+    space = latent_space(run, art)
+    if space.name == "vqvae" and space.pixelcnn is None:
         raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
     pools, first, initial = {}, {}, []
     for scene in online_scenes(run):
         obs, _ = env.reset(options={"scene_seed": int(scene)})
         initial.append(np.asarray(obs[K.ENV_OBS_IMAGE]))
         img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
-        codes0 = vqvae.encode_indices(img)
-        pools[scene] = sample_goal_latents(pixelcnn, codes0, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000)
-        first[scene] = vqvae.indices_to_latent(codes0)[0]
-    _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], vqvae)
+        pools[scene] = space.sample_goals(img, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000)
+        first[scene] = space.encode(img, img)[0]
+    _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], space)
     return pools, first
 
 
@@ -75,11 +69,11 @@ AFFORDANCE_PNG = "affordance_goals.png"
 """Decoded goals of each practised scene's pool (a column per scene, its first image on top)."""
 
 
-def _affordance_png(path: Path, initial: np.ndarray, pools: list[torch.Tensor], vqvae, n: int = 8) -> None:
+def _affordance_png(path: Path, initial: np.ndarray, pools: list[torch.Tensor], space, n: int = 8) -> None:
     from val_lerobot.eval.affordance import affordance_grid
 
-    decoded = np.stack([(vqvae.decode(p[:n]).permute(0, 2, 3, 1).numpy() * 255).round().astype(np.uint8) for p in pools])
-    affordance_grid(initial, {"pixelcnn": decoded}, path)
+    decoded = np.stack([(space.decode(p[:n]).permute(0, 2, 3, 1).numpy() * 255).round().astype(np.uint8) for p in pools])
+    affordance_grid(initial, {space.name: decoded}, path)
 
 
 def online_features(run: Run, env, latent_dim: int) -> dict:
@@ -102,7 +96,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
 
     c, off = run.cfg.online, run.cfg.offline
     out = run.phase_dir("online")
-    vqvae = representation(run, art)
+    space = latent_space(run, art)
     generator = torch.Generator().manual_seed(run.cfg.seed + 4)
 
     # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
@@ -112,8 +106,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         buffer = LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],
                                                 capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
     else:
-        buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, vqvae.config.latent_dim, 4)
-    policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, vqvae.config.latent_dim)
+        buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
+    policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
     policy.train()  # stochastic actions: the only exploration noise
     updater = AWACUpdater(policy)
 
@@ -127,7 +121,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                                     generator=generator)
 
         data_root = out / "experience"
-        features = online_features(run, env, vqvae.config.latent_dim)
+        features = online_features(run, env, space.latent_dim)
         ckpt = out / "checkpoint"
         generators = training_generators(policy, generator)
         state = resume(ckpt, policy, generators)
@@ -136,7 +130,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             updater.load_state_dict(state.optimizer)
             episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
             writer = DatasetWriter.open(data_root)
-            _replay_saved_episodes(writer, data_root, episodes_done, vqvae, buffer)
+            _replay_saved_episodes(writer, data_root, episodes_done, space, buffer)
             log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
         else:
             if data_root.exists():
@@ -148,7 +142,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             torch.manual_seed(run.cfg.seed + 5)
 
         metrics_path = out / "metrics.jsonl"
-        curve = LearningCurve(run, env, policy, vqvae, out / "curve.jsonl")
+        curve = LearningCurve(run, env, policy, space, out / "curve.jsonl")
         curve.maybe_point(env_steps, force=env_steps == 0)
         owed = 0.0
         bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
@@ -156,9 +150,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             scene = scenes[episodes_done % len(scenes)]
             k = int(torch.randint(c.goal_pool, (1,), generator=generator))
             goal = pools[scene][k]
-            agent = GoalReachingAgent(policy, vqvae.encode, goal, deterministic=False)
+            agent = GoalReachingAgent(policy, space, goal, deterministic=False)
             ep = rollout(env, agent, c.episode_steps, scene)
-            z = encode_frames(vqvae, ep.images)
+            z = encode_frames(space, ep.images)
             actions = torch.zeros(len(z), 4)
             actions[:-1] = torch.from_numpy(ep.actions)
             buffer.add_episode(z, actions, None, goal)
@@ -168,7 +162,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
             owed -= int(owed)
             if writer.num_episodes == episodes_done:  # else: written before a kill, and identical (same seeds)
-                writer.append(pack_episode(_episode_columns(ep, features, vqvae, goal), features, "online:affordance_goal", FPS))
+                writer.append(pack_episode(_episode_columns(ep, features, space, goal), features, "online:affordance_goal", FPS))
             episodes_done += 1
             reached = float(torch.linalg.vector_norm(z[-1] - goal)) <= off.epsilon
             record(metrics_path, {"episode": episodes_done, "env_steps": env_steps, "scene": scene,
@@ -190,9 +184,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
 class LearningCurve:
     """Success on the practised scenes' expert goals as practice goes on (sim only; online.eval_every)."""
 
-    def __init__(self, run: Run, env, policy, vqvae, path: Path):
+    def __init__(self, run: Run, env, policy, space, path: Path):
         c = run.cfg.online
-        self.every, self.path, self.run, self.env, self.policy, self.vqvae = c.eval_every, path, run, env, policy, vqvae
+        self.every, self.path, self.run, self.env, self.policy, self.space = c.eval_every, path, run, env, policy, space
         self.goals = None
         if self.every > 0 and is_real(env):
             log.warning("online.eval_every is ignored on a real robot (success there is judged by the operator)")
@@ -217,7 +211,7 @@ class LearningCurve:
             self.goals = first_per_task(practised_goals(self.run, self.env), self.run.cfg.online.eval_episodes_per_task)
         was_training = self.policy.training
         self.policy.eval()
-        summary = success_on(self.env, self.policy, self.vqvae, self.goals, self.run.cfg.evaluate.episode_steps,
+        summary = success_on(self.env, self.policy, self.space, self.goals, self.run.cfg.evaluate.episode_steps,
                              desc=f"learning curve @ {env_steps} steps")
         self.policy.train(was_training)
         record(self.path, {"env_steps": env_steps, "summary": summary}, phase="online_success", step=env_steps)
@@ -225,7 +219,7 @@ class LearningCurve:
                  {t: round(v["success_rate"], 2) for t, v in summary.items()})
 
 
-def _replay_saved_episodes(writer, root: Path, keep: int, vqvae, buffer: LatentReplayBuffer) -> None:
+def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentReplayBuffer) -> None:
     """Refill the buffer from the online dataset's first `keep` episodes (the checkpointed ones)."""
     from val_lerobot.datasets.frames import load_frames
 
@@ -239,19 +233,19 @@ def _replay_saved_episodes(writer, root: Path, keep: int, vqvae, buffer: LatentR
     table = load_frames(root, vector_keys=(K.ACTION, K.GOAL_LATENT))
     for e in range(keep):
         rows = np.flatnonzero(table.episode_index == e)
-        z = encode_frames(vqvae, table.images[rows])
+        z = encode_frames(space, table.images[rows])
         goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]])
         buffer.add_episode(z, torch.from_numpy(table.vectors[K.ACTION][rows]), None, goal)
 
 
-def _episode_columns(ep, features: dict, vqvae, goal: torch.Tensor) -> dict[str, np.ndarray]:
+def _episode_columns(ep, features: dict, space, goal: torch.Tensor) -> dict[str, np.ndarray]:
     """Frame columns of an online episode: the prior-data columns plus its goal (image and latent)."""
     from val_lerobot.datasets.features import episode_columns
 
     base = {k: v for k, v in features.items() if k not in (K.GOAL_IMAGE, K.GOAL_LATENT)}
     cols = episode_columns(ep, "heldout", base)
     n = len(ep.images)
-    goal_image = (vqvae.decode(goal[None])[0].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+    goal_image = (space.decode(goal[None])[0].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
     cols[K.GOAL_IMAGE] = np.repeat(goal_image[None], n, axis=0)
     cols[K.GOAL_LATENT] = np.repeat(goal.numpy().astype(np.float32)[None], n, axis=0)
     return cols
