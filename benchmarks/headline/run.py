@@ -1,0 +1,175 @@
+"""The headline benchmark: VAL vs offline-only vs CCRIG vs online-from-scratch, per task and seed.
+
+    .venv/bin/python benchmarks/headline/run.py --out-dir runs/headline [--jobs 2] \
+        [--tasks open_drawer,press_button,lift_object] [--seeds 0,1,2] [--online-steps 1000] ...
+
+From nothing (or from `--reuse DIR`, a bench_affordance run whose prior data and trained models
+are used as they are), it
+  1. collects the prior data (play trajectories on training seeds) and trains the VQ-VAE, the
+     PixelCNN and the CCRIG CVAE once (benchmarks/bench_affordance.py's commands),
+  2. trains offline AWAC once per seed for VAL (VQ-VAE latents, PixelCNN goals) and for CCRIG
+     (CVAE latents and goals),
+  3. for every task and seed, drops each method into the first held-out scene affording the task
+     and practises online for a fixed env-step budget (online-from-scratch: no prior data, no
+     offline training), evaluating on that task's expert goal images before and after
+     (offline-only = VAL's "offline" row) and along the way (the learning curve),
+  4. writes outputs/headline.json (the commit, this command, every figure) and regenerates the
+     headline section of docs/benchmarks.md and the plots from it (benchmarks/headline/report.py).
+
+Every step is a `val-train` run in its own run directory: a killed benchmark resumes where it
+stopped when the same command is run again. `--jobs 2` runs two at a time, one torch thread each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(sys.executable).parent
+METHODS = ("val", "ccrig", "scratch")
+"""Runs per (task, seed); offline-only is VAL's evaluation before practice."""
+
+
+def scene_for(task: str, start: int = 1_000_000, tries: int = 500) -> int:
+    """The first held-out scene whose reset reports `task` as possible."""
+    import gymnasium as gym
+
+    import val_lerobot.sim  # noqa: F401
+    from val_lerobot.constants import GYM_ENV_ID
+
+    env = gym.make(GYM_ENV_ID, image_size=48)
+    try:
+        for seed in range(start, start + tries):
+            _, info = env.reset(options={"scene_seed": seed})
+            if task in info["tasks"]:
+                return seed
+    finally:
+        env.close()
+    raise SystemExit(f"no held-out scene in {start}..{start + tries} affords {task}")
+
+
+def run(cmd: list[str], log: Path) -> float:
+    t = time.perf_counter()
+    with open(log, "ab") as f:
+        f.write(("$ " + shlex.join(cmd) + "\n").encode())
+        f.flush()
+        rc = subprocess.call(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT)
+    if rc != 0:
+        raise RuntimeError(f"exit {rc}: {shlex.join(cmd)} (log: {log})")
+    return time.perf_counter() - t
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out-dir", type=Path, default=Path("runs/headline"))
+    ap.add_argument("--reuse", type=Path, default=None,
+                    help="a benchmarks/bench_affordance.py run dir: reuse its prior data and trained models")
+    ap.add_argument("--episodes", type=int, default=1000, help="prior play trajectories (when not reusing)")
+    ap.add_argument("--tasks", default="open_drawer,press_button,lift_object")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--offline-steps", type=int, default=3000, help="offline AWAC updates (paper: 25,000)")
+    ap.add_argument("--online-steps", type=int, default=1000, help="online env steps per run (paper: up to 150k)")
+    ap.add_argument("--curve-points", type=int, default=4, help="learning-curve evaluations during practice")
+    ap.add_argument("--eval-episodes", type=int, default=50, help="evaluation episodes per task (before and after)")
+    ap.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
+    ap.add_argument("--epsilon", type=float, default=3.5, help="reward threshold on VQ-VAE latents")
+    ap.add_argument("--ccrig-epsilon", type=float, default=1.0, help="reward threshold on CVAE latents")
+    ap.add_argument("--batch-size", type=int, default=1024, help="AWAC batch (paper: 1024)")
+    ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
+    ap.add_argument("--json", type=Path, default=Path("outputs/headline.json"))
+    ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md", help="regenerated from the JSON")
+    args = ap.parse_args()
+
+    t_start = time.perf_counter()
+    out = args.out_dir.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    logs = out / "logs"
+    logs.mkdir(exist_ok=True)
+    tasks, seeds = args.tasks.split(","), [int(s) for s in args.seeds.split(",")]
+    train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
+    stages: dict[str, float] = {}
+
+    # 1. prior data and models, once
+    base = args.reuse.resolve() if args.reuse else out / "models"
+    if not args.reuse:
+        stages["models"] = run([sys.executable, str(ROOT / "benchmarks/bench_affordance.py"), "--run-dir", str(base),
+                                "--episodes", str(args.episodes), "--threads", "1",
+                                "--out", str(out / "bench_affordance.json")], logs / "models.log")
+    prior, vqvae, pixelcnn = base / "val/prior", base / "val/represent/model", base / "val/afford/model"
+    cvae = base / "ccrig/represent/model"
+    for p in (prior, vqvae, pixelcnn, cvae):
+        if not p.exists():
+            raise SystemExit(f"{p} is missing: run benchmarks/bench_affordance.py first or drop --reuse")
+    val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}",
+                  f"offline.epsilon={args.epsilon}"]
+    ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae",
+                    f"offline.epsilon={args.ccrig_epsilon}"]
+    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}"]
+
+    # 2. offline AWAC once per seed and method
+    def offline_job(method: str, seed: int) -> float:
+        models = val_models if method == "val" else ccrig_models
+        return run([*train, "recipe=offline_only", f"run_dir={out / 'offline' / f'{method}-seed{seed}'}", f"seed={seed}",
+                    *models, *common, "skip=evaluate"], logs / f"offline-{method}-seed{seed}.log")
+
+    scenes = {t: scene_for(t) for t in tasks}
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(args.jobs) as pool:
+        list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig")]))
+    stages["offline"] = time.perf_counter() - t0
+
+    # 3. online practice per task, seed, method
+    def online_job(method: str, seed: int, task: str) -> float:
+        scene = scenes[task]
+        run_dir = out / "online" / f"{method}-{task}-seed{seed}"
+        per_run = [f"run_dir={run_dir}", f"seed={seed}", f"online.scene_seeds=[{scene}]",
+                   f"online.env_steps={args.online_steps}", f"online.eval_every={max(1, args.online_steps // args.curve_points)}",
+                   f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
+                   f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
+                   f"offline.batch_size={args.batch_size}"]
+        if method == "scratch":
+            cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
+        else:
+            models = val_models if method == "val" else ccrig_models
+            trained = out / "offline" / f"{method}-seed{seed}" / "offline" / "model"
+            cmd = [*train, "recipe=offline_then_online", *models, f"offline.path={trained}", *per_run]
+        return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
+
+    t0 = time.perf_counter()
+    jobs = [(m, s, t) for t in tasks for s in seeds for m in METHODS]
+    with ThreadPoolExecutor(args.jobs) as pool:
+        list(pool.map(lambda mst: online_job(*mst), jobs))
+    stages["online_and_eval"] = time.perf_counter() - t0
+
+    # 4. gather
+    results: dict = {"commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
+                                              text=True).stdout.strip(),
+                     "command": shlex.join([sys.executable, *sys.argv]), "args": {k: str(v) for k, v in vars(args).items()},
+                     "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
+                     "scenes": scenes, "stage_seconds": stages, "runs": []}
+    for method, seed, task in jobs:
+        run_dir = out / "online" / f"{method}-{task}-seed{seed}"
+        res = json.loads((run_dir / "evaluate" / "results.json").read_text())
+        curve = [json.loads(line) for line in (run_dir / "online" / "curve.jsonl").read_text().splitlines() if line]
+        row = {"method": method, "task": task, "seed": seed, "scene": scenes[task], "curve": curve}
+        for phase, per in res["policies"].items():
+            row[phase] = per["practised"]["summary"].get(task)
+        results["runs"].append(row)
+    results["total_seconds"] = time.perf_counter() - t_start
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {args.json}")
+    return subprocess.call([sys.executable, str(Path(__file__).with_name("report.py")), str(args.json), "--doc", str(args.doc)],
+                           cwd=ROOT)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
