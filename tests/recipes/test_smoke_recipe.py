@@ -86,3 +86,25 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
     results = json.loads((run_dir / "evaluate" / "results.json").read_text())
     assert set(results["policies"]) == {"offline", "online"}
+
+
+QUICKSTART_REDUCED = [
+    "data.num_episodes=4", "data.max_steps=10", "represent.steps=2", "represent.batch_size=8",
+    "represent.first_channels=8", "represent.hidden_channels=16", "afford.steps=2", "afford.batch_size=4",
+    "afford.channels=16", "afford.num_layers=3", "offline.steps=2", "offline.batch_size=64", "online.env_steps=12",
+    "online.episode_steps=6", "online.goal_pool=2", "online.eval_every=6", "online.eval_episodes_per_task=1",
+    "evaluate.episodes_per_task=1", "evaluate.episode_steps=6",
+]
+"""The README's main job with every size shrunk: everything else (2 collection workers, the scenes,
+the other-scenes evaluation, checkpointing) is the quickstart recipe's own."""
+
+
+def test_quickstart_recipe_in_reduced_form(tmp_path):
+    run_dir = tmp_path / "qs"
+    r = val_train("recipe=quickstart", f"run_dir={run_dir}", *QUICKSTART_REDUCED)
+    assert r.returncode == 0, r.stderr[-3000:]
+    resolved = yaml.safe_load((run_dir / "config.yaml").read_text())
+    assert resolved["name"] == "quickstart" and resolved["data"]["workers"] == 2
+    assert resolved["evaluate"]["other_scenes"] == 2  # the quickstart's own value, not shrunk
+    summary = (run_dir / "report" / "summary.md").read_text()
+    assert "recipe `quickstart`" in summary and "practised scenes" in summary and "other scenes" in summary
