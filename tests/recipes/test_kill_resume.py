@@ -70,3 +70,37 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path):
     from val_lerobot.recipes.report import learning_curve
 
     assert learning_curve(ref) == learning_curve(killed) and len(learning_curve(ref)) >= 3
+
+
+def test_parallel_rollout_workers_resume_exactly(tmp_path):
+    """online.workers=2: rounds of two episodes from two env processes; a kill mid-practice and a
+    rerun end equal to an uninterrupted run (episodes are seeded by index, not by process)."""
+    extra = ["online.workers=2", "skip=evaluate"]
+    ref, killed = tmp_path / "ref", tmp_path / "killed"
+
+    def cmd(d):
+        return [*command(d), *extra]
+
+    r = subprocess.run(cmd(ref), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "2 rollout worker processes" in r.stderr
+    metrics = killed / "online" / "metrics.jsonl"
+    proc = subprocess.Popen(cmd(killed), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 300
+        while not (metrics.is_file() and len(metrics.read_text().splitlines()) >= 2) and proc.poll() is None:
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert proc.poll() is None, "the run finished before the kill point"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    r = subprocess.run(cmd(killed), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    a, b = weights(ref / "online"), weights(killed / "online")
+    assert all((a[k] == b[k]).all() for k in a)
+    rows = [json.loads(line) for line in (ref / "online" / "metrics.jsonl").read_text().splitlines()]
+    assert len(rows) == 6 and rows[-1]["env_steps"] == 36  # 6 episodes of 6 steps, in rounds of 2

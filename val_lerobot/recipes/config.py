@@ -134,6 +134,9 @@ class OnlineConfig:
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
     prior_in_buffer: bool = True
     """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
+    workers: int = 1
+    """Sim env worker processes for online rollouts: a round of `workers` episodes runs at once with the
+    same policy weights, then the round's updates; 1 = rollouts in this process (always on a real robot)."""
     eval_every: int = 0
     """Sim only: every this many env steps (and before the first and after the last episode), the
     current policy's success on the practised scenes' expert goals goes to online/curve.jsonl, the

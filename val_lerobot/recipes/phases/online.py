@@ -25,8 +25,9 @@ from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_fra
 from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_z
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
-from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
+from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.goal_pool import GoalPool
+from val_lerobot.rl.practice import Practice, PracticeTask, episode_seed
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
 from val_lerobot.rl.reward import RewardConfig
@@ -92,7 +93,6 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     from val_lerobot.datasets.collect import ROBOT_TYPE
     from val_lerobot.datasets.features import FPS
     from val_lerobot.datasets.writer import DatasetWriter, pack_episode
-    from val_lerobot.rollout import rollout
 
     c, off = run.cfg.online, run.cfg.offline
     out = run.phase_dir("online")
@@ -130,7 +130,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             updater.load_state_dict(state.optimizer)
             episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
             writer = DatasetWriter.open(data_root)
-            _replay_saved_episodes(writer, data_root, episodes_done, space, buffer)
+            _replay_saved_episodes(writer, data_root, episodes_done, space, buffer, c.workers)
             log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
         else:
             if data_root.exists():
@@ -145,33 +145,44 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         curve = LearningCurve(run, env, policy, space, out / "curve.jsonl")
         curve.maybe_point(env_steps, force=env_steps == 0)
         owed = 0.0
-        bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
-        while env_steps < c.env_steps:
-            scene = scenes[episodes_done % len(scenes)]
-            k = int(torch.randint(c.goal_pool, (1,), generator=generator))
-            goal = pools[scene][k]
-            agent = GoalReachingAgent(policy, space, goal, deterministic=False)
-            ep = rollout(env, agent, c.episode_steps, scene)
-            z = encode_frames(space, ep.images)
-            actions = torch.zeros(len(z), 4)
-            actions[:-1] = torch.from_numpy(ep.actions)
-            buffer.add_episode(z, actions, None, goal)
-            n_new = ep.num_steps
-            env_steps += n_new
-            owed += n_new * c.updates_per_env_step
-            stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
-            owed -= int(owed)
-            if writer.num_episodes == episodes_done:  # else: written before a kill, and identical (same seeds)
-                writer.append(pack_episode(_episode_columns(ep, features, space, goal), features, "online:affordance_goal", FPS))
-            episodes_done += 1
-            reached = float(torch.linalg.vector_norm(z[-1] - goal)) <= off.epsilon
-            record(metrics_path, {"episode": episodes_done, "env_steps": env_steps, "scene": scene,
-                                  "latent_goal_reached": reached, **stats}, phase="online", step=env_steps)
-            curve.maybe_point(env_steps, previous=env_steps - n_new, force=env_steps >= c.env_steps)
-            checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
-                       extra={"episodes": episodes_done, "env_steps": env_steps})
-            bar.update(n_new)
-        bar.close()
+        practice = _practice(run, env, policy, space, c.workers)
+        try:
+            bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
+            while env_steps < c.env_steps:
+                tasks = []
+                for j in range(practice.workers):
+                    scene = scenes[(episodes_done + j) % len(scenes)]
+                    k = int(torch.randint(c.goal_pool, (1,), generator=generator))
+                    tasks.append(PracticeTask(scene, pools[scene][k], episode_seed(run.cfg.seed, episodes_done + j),
+                                              c.episode_steps))
+                round_start, rows = env_steps, []
+                for task, (ep, z) in zip(tasks, practice.round(tasks)):
+                    if env_steps >= c.env_steps:
+                        break  # the round overshot the budget: its later episodes are dropped
+                    actions = torch.zeros(len(z), 4)
+                    actions[:-1] = torch.from_numpy(ep.actions)
+                    buffer.add_episode(z, actions, None, task.goal)
+                    env_steps += ep.num_steps
+                    owed += ep.num_steps * c.updates_per_env_step
+                    if writer.num_episodes == episodes_done:  # else: written before a kill, identical (same seeds)
+                        writer.append(pack_episode(_episode_columns(ep, features, space, task.goal), features,
+                                                   "online:affordance_goal", FPS))
+                    episodes_done += 1
+                    reached = float(torch.linalg.vector_norm(z[-1] - task.goal)) <= off.epsilon
+                    rows.append({"episode": episodes_done, "env_steps": env_steps, "scene": task.scene,
+                                 "latent_goal_reached": reached})
+                stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
+                owed -= int(owed)
+                for i, row in enumerate(rows):  # the round's update statistics go with its last episode
+                    record(metrics_path, {**row, **(stats if i == len(rows) - 1 else {})}, phase="online",
+                           step=row["env_steps"])
+                curve.maybe_point(env_steps, previous=round_start, force=env_steps >= c.env_steps)
+                checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
+                           extra={"episodes": episodes_done, "env_steps": env_steps})
+                bar.update(env_steps - round_start)
+            bar.close()
+        finally:
+            practice.close()
     finally:
         env.close()
     policy.eval()
@@ -219,11 +230,25 @@ class LearningCurve:
                  {t: round(v["success_rate"], 2) for t, v in summary.items()})
 
 
-def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentReplayBuffer) -> None:
+def _practice(run: Run, env, policy, space, workers: int) -> Practice:
+    """In-process practice (one env, or the real robot), or `workers` sim env processes."""
+    if workers > 1 and is_real(env):
+        log.warning("online.workers=%d ignored: there is one real robot", workers)
+        workers = 1
+    if workers <= 1:
+        return Practice(env, policy, space)
+    rep = run.cfg.represent
+    rep_path = rep.path or run.done("represent")["model"]  # type: ignore[index]
+    rep_type = "val_ccvae" if rep.model == "ccvae" else "val_vqvae"
+    log.info("online: %d rollout worker processes", workers)
+    return Practice(env, policy, space, workers, run.cfg.data.image_size, str(rep_path), rep_type)
+
+
+def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentReplayBuffer, workers: int = 1) -> None:
     """Refill the buffer from the online dataset's first `keep` episodes (the checkpointed ones)."""
     from val_lerobot.datasets.frames import load_frames
 
-    if writer.num_episodes > keep + 1:
+    if writer.num_episodes > keep + max(1, workers):
         raise UserError(
             f"{root} holds {writer.num_episodes} online episodes but the checkpoint counts {keep}; "
             "it was not written by this run: delete the online/ folder to restart the phase"
