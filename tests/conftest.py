@@ -9,6 +9,8 @@ import os
 import tempfile
 
 os.environ["HF_HUB_OFFLINE"] = "1"  # an accidental Hub call fails fast instead of hanging
+os.environ["WANDB_MODE"] = "offline"  # no W&B run ever leaves the machine
+os.environ["WANDB_ERROR_REPORTING"] = "false"  # nor wandb's crash reports
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("HF_HOME", tempfile.mkdtemp(prefix="val_lerobot_test_hf_"))
 os.environ.setdefault("HF_HUB_DISABLE_TELEMETRY", "1")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +42,8 @@ class _TensorBoard:
 
 class _WandB:
     def __init__(self, run_dir: Path, project: str, mode: str, name: str, config: dict):
+        if mode == "offline":  # nothing leaves the machine: not even wandb's crash reports (sentry)
+            os.environ.setdefault("WANDB_ERROR_REPORTING", "false")
         try:
             import wandb
         except ImportError as e:
