@@ -36,12 +36,30 @@ def learning_curve(run_dir: Path) -> list[dict]:
     return [points[k] for k in sorted(points)]
 
 
-def _plot_curve(curve: list[dict], episodes: list[dict], path: Path) -> Path | None:
+def _pyplot():
+    """matplotlib's pyplot on the headless Agg backend."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    """Write a figure atomically (temp name, then rename) and close it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    tmp = path.with_name(path.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+def _plot_curve(curve: list[dict], episodes: list[dict], path: Path) -> Path | None:
+    plt = _pyplot()
     if not curve and not episodes:
         return None
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
@@ -66,20 +84,11 @@ def _plot_curve(curve: list[dict], episodes: list[dict], path: Path) -> Path | N
         ax.plot(x, 100 * smooth)
     ax.set(xlabel="online env steps", ylabel="episodes ending within eps of their goal (%)", ylim=(-5, 105),
            title="practice: affordance goals reached (latent)")
-    fig.tight_layout()
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return _save(fig, path)
 
 
 def _plot_success(results: dict, path: Path) -> Path | None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     policies = results.get("policies", {})
     groups = _groups(policies)
     if not groups:
@@ -97,12 +106,7 @@ def _plot_success(results: dict, path: Path) -> Path | None:
         ax.set_xticks(np.arange(len(tasks)) + width * (len(policies) - 1) / 2, tasks, rotation=30, ha="right", fontsize=8)
         ax.set(ylim=(0, 105), ylabel="success (%) with 95% CI", title=f"{group} scenes")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return _save(fig, path)
 
 
 def _groups(policies: dict) -> list[str]:
