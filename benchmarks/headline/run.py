@@ -118,7 +118,7 @@ def main() -> int:
     def offline_job(method: str, seed: int) -> float:
         models = val_models if method == "val" else ccrig_models
         return run([*train, "recipe=offline_only", f"run_dir={out / 'offline' / f'{method}-seed{seed}'}", f"seed={seed}",
-                    *models, *common, "skip=evaluate"], logs / f"offline-{method}-seed{seed}.log")
+                    *models, *common, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
 
     scenes = {t: scene_for(t) for t in tasks}
     t0 = time.perf_counter()
