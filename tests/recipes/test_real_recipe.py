@@ -146,3 +146,4 @@ def test_operator_stop_then_the_same_command_resumes(tmp_path, server, real_data
     assert "resuming after episode 1" in r.stderr
     assert json.loads((run_dir / "online" / "DONE.json").read_text())["episodes"] == 2
     assert open_dataset(run_dir / "online" / "experience").meta.total_episodes == 2
+

@@ -108,3 +108,12 @@ def test_quickstart_recipe_in_reduced_form(tmp_path):
     assert resolved["evaluate"]["other_scenes"] == 2  # the quickstart's own value, not shrunk
     summary = (run_dir / "report" / "summary.md").read_text()
     assert "recipe `quickstart`" in summary and "practised scenes" in summary and "other scenes" in summary
+
+
+def test_a_list_override_that_replaces_the_recipes_list_is_announced(caplog):
+    from val_lerobot.recipes.registry import load_recipe
+
+    with caplog.at_level("WARNING"):
+        cfg = load_recipe(["recipe=offline_only", "skip=evaluate"])
+    assert cfg.skip == ["evaluate"]  # replaced, not merged...
+    assert "replaces recipe offline_only's skip ['online']" in caplog.text  # ...and the user is told

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import yaml
@@ -9,6 +10,8 @@ import yaml
 from val_lerobot.cli.args import parse_args, split_argv
 from val_lerobot.errors import ArgsError
 from val_lerobot.recipes.config import RecipeConfig
+
+log = logging.getLogger(__name__)
 
 RECIPE_DIRS = (Path.cwd() / "recipes", Path(__file__).resolve().parents[2] / "recipes")
 """Where recipe YAMLs are looked up: ./recipes, then the recipes/ folder of this checkout."""
@@ -45,5 +48,19 @@ def load_recipe(argv: list[str]) -> RecipeConfig:
     if not isinstance(base, dict):
         raise ArgsError(f"recipe {path} must be a mapping of options, got {type(base).__name__}")
     base.setdefault("name", path.stem)
+    for key in flat:
+        _warn_list_replaced(key, base, path.stem)
     rest = [f"{k}={v}" for k, v in flat.items()]
     return parse_args(RecipeConfig, rest, base=base)
+
+
+def _warn_list_replaced(key: str, base: dict, recipe: str) -> None:
+    """A list given on the command line replaces the recipe's list: say so when the recipe had one."""
+    node: object = base
+    for part in key.removeprefix("--").split("."):
+        if not isinstance(node, dict) or part not in node:
+            return
+        node = node[part]
+    if isinstance(node, list) and node:
+        log.warning("%s=... replaces recipe %s's %s %s (list values are not merged; repeat them to keep them)",
+                    key, recipe, key, node)
