@@ -46,12 +46,28 @@ def test_workspace_box_allows_moving_back_in(server, make_robot, h):
 
 
 def test_end_effector_speed_limit(server, make_robot, h):
+    """The arm's speed, measured on the simulated robot's own positions, stays at the 0.1 m/s limit
+    when the action asks for 0.25 m/s. (Speed from positions, not distance over the whole run: a
+    late command on a loaded machine shortens the run but cannot make the arm faster.)"""
+    import threading
+
     robot = make_robot(max_ee_speed=0.1)
     start = h.server_ee(server)
-    h.run_steps(robot, {"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 3)  # asks for 0.25 m/s
+    mover = threading.Thread(target=h.run_steps, args=(robot, {"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 3))
+    samples = []
+    mover.start()
+    while mover.is_alive():
+        samples.append((time.monotonic(), h.server_ee(server)))
+        time.sleep(0.02)
+    mover.join()
     assert h.wait_until(lambda: robot.streamer.mode == "idle", 1.0)
-    moved = h.server_ee(server)[0] - start[0]
-    assert moved == pytest.approx(0.1 * 3 * h.PERIOD, rel=0.15, abs=0.004)
+    t = np.array([s[0] for s in samples])
+    pos = np.array([s[1] for s in samples])
+    speed = np.linalg.norm(np.diff(pos, axis=0), axis=1) / np.diff(t)
+    window = np.convolve(speed, np.ones(5) / 5, mode="valid")  # 0.1 s windows: sampling jitter averages out
+    assert window.max() <= 0.1 * 1.15, window.max()  # never faster than the limit (unclamped: 0.25 m/s)
+    assert window.max() >= 0.1 * 0.7, window.max()  # and it did move at about the limit
+    assert h.server_ee(server)[0] - start[0] > 0.02
 
 
 def test_joint_speed_limit(server, make_robot, h):
