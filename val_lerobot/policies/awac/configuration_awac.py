@@ -9,12 +9,12 @@ from lerobot.configs.types import FeatureType, NormalizationMode, PolicyFeature
 from lerobot.optim.optimizers import AdamConfig
 
 from val_lerobot.constants import ACTION, GOAL_LATENT, OBS_IMAGE, OBS_LATENT
-from val_lerobot.policies.common.config import identity_normalization
+from val_lerobot.policies.common.config import NoActionRewardDeltasMixin, identity_normalization
 
 
 @PreTrainedConfig.register_subclass("val_awac")
 @dataclass
-class AWACConfig(PreTrainedConfig):
+class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     r"""Advantage-weighted actor-critic over latents, conditioned on a latent goal.
 
     State s = (z, z_g): the VQ-VAE latent of the current frame and of the goal, concatenated.
@@ -173,12 +173,4 @@ class AWACConfig(PreTrainedConfig):
 
     @property
     def observation_delta_indices(self) -> None:
-        return None
-
-    @property
-    def action_delta_indices(self) -> None:
-        return None
-
-    @property
-    def reward_delta_indices(self) -> None:
         return None

@@ -1,4 +1,4 @@
-"""What the image models' configs (`val_vqvae`, `val_pixelcnn`, `val_ccvae`) share."""
+"""What the plugins' configs share (`val_vqvae`, `val_pixelcnn`, `val_ccvae`; `val_awac` for the deltas)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,20 @@ def identity_normalization() -> dict[str, NormalizationMode]:
     return {kind: NormalizationMode.IDENTITY for kind in ("VISUAL", "STATE", "ENV", "ACTION")}
 
 
-class ImageModelConfigMixin:
+class NoActionRewardDeltasMixin:
+    """No action or reward history in a batch: LeRobot's loader gives the current frame's only.
+    Put it before PreTrainedConfig in the bases."""
+
+    @property
+    def action_delta_indices(self) -> None:
+        return None
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None
+
+
+class ImageModelConfigMixin(NoActionRewardDeltasMixin):
     """Adam from `optimizer_lr` / `optimizer_grad_clip_norm`, no scheduler, a camera-key check on the
     dataset's features, and no action or reward history. Put it before PreTrainedConfig in the bases."""
 
@@ -29,11 +42,3 @@ class ImageModelConfigMixin:
                 f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "  # type: ignore[attr-defined]
                 "set --policy.image_key to one of them"
             )
-
-    @property
-    def action_delta_indices(self) -> None:
-        return None
-
-    @property
-    def reward_delta_indices(self) -> None:
-        return None
