@@ -75,6 +75,7 @@ def main() -> int:
             times["re-push"].append(time.perf_counter() - t)
             dst = work / f"pulled_{r}"
             t = time.perf_counter()
+            # verify=False: the "dataset opens" check (not TLS) is timed on its own just below
             res = pull_dataset(PullConfig(repo_id=repo, root=dst, verify=False), log=quiet)
             times["pull"].append(time.perf_counter() - t)
             t = time.perf_counter()

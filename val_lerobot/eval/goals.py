@@ -108,6 +108,12 @@ def load_goals(path: Path) -> list[Goal]:
         ]
 
 
+def captured_goal_set(root: Path, image_size: int, tasks: list[str] | None = None, repeats: int = 1) -> list[Goal]:
+    """The evaluation goals of a robot: captured goals (of `tasks` only, if given), each `repeats` times."""
+    goals = [g for g in load_captured_goals(root, image_size) if not tasks or g.task in tasks]
+    return [g for g in goals for _ in range(repeats)]
+
+
 def load_captured_goals(root: Path, image_size: int, camera: str | None = None) -> list[Goal]:
     """Goal images captured on a robot by `val-record goal_image=true`: `<root>/goals/episode_*.json`
     with their PNGs. No simulator state comes with them (`env_state` is empty): success on a real

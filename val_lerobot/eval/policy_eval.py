@@ -86,16 +86,15 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
         return GoalReachingAgent(policy, VQLatents(vqvae), goal_image=goal.image, deterministic=True)
 
     if cfg.env == "real":
-        from val_lerobot.eval.goals import load_captured_goals
+        from val_lerobot.eval.goals import captured_goal_set
         from val_lerobot.recipes.envs import make_robot_env
         from val_lerobot.robots.robot_env import HumanPrompt
 
-        goals = [g for g in load_captured_goals(cfg.goal_images, cfg.image_size) if not cfg.tasks or g.task in cfg.tasks]
-        goals = [g for g in goals for _ in range(cfg.repeats)]
+        goals = captured_goal_set(cfg.goal_images, cfg.image_size, cfg.tasks, cfg.repeats)
         prompt = HumanPrompt()
         env = make_robot_env(cfg.robot, cfg.image_size, cfg.reset, prompt)
         try:
-            results = run_goals(env, make_agent, goals, cfg.episode_steps, judge=lambda g, ep, i: prompt.judge(g.task, i))
+            results = run_goals(env, make_agent, goals, cfg.episode_steps, judge=prompt.judge_goal)
         finally:
             env.close()
     else:

@@ -35,8 +35,13 @@ def practise(env, policy, space, task: PracticeTask) -> tuple[Episode, Tensor]:
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(task.seed)
         ep = rollout(env, GoalReachingAgent(policy, space, task.goal, deterministic=False), task.steps, task.scene)
-    x = images_to_tensor(ep.images)
-    return ep, space.encode(x, x[:1])
+    return ep, encode_episode(space, ep.images)
+
+
+def encode_episode(space, images: np.ndarray) -> Tensor:
+    """z (T, D) of an episode's uint8 frames (T, H, W, 3), given its first frame."""
+    x = images_to_tensor(images)
+    return space.encode(x, x[:1])
 
 
 # ----------------------------------------------------------------------------- worker side
@@ -82,6 +87,7 @@ class Practice:
         """The episodes of `tasks`, in order, all with the policy's current weights."""
         if self.pool is None:
             return [practise(self.env, self.policy, self.space, t) for t in tasks]
+        # A copy: the queue pickles in a feeder thread, after the caller may have updated the policy.
         weights = {k: v.detach().clone() for k, v in self.policy.state_dict().items()}
         for t in tasks:
             self.pool.submit((weights, t))

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import logging
 import sys
+import time
 from collections.abc import Callable
 from typing import IO, Any
 
@@ -65,6 +66,10 @@ class HumanPrompt:
     def reset_scene(self, episode: int, scene_seed: int) -> None:
         self.ask(f"[episode {episode}, scene {scene_seed}] arm is home: reset the scene, then press Enter (q stops) ")
 
+    def judge_goal(self, goal, episode, index: int) -> bool:
+        """eval.success.Judge: ask whether episode `index` reached `goal` (its task named)."""
+        return self.judge(goal.task, index)
+
     def judge(self, task: str, episode: int) -> bool:
         while True:
             answer = self.ask(f"[episode {episode}] did the robot reach the goal ({task})? [y/n] ")
@@ -102,8 +107,9 @@ class RobotEnv:
         self.between_episodes = between_episodes
         self.control_hz = float(control_hz)
         self.episodes = 0
-        self._scheduler_args = {k: v for k, v in (("clock", clock), ("sleep", sleep)) if v is not None}
-        self._scheduler_cls = RateScheduler
+        # A fresh drift-free clock per episode (record/ is imported here, not at module level: its
+        # package pulls in the whole recorder).
+        self._new_clock = lambda: RateScheduler(self.control_hz, clock=clock or time.perf_counter, sleep=sleep or time.sleep)
         self._scheduler = None
         self.unwrapped = self
 
@@ -118,7 +124,7 @@ class RobotEnv:
         if self.between_episodes is not None:
             self.between_episodes(self.episodes, scene)
         self.episodes += 1
-        self._scheduler = self._scheduler_cls(self.control_hz, **self._scheduler_args)
+        self._scheduler = self._new_clock()
         self._scheduler.wait()  # tick 0: the first observation
         return self._observe(), {"scene_seed": scene, "tasks": [], "real_robot": True}
 

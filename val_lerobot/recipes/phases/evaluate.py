@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import load_captured_goals, load_goals, make_goals, save_goals
+from val_lerobot.eval.goals import captured_goal_set, load_goals, make_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, load_pretrained
 from val_lerobot.recipes.envs import make_env
@@ -92,10 +92,8 @@ def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:
             "env=real evaluates on goal images captured on the robot: give evaluate.goal_images=<dataset "
             "recorded with `val-record ... goal_image=true`>, or skip=evaluate"
         )
-    captured = load_captured_goals(e.goal_images, run.cfg.data.image_size)
-    if e.tasks:
-        captured = [g for g in captured if g.task in e.tasks]
-    return {"practised": [run.cfg.real.scene_seed]}, {"practised": [g for g in captured for _ in range(e.repeats)]}
+    goals = captured_goal_set(e.goal_images, run.cfg.data.image_size, e.tasks, e.repeats)
+    return {"practised": [run.cfg.real.scene_seed]}, {"practised": goals}
 
 
 EPISODES_KEPT_PER_TASK = 1
@@ -140,8 +138,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     try:
         judge = predicate_judge
         if real:
-            prompt = HumanPrompt()
-            judge = lambda goal, ep, i: prompt.judge(goal.task, i)  # noqa: E731
+            judge = HumanPrompt().judge_goal
         else:
             groups, goals = sim_goals(run, env, out)
         results: dict[str, Any] = {"scenes": groups, "episodes_per_task": e.episodes_per_task, "policies": {},

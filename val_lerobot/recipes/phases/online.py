@@ -27,7 +27,7 @@ from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.goal_pool import GoalPool
-from val_lerobot.rl.practice import Practice, PracticeTask, episode_seed
+from val_lerobot.rl.practice import Practice, PracticeTask, encode_episode, episode_seed
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
 from val_lerobot.rl.reward import RewardConfig
@@ -39,12 +39,6 @@ log = logging.getLogger(__name__)
 def online_scenes(run: Run) -> list[int]:
     """The scenes practised in: held-out sim seeds, or the label of the real robot's scene."""
     return [run.cfg.real.scene_seed] if run.cfg.env == "real" else list(run.cfg.online.scene_seeds)
-
-
-def encode_frames(space, images: np.ndarray) -> torch.Tensor:
-    """z (T, D) of an episode's uint8 frames (T, H, W, 3), given its first frame."""
-    x = images_to_tensor(images)
-    return space.encode(x, x[:1])
 
 
 def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Tensor], dict[int, torch.Tensor]]:
@@ -258,7 +252,7 @@ def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentR
     table = load_frames(root, vector_keys=(K.ACTION, K.GOAL_LATENT))
     for e in range(keep):
         rows = np.flatnonzero(table.episode_index == e)
-        z = encode_frames(space, table.images[rows])
+        z = encode_episode(space, table.images[rows])
         goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]])
         buffer.add_episode(z, torch.from_numpy(table.vectors[K.ACTION][rows]), None, goal)
 
