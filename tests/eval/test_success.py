@@ -6,6 +6,7 @@ import pytest
 
 import val_lerobot.sim  # noqa: F401  registers the env
 from val_lerobot import constants as K
+from val_lerobot.errors import UserError
 from val_lerobot.eval.goals import load_goals, make_goals, save_goals
 from val_lerobot.eval.success import run_goals, summarize, wilson_interval
 from val_lerobot.sim.experts import make_expert
@@ -31,6 +32,18 @@ class DoNothing:
 
     def act(self, obs, info):
         return np.zeros(4, dtype=np.float32)
+
+
+def test_goal_frame_chooses_where_the_hand_is_in_the_goal_image(env, drawer_goals):
+    scene = [drawer_goals[0].scene_seed]
+    left = make_goals(env, scene, per_task=1, tasks=["open_drawer"])[0]
+    home = make_goals(env, scene, per_task=1, tasks=["open_drawer"], goal_frame="home")[0]
+    obs, _ = env.reset(options={"scene_seed": scene[0]})
+    diff = {k: np.abs(g.image.astype(int) - obs["image"].astype(int)).sum() for k, g in (("left", left), ("home", home))}
+    assert diff["left"] > diff["home"] > 0  # both show the open drawer; only one the arm moved too
+    np.testing.assert_allclose(left.env_state, home.env_state, atol=0.03)  # the same drawer opening
+    with pytest.raises(UserError, match="goal_frame='arm_up'; expected one of: at_object, home"):
+        make_goals(env, scene, per_task=1, tasks=["open_drawer"], goal_frame="arm_up")
 
 
 def test_a_policy_that_does_nothing_scores_zero_on_open_drawer(env, drawer_goals):

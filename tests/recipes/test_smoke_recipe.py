@@ -72,10 +72,20 @@ def test_help_lists_recipes_and_keys():
     assert r.returncode == 0 and "smoke" in r.stdout and "offline.epsilon" in r.stdout
 
 
+def val_eval(*args):
+    return subprocess.run([sys.executable, "-m", "val_lerobot.cli.eval", *args], capture_output=True, text=True,
+                          timeout=600)
+
+
 def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     run_dir = tmp_path / "ccrig"
-    r = val_train("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae")
+    r = val_train("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae",
+                  "offline.epsilon_scale=1.0")
     assert r.returncode == 0, r.stderr[-3000:]
+    # eps calibrated to the CVAE latent once, and the same eps used online
+    eps = json.loads((run_dir / "offline" / "DONE.json").read_text())["epsilon"]
+    assert eps > 0 and eps != 1.0 and json.loads((run_dir / "online" / "DONE.json").read_text())["epsilon"] == eps
+    assert "reward eps = " in (run_dir / "run.log").read_text()
     rep = json.loads((run_dir / "represent" / "model" / "config.json").read_text())
     awac = json.loads((run_dir / "offline" / "model" / "config.json").read_text())
     assert rep["type"] == "val_ccvae" and awac["type"] == "val_awac"
@@ -86,6 +96,20 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
     results = json.loads((run_dir / "evaluate" / "results.json").read_text())
     assert set(results["policies"]) == {"offline", "online"}
+
+    # val-eval evaluates a CCRIG checkpoint given its CVAE; without it, or with the wrong model, it says so.
+    policy, cvae = run_dir / "online" / "model", run_dir / "represent" / "model"
+    out = tmp_path / "eval.json"
+    common = ["scene_seeds=[1000002]", "tasks=[open_drawer]", "episodes_per_task=2", "episode_steps=4"]
+    r = val_eval(f"policy={policy}", f"ccvae={cvae}", *common, f"out={out}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    report = json.loads(out.read_text())
+    assert report["ccvae"] == str(cvae) and report["summary"]["open_drawer"]["episodes"] == 2
+    assert [e["steps"] for e in report["episodes"]] == [4, 4]
+    r = val_eval(f"policy={policy}", *common)
+    assert r.returncode == 2 and "names no VQ-VAE" in r.stderr and "ccvae=<val_ccvae checkpoint>" in r.stderr
+    r = val_eval(f"policy={policy}", f"vqvae={cvae}", *common)
+    assert r.returncode == 2 and "val_vqvae" in r.stderr and "Traceback" not in r.stderr
 
 
 QUICKSTART_REDUCED = [

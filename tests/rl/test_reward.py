@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from val_lerobot.rl import RewardConfig, episode_done, latent_reward
+from val_lerobot.rl.reward import consecutive_distance
 
 
 def test_reward_threshold_on_the_l2_distance():
@@ -22,3 +24,14 @@ def test_done_is_the_env_terminal_unless_terminating_on_goal():
     terminal = torch.tensor([False, False, True, True])
     assert episode_done(r, terminal, False).tolist() == [0.0, 0.0, 1.0, 1.0]
     assert episode_done(r, terminal, True).tolist() == [1.0, 0.0, 1.0, 1.0]
+
+
+def test_consecutive_distance_is_the_median_step_within_episodes():
+    # episode 0 steps 1, 2, 3 along one axis; episode 1 steps 10; the jump between episodes is not a step
+    z = torch.zeros(6, 720)
+    z[:, 0] = torch.tensor([0.0, 1.0, 3.0, 6.0, 100.0, 110.0])
+    episode = torch.tensor([0, 0, 0, 0, 1, 1])
+    assert consecutive_distance(z, episode) == 2.5  # median of 1, 2, 3, 10
+    assert consecutive_distance(z, episode, quantile=0.0) == 1.0
+    with pytest.raises(ValueError, match="consecutive frames"):
+        consecutive_distance(z[:2], torch.tensor([0, 1]))

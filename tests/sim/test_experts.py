@@ -71,6 +71,20 @@ def test_expert_goal_gives_the_last_frame_and_state(env, scenes_by_task):
     assert np.abs(obs["image"].astype(int) - image.astype(int)).sum() > 0
 
 
+def test_park_override_leaves_the_hand_at_the_object(blind_env, scenes_by_task):
+    seed = scenes_by_task["open_drawer"][0]
+    parked = run_expert(blind_env, "open_drawer", seed, seed=0)
+    left = run_expert(blind_env, "open_drawer", seed, seed=0, park=False)
+    assert parked.success and left.success
+    home = parked.episode.states[0, :3]
+    np.testing.assert_allclose(parked.episode.states[-1, :3], home, atol=0.02)
+    assert np.linalg.norm(left.episode.states[-1, :3] - home) > 0.05  # still by the drawer's handle
+    # the task itself is carried out the same way: same actions until the park begins
+    n = left.steps_to_finish
+    np.testing.assert_array_equal(left.episode.actions[:n], parked.episode.actions[:n])
+    assert make_expert("lift_object", blind_env, park=True).park and not make_expert("lift_object", blind_env).park
+
+
 def test_expert_refuses_a_task_the_scene_does_not_afford(blind_env, scenes_by_task):
     seed = next(s for s in range(FIRST_SEED, FIRST_SEED + 1000)
                 if "close_drawer" not in blind_env.reset(options={"scene_seed": s})[1]["tasks"])

@@ -1,6 +1,13 @@
 """Goal images for evaluation: the last frame of a scripted expert's successful trajectory.
 
 The learner sees only the goal image; the goal's simulator state is kept to judge success.
+Where the expert's hand is in that frame is a choice (`goal_frame`):
+  - "at_object" (default): the hand stays where the task left it, risen above the drawer,
+    button or object, as in the paper's goal images;
+  - "home": the expert first returns the open hand to the reset pose, so that the goal differs
+    from the scene's first image only by the task's effect. On a latent whose distances are
+    dominated by the arm such a goal lies within the reward's eps of the first frame, and
+    "doing nothing" reaches it (docs/benchmarks.md, headline benchmark).
 """
 
 from __future__ import annotations
@@ -15,6 +22,9 @@ from tqdm.auto import tqdm
 from val_lerobot.errors import UserError
 
 log = logging.getLogger(__name__)
+
+GOAL_FRAMES = ("at_object", "home")
+"""Where the expert's hand is in a goal image (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -43,14 +53,19 @@ def make_goals(
     tasks: list[str] | None = None,
     seed: int = 0,
     max_tries_per_goal: int = 3,
+    goal_frame: str = "at_object",
 ) -> list[Goal]:
     """`per_task` goals for each task, spread round-robin over the scenes that afford it.
 
     Expert seeds vary across repeats of a (scene, task), so repeated goals differ slightly where the
     expert is noisy. An expert run that fails its own predicate is retried with the next seed; a
     task whose expert keeps failing is left out (with a warning), since it has no goal image.
+    `goal_frame` is one of GOAL_FRAMES.
     """
     from val_lerobot.sim.experts import run_expert
+
+    if goal_frame not in GOAL_FRAMES:
+        raise UserError(f"goal_frame={goal_frame!r}; expected one of: {', '.join(GOAL_FRAMES)}")
 
     affordances = {s: scene_tasks(env, s) for s in scene_seeds}
     wanted = sorted({t for ts in affordances.values() for t in ts} if not tasks else set(tasks))
@@ -73,7 +88,7 @@ def make_goals(
                 goals = [g for g in goals if g.task != task]
                 bar.update(per_task - made)
                 break
-            run = run_expert(env, task, scene, expert_seed)
+            run = run_expert(env, task, scene, expert_seed, park=goal_frame == "home")
             if not run.success:
                 continue
             final = run.episode.final_observation

@@ -21,6 +21,8 @@ class PolicyEvalConfig:
     """A val_awac checkpoint: a folder written by save_pretrained, or a Hub repo id."""
     vqvae: str | None = None
     """The VQ-VAE that encodes frames and goal images; default: the policy's config vqvae_path."""
+    ccvae: str | None = None
+    """A CCRIG policy: the val_ccvae checkpoint whose latents it acts on (replaces vqvae)."""
     scene_seeds: list[int] = field(default_factory=lambda: [1_000_000, 1_000_001, 1_000_002, 1_000_003, 1_000_004])
     """Held-out scenes to evaluate in."""
     tasks: list[str] = field(default_factory=list)
@@ -33,6 +35,8 @@ class PolicyEvalConfig:
     """Camera image size the models were trained on."""
     seed: int = 0
     """Seed of the expert goal trajectories."""
+    goal_frame: Literal["at_object", "home"] = "at_object"
+    """sim: where the expert's hand is in the goal image (eval/goals.py): left at the object, or home."""
     out: Path = Path("eval_results.json")
     """Where to write the per-task summary and every episode's outcome (JSON)."""
     env: Literal["sim", "real"] = "sim"
@@ -50,6 +54,8 @@ class PolicyEvalConfig:
     def __post_init__(self) -> None:
         if not self.policy:
             raise UserError("give policy=<val_awac checkpoint folder or Hub repo id>")
+        if self.ccvae and self.vqvae:
+            raise UserError("give vqvae= (a VAL policy) or ccvae= (a CCRIG policy), not both")
         if self.episodes_per_task < 1:
             raise UserError(f"episodes_per_task must be >= 1, got {self.episodes_per_task}")
         self.robot.setdefault("type", "val_sawyer")
@@ -65,25 +71,42 @@ class PolicyEvalConfig:
             raise UserError(f"scene_seeds {bad} are not held-out scenes ({HELDOUT_SEEDS.start}..{HELDOUT_SEEDS.stop - 1})")
 
 
+def policy_latents(cfg: PolicyEvalConfig, policy):
+    """The latent space `policy` acts in, and the checkpoint it comes from: VAL's VQ-VAE (vqvae=, or
+    the policy's own vqvae_path) or CCRIG's CVAE (ccvae=)."""
+    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.rl.latent_space import CVAELatents, VQLatents
+
+    if cfg.ccvae:
+        path, model_type, wrap = cfg.ccvae, "val_ccvae", CVAELatents
+    else:
+        path, model_type, wrap = cfg.vqvae or policy.config.vqvae_path, "val_vqvae", VQLatents
+        if not path:
+            raise UserError(f"{cfg.policy} names no VQ-VAE (config vqvae_path); give vqvae=<val_vqvae checkpoint> "
+                            "or, for a CCRIG policy, ccvae=<val_ccvae checkpoint>")
+    encoder = load_pretrained(str(path), model_type)
+    if encoder.config.image_size != cfg.image_size:
+        raise UserError(f"the {model_type} model at {path} reads {encoder.config.image_size}px images; "
+                        f"image_size={cfg.image_size}")
+    space = wrap(encoder)
+    if space.latent_dim != policy.config.latent_dim:
+        raise UserError(f"{cfg.policy} acts on {policy.config.latent_dim}-d latents; the {model_type} model at {path} "
+                        f"gives {space.latent_dim}-d ones (a VAL policy needs its VQ-VAE, a CCRIG policy its CVAE)")
+    return space, path
+
+
 def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.eval.success import results_table, run_goals, summarize
     from val_lerobot.recipes.phases.common import load_pretrained
     from val_lerobot.recipes.envs import make_sim_env
     from val_lerobot.rl.agent import GoalReachingAgent
-    from val_lerobot.rl.latent_space import VQLatents
-
     policy = load_pretrained(cfg.policy, "val_awac")
     policy.eval()
-    vqvae_path = cfg.vqvae or policy.config.vqvae_path
-    if not vqvae_path:
-        raise UserError(f"{cfg.policy} names no VQ-VAE (config vqvae_path); give vqvae=<val_vqvae checkpoint>")
-    vqvae = load_pretrained(str(vqvae_path), "val_vqvae")
-    if vqvae.config.image_size != cfg.image_size:
-        raise UserError(f"the VQ-VAE at {vqvae_path} reads {vqvae.config.image_size}px images; image_size={cfg.image_size}")
+    space, encoder_path = policy_latents(cfg, policy)
 
     def make_agent(goal):
-        return GoalReachingAgent(policy, VQLatents(vqvae), goal_image=goal.image, deterministic=True)
+        return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True)
 
     if cfg.env == "real":
         from val_lerobot.eval.goals import captured_goal_set
@@ -100,11 +123,12 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     else:
         env = make_sim_env(cfg.image_size)
         try:
-            goals = make_goals(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed)
+            goals = make_goals(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed,
+                               goal_frame=cfg.goal_frame)
             results = run_goals(env, make_agent, goals, cfg.episode_steps)
         finally:
             env.close()
-    report = {"policy": cfg.policy, "vqvae": str(vqvae_path), "env": cfg.env,
+    report = {"policy": cfg.policy, space.name: str(encoder_path), "env": cfg.env,
               "judged_by": "operator" if cfg.env == "real" else "simulator predicates",
               "scene_seeds": cfg.scene_seeds if cfg.env == "sim" else [],
               "summary": summarize(results), "episodes": results_table(results)}

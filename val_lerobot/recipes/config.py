@@ -107,7 +107,10 @@ class OfflineConfig:
     batch_size: int = 1024
     """Transitions per update (paper: 1024)."""
     epsilon: float = 3.5
-    """Reward threshold on ||z' - z_g||_2 (authors' code ran 3.5-4.0)."""
+    """Reward threshold on ||z' - z_g||_2 (authors' code ran 3.5-4.0); unused when epsilon_scale > 0."""
+    epsilon_scale: float = 0.0
+    """> 0: calibrate eps to the latent instead, eps = this x the median ||z_{t+1} - z_t|| of the prior
+    data's consecutive frames (measured once, in DONE.json of the offline phase, used online too)."""
     keep: float = 0.2
     """Fraction of goals kept from the rollout (paper text: 20%)."""
     future: float = 0.4
@@ -159,6 +162,9 @@ class EvaluateConfig:
     """Tasks to evaluate; default: every task the scenes afford."""
     episode_steps: int = 65
     """Control steps the policy gets per evaluation episode."""
+    goal_frame: Literal["at_object", "home"] = "at_object"
+    """sim: where the expert's hand is in the goal image: left where the task put it (the paper's
+    goals), or returned home, so the goal shows only the task's effect (eval/goals.py)."""
     goal_images: Path | None = None
     """env=real: a dataset recorded with `val-record goal_image=true`; its goals/ images are the
     evaluation goals and the operator judges success (there is no simulator predicate)."""

@@ -37,6 +37,20 @@ def latent_reward(z_next: Tensor, z_goal: Tensor, epsilon: float, out: Tensor | 
     return torch.sub(reached.float(), 1.0, out=out)
 
 
+def consecutive_distance(z: Tensor, episode_index: Tensor, quantile: float = 0.5) -> float:
+    """The `quantile` of ||z_{t+1} - z_t||_2 over consecutive frames of the same episode.
+
+    The latent's own step scale: one control step's worth of change. An eps of about this size says
+    "within a step of the goal"; the right eps depends on the representation (its scale is not
+    fixed by training), so a number that suits one VQ-VAE means nothing for another."""
+    z, episode_index = torch.as_tensor(z), torch.as_tensor(episode_index)
+    same = episode_index[1:] == episode_index[:-1]
+    if not bool(same.any()):
+        raise ValueError("no two consecutive frames of one episode to measure the latent's step scale on")
+    steps = torch.linalg.vector_norm((z[1:] - z[:-1]).float(), dim=-1)[same]
+    return float(torch.quantile(steps, quantile))
+
+
 def episode_done(reward: Tensor, terminal: Tensor, terminate_on_goal: bool) -> Tensor:
     """d = env terminal, or (with terminate_on_goal) the goal reached: (B,) float32 in {0, 1}."""
     done = terminal.bool()

@@ -43,12 +43,15 @@ class ScriptedPolicy:
         seed: seeds the policy's random generator; reset() re-seeds it, so every episode of the
             same policy in the same scene is identical.
         noise: std of Gaussian noise on the translation actions (action units).
+        park: override the class's `park` (None keeps it).
     """
 
-    def __init__(self, env, seed: int = 0, noise: float = 0.0):
+    def __init__(self, env, seed: int = 0, noise: float = 0.0, park: bool | None = None):
         self.env = env
         self.seed = int(seed)
         self.noise = float(noise)
+        if park is not None:
+            self.park = bool(park)
         self.runner: SkillRunner | None = None
         self._script: Skill | None = None
         self.finished = False
@@ -60,8 +63,9 @@ class ScriptedPolicy:
         self._t = 0
 
     park: bool = True
-    """After the task, return the open hand to the reset pose, so that the goal image differs from
-    the first frame by the task's effect and the arm hides nothing (lift_object keeps holding)."""
+    """After the task, return the open hand to the reset pose, so that the last frame differs from
+    the first by the task's effect and the arm hides nothing (lift_object keeps holding). The
+    evaluation's goal images are taken without parking by default (eval/goals.py, `goal_frame`)."""
 
     def script(self, r: SkillRunner) -> Skill:  # pragma: no cover - overridden
         raise NotImplementedError
@@ -172,11 +176,14 @@ EXPERTS: dict[str, type[ScriptedPolicy]] = {
 assert set(EXPERTS) == set(TASK_NAMES), "every task needs an expert"
 
 
-def make_expert(task: str, env, seed: int = 0, noise: float = 0.0) -> ScriptedPolicy:
-    """The scripted expert of `task` acting in `env` (ArgsError for an unknown task name)."""
+def make_expert(task: str, env, seed: int = 0, noise: float = 0.0, park: bool | None = None) -> ScriptedPolicy:
+    """The scripted expert of `task` acting in `env` (ArgsError for an unknown task name).
+
+    `park` overrides whether the hand returns home after the task (None: the expert's default,
+    home for every task but lift_object)."""
     if task not in EXPERTS:
         raise ArgsError(f"unknown task {task!r}; expected one of: {', '.join(TASK_NAMES)}")
-    return EXPERTS[task](env, seed=seed, noise=noise)
+    return EXPERTS[task](env, seed=seed, noise=noise, park=park)
 
 
 @dataclass
@@ -192,14 +199,15 @@ class ExpertRun:
 
 
 def run_expert(
-    env, task: str, scene_seed: int, seed: int = 0, noise: float = 0.0, max_steps: int = EXPERT_EPISODE_STEPS
+    env, task: str, scene_seed: int, seed: int = 0, noise: float = 0.0, max_steps: int = EXPERT_EPISODE_STEPS,
+    park: bool | None = None,
 ) -> ExpertRun:
     """Roll out the expert of `task` in scene `scene_seed` through the shared rollout loop.
 
     UserError if the task is not possible in that scene (only the tasks listed in the reset
-    info's "tasks" are).
+    info's "tasks" are). `park`: as in make_expert.
     """
-    policy = make_expert(task, env, seed, noise)
+    policy = make_expert(task, env, seed, noise, park)
     episode = rollout(env, _RequirePossible(policy, task), max_steps, scene_seed)
     final_state = np.asarray(episode.env_states[-1])
     return ExpertRun(episode, task_success(task, final_state), policy.steps_to_finish)

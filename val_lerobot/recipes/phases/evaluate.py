@@ -52,7 +52,8 @@ def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]
         if path.is_file():
             goals[group] = load_goals(path)
         else:
-            goals[group] = make_goals(env, scenes, e.episodes_per_task, e.tasks or None, seed=run.cfg.seed)
+            goals[group] = make_goals(env, scenes, e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
+                                       goal_frame=e.goal_frame)
             if not goals[group]:
                 log.warning("no expert goal could be made in the %s scenes %s; that group is not evaluated", group, scenes)
                 del goals[group]
@@ -68,7 +69,8 @@ def practised_goals(run: Run, env) -> list:
     if path.is_file():
         return load_goals(path)
     e = run.cfg.evaluate
-    goals = make_goals(env, evaluation_scenes(run)["practised"], e.episodes_per_task, e.tasks or None, seed=run.cfg.seed)
+    goals = make_goals(env, evaluation_scenes(run)["practised"], e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
+                       goal_frame=e.goal_frame)
     if goals:
         save_goals(path, goals)
     return goals

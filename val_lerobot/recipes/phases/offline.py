@@ -26,7 +26,7 @@ from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.goal_pool import GoalPool, presample
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
-from val_lerobot.rl.reward import RewardConfig
+from val_lerobot.rl.reward import RewardConfig, consecutive_distance
 from val_lerobot.rl.update import AWACUpdater, run_updates
 
 log = logging.getLogger(__name__)
@@ -44,6 +44,21 @@ def prior_z(run: Run, art: Artifacts) -> torch.Tensor:
         else:
             art.extra["z"] = prior_latents(run, art).z()
     return art.extra["z"]
+
+
+def reward_epsilon(run: Run, art: Artifacts) -> float:
+    """The reward's eps: offline.epsilon, or (offline.epsilon_scale > 0) that many times the median
+    latent distance between consecutive prior frames, measured on this run's representation."""
+    c = run.cfg.offline
+    if c.epsilon_scale <= 0:
+        return c.epsilon
+    if "epsilon" not in art.extra:
+        frames = prior_frames(run, art)
+        step = consecutive_distance(prior_z(run, art), torch.from_numpy(frames.episode_index))
+        art.extra["epsilon"] = c.epsilon_scale * step
+        log.info("reward eps = %.3f (offline.epsilon_scale %.2f x the median step of %.3f between consecutive "
+                 "prior frames in %s latents)", art.extra["epsilon"], c.epsilon_scale, step, run.cfg.represent.model)
+    return art.extra["epsilon"]
 
 
 def _cvae_z(space, frames, batch: int = 1024) -> torch.Tensor:
@@ -133,7 +148,8 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     pool = prior_goal_pool(run, art, generator)
     affordance = c.affordance if pool is not None else 0.0
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
-    sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=c.epsilon), affordance=pool,
+    epsilon = reward_epsilon(run, art)
+    sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                 generator=generator)
     policy = make_awac(run, z.shape[1])
     updater = AWACUpdater(policy)
@@ -156,7 +172,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy
     return {"model": str(out / "model"), "trained": True, "updates": updater.num_updates, "final": last,
-            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions()}
+            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions(), "epsilon": epsilon}
 
 
 def awac_policy(run: Run, art: Artifacts, phase: str = "offline"):

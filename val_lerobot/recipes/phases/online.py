@@ -22,7 +22,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.envs import is_real, make_env
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
-from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_z
+from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_z, reward_epsilon
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import images_to_tensor
@@ -111,7 +111,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         pools, scene_first = scene_goal_pools(run, art, env)
         pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
         relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
-        sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=off.epsilon), affordance=pool,
+        epsilon = reward_epsilon(run, art)
+        sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                     generator=generator)
 
         data_root = out / "experience"
@@ -162,7 +163,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                         writer.append(pack_episode(_episode_columns(ep, features, space, task.goal), features,
                                                    "online:affordance_goal", FPS))
                     episodes_done += 1
-                    reached = float(torch.linalg.vector_norm(z[-1] - task.goal)) <= off.epsilon
+                    reached = float(torch.linalg.vector_norm(z[-1] - task.goal)) <= epsilon
                     rows.append({"episode": episodes_done, "env_steps": env_steps, "scene": task.scene,
                                  "latent_goal_reached": reached})
                 stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
@@ -183,7 +184,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy
     return {"model": str(out / "model"), "episodes": episodes_done, "env_steps": env_steps,
-            "updates": updater.num_updates, "experience": str(data_root)}
+            "updates": updater.num_updates, "experience": str(data_root), "epsilon": epsilon}
 
 
 class LearningCurve:
