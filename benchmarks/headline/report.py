@@ -91,6 +91,24 @@ def plot(res: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def eps_text(res: dict) -> str:
+    """The reward eps: fixed per latent (older runs) or calibrated, with the values each method got."""
+    a = res["args"]
+    if "epsilon" in a:
+        return f"eps {a['epsilon']} (VQ-VAE) / {a['ccrig_epsilon']} (CVAE)"
+    got = {}
+    for r in res["runs"]:
+        if r.get("epsilon") is not None:
+            got.setdefault("CVAE" if r["method"] == "ccrig" else "VQ-VAE", set()).add(round(r["epsilon"], 3))
+    values = "; ".join(f"{k} {', '.join(map(str, sorted(v)))}" for k, v in sorted(got.items()))
+    return f"eps = {a['epsilon_scale']} x the median latent step between consecutive prior frames ({values})"
+
+
+def goal_text(a: dict) -> str:
+    return {"home": "the hand returned home", "at_object": "the hand left at the object"}.get(
+        a.get("goal_frame", "home"), a.get("goal_frame", ""))
+
+
 def main() -> int:
     import argparse
 
@@ -109,8 +127,8 @@ def main() -> int:
         f"(stages, min: {', '.join(f'{k} {v / 60:.0f}' for k, v in res['stage_seconds'].items())}).", "",
         "```bash", res["command"], "```", "",
         f"Seeds {a['seeds']}; offline AWAC {a['offline_steps']} updates (paper 25,000); online {a['online_steps']} env "
-        f"steps per run (paper up to 150k); batch {a['batch_size']}; eps {a['epsilon']} (VQ-VAE) / {a['ccrig_epsilon']} (CVAE); "
-        f"evaluation {a['eval_episodes']} episodes per task on expert goal images in the practised held-out scene, "
+        f"steps per run (paper up to 150k); batch {a['batch_size']}; {eps_text(res)}; "
+        f"evaluation {a['eval_episodes']} episodes per task on expert goal images ({goal_text(a)}) in the practised held-out scene, "
         "success from the simulator's predicates. Success in %, mean ± std over seeds:", "",
         *lines, "", *targets(agg), "",
         "![learning curves](figures/headline_curves.png)", "", END,

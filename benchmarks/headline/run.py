@@ -3,10 +3,10 @@
     .venv/bin/python benchmarks/headline/run.py --out-dir runs/headline [--jobs 2] \
         [--tasks open_drawer,press_button,lift_object] [--seeds 0,1,2] [--online-steps 1000] ...
 
-From nothing (or from `--reuse DIR`, a bench_affordance run whose prior data and trained models
-are used as they are), it
-  1. collects the prior data (play trajectories on training seeds) and trains the VQ-VAE, the
-     PixelCNN and the CCRIG CVAE once (benchmarks/bench_affordance.py's commands),
+From nothing (or from `--reuse DIR`, an earlier run's models/ folder or a bench_affordance run,
+whose prior data and trained models are used as they are), it
+  1. collects the prior data (play trajectories on training seeds), then trains the VQ-VAE and the
+     PixelCNN (one job) beside the CCRIG CVAE (another) once,
   2. trains offline AWAC once per seed for VAL (VQ-VAE latents, PixelCNN goals) and for CCRIG
      (CVAE latents and goals),
   3. for every task and seed, drops each method into the first held-out scene affording the task
@@ -67,6 +67,34 @@ def run(cmd: list[str], log: Path) -> float:
     return time.perf_counter() - t
 
 
+def model_paths(base: Path) -> tuple[Path, Path, Path, Path]:
+    """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
+    vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models)."""
+    val = base / "vqvae" if (base / "vqvae").is_dir() else base / "val"
+    paths = (base / "val/prior", val / "represent/model", val / "afford/model", base / "ccrig/represent/model")
+    for p in paths:
+        if not p.exists():
+            raise SystemExit(f"{p} is missing: the models stage has not finished there (drop --reuse to train them)")
+    return paths
+
+
+def train_models(base: Path, args, train: list[str], logs: Path) -> dict[str, float]:
+    """Collect the prior data, then train VAL's VQ-VAE + PixelCNN beside CCRIG's CVAE (one thread each)."""
+    common = [*train, "recipe=offline_then_online", "skip=offline,online,evaluate"]
+    stages = {"collect": run([*train, "recipe=offline_then_online", "skip=represent,afford,offline,online,evaluate",
+                              f"run_dir={base / 'val'}", f"data.num_episodes={args.episodes}"], logs / "collect.log")}
+    data = f"data.root={base / 'val/prior'}"
+    jobs = {
+        "vqvae_and_pixelcnn": [*common, f"run_dir={base / 'vqvae'}", data, f"represent.steps={args.vqvae_steps}",
+                               f"afford.steps={args.pixelcnn_steps}"],
+        "ccvae": [*common, f"run_dir={base / 'ccrig'}", data, "represent.model=ccvae", "afford.model=ccvae",
+                  f"represent.steps={args.ccvae_steps}"],
+    }
+    with ThreadPoolExecutor(2) as pool:
+        seconds = dict(zip(jobs, pool.map(lambda kv: run(kv[1], logs / f"models-{kv[0]}.log"), jobs.items())))
+    return {**stages, **seconds}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out-dir", type=Path, default=Path("runs/headline"))
@@ -80,8 +108,13 @@ def main() -> int:
     ap.add_argument("--curve-points", type=int, default=4, help="learning-curve evaluations during practice")
     ap.add_argument("--eval-episodes", type=int, default=50, help="evaluation episodes per task (before and after)")
     ap.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
-    ap.add_argument("--epsilon", type=float, default=3.5, help="reward threshold on VQ-VAE latents")
-    ap.add_argument("--ccrig-epsilon", type=float, default=1.0, help="reward threshold on CVAE latents")
+    ap.add_argument("--vqvae-steps", type=int, default=5000, help="VQ-VAE updates of batch 128 (when not reusing)")
+    ap.add_argument("--pixelcnn-steps", type=int, default=2500, help="PixelCNN updates of batch 32 (when not reusing)")
+    ap.add_argument("--ccvae-steps", type=int, default=4000, help="CVAE updates of batch 128 (when not reusing)")
+    ap.add_argument("--epsilon-scale", type=float, default=1.0,
+                    help="reward eps = this x the median latent step between consecutive prior frames, per method")
+    ap.add_argument("--goal-frame", default="at_object", choices=("at_object", "home"),
+                    help="where the expert's hand is in the evaluation goal images")
     ap.add_argument("--batch-size", type=int, default=1024, help="AWAC batch (paper: 1024)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
     ap.add_argument("--json", type=Path, default=Path("outputs/headline.json"))
@@ -100,18 +133,11 @@ def main() -> int:
     # 1. prior data and models, once
     base = args.reuse.resolve() if args.reuse else out / "models"
     if not args.reuse:
-        stages["models"] = run([sys.executable, str(ROOT / "benchmarks/bench_affordance.py"), "--run-dir", str(base),
-                                "--episodes", str(args.episodes), "--threads", "1",
-                                "--out", str(out / "bench_affordance.json")], logs / "models.log")
-    prior, vqvae, pixelcnn = base / "val/prior", base / "val/represent/model", base / "val/afford/model"
-    cvae = base / "ccrig/represent/model"
-    for p in (prior, vqvae, pixelcnn, cvae):
-        if not p.exists():
-            raise SystemExit(f"{p} is missing: run benchmarks/bench_affordance.py first or drop --reuse")
-    val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}",
-                  f"offline.epsilon={args.epsilon}"]
-    ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae",
-                    f"offline.epsilon={args.ccrig_epsilon}"]
+        stages.update(train_models(base, args, train, logs))
+    prior, vqvae, pixelcnn, cvae = model_paths(base)
+    eps = f"offline.epsilon_scale={args.epsilon_scale}"
+    val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
+    ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
     common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}"]
 
     # 2. offline AWAC once per seed and method
@@ -134,6 +160,7 @@ def main() -> int:
                    f"online.env_steps={args.online_steps}", f"online.eval_every={max(1, args.online_steps // args.curve_points)}",
                    f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
                    f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
+                   f"evaluate.goal_frame={args.goal_frame}",
                    f"offline.batch_size={args.batch_size}"]
         if method == "scratch":
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
@@ -159,7 +186,9 @@ def main() -> int:
         run_dir = out / "online" / f"{method}-{task}-seed{seed}"
         res = json.loads((run_dir / "evaluate" / "results.json").read_text())
         curve = [json.loads(line) for line in (run_dir / "online" / "curve.jsonl").read_text().splitlines() if line]
-        row = {"method": method, "task": task, "seed": seed, "scene": scenes[task], "curve": curve}
+        online_done = json.loads((run_dir / "online" / "DONE.json").read_text())
+        row = {"method": method, "task": task, "seed": seed, "scene": scenes[task], "curve": curve,
+               "epsilon": online_done.get("epsilon")}
         for phase, per in res["policies"].items():
             row[phase] = per["practised"]["summary"].get(task)
         results["runs"].append(row)
