@@ -67,15 +67,67 @@ def run(cmd: list[str], log: Path) -> float:
     return time.perf_counter() - t
 
 
-def model_paths(base: Path) -> tuple[Path, Path, Path, Path]:
+def model_paths(base: Path, methods=METHODS) -> tuple[Path, Path, Path, Path]:
     """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
-    vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models)."""
+    vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models).
+    Those that `methods` need must exist."""
     val = base / "vqvae" if (base / "vqvae").is_dir() else base / "val"
     paths = (base / "val/prior", val / "represent/model", val / "afford/model", base / "ccrig/represent/model")
-    for p in paths:
+    needed = [paths[0], *(paths[1:3] if {"val", "scratch"} & set(methods) else ()), *(paths[3:] if "ccrig" in methods else ())]
+    for p in needed:
         if not p.exists():
             raise SystemExit(f"{p} is missing: the models stage has not finished there (drop --reuse to train them)")
     return paths
+
+
+def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cvae: Path) -> dict:
+    """Per method and task: ||z(goal image) - z(scene's first frame)|| of the evaluation goals, in the
+    run's latent and in units of its eps. Near or below 1, "doing nothing" already earns the reward."""
+    import gymnasium as gym
+    import numpy as np
+    import torch
+
+    import val_lerobot.sim  # noqa: F401
+    from val_lerobot.constants import ENV_OBS_IMAGE, GYM_ENV_ID
+    from val_lerobot.eval.goals import load_goals
+    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.rl.agent import images_to_tensor
+    from val_lerobot.rl.latent_space import CVAELatents, VQLatents
+
+    spaces = {"val": VQLatents(load_pretrained(str(vqvae), "val_vqvae")),
+              "ccrig": CVAELatents(load_pretrained(str(cvae), "val_ccvae"))}
+    env = gym.make(GYM_ENV_ID, image_size=48)
+    result: dict = {}
+    try:
+        for method, space in spaces.items():
+            for task, scene in scenes.items():
+                run_dir = out / "online" / f"{method}-{task}-seed{seed}"
+                goals = [g for g in load_goals(run_dir / "evaluate" / "goals_practised.npz") if g.task == task]
+                eps = json.loads((run_dir / "online" / "DONE.json").read_text())["epsilon"]
+                obs, _ = env.reset(options={"scene_seed": scene})
+                x0 = images_to_tensor(obs[ENV_OBS_IMAGE])[None]
+                with torch.no_grad():
+                    z0 = space.encode(x0, x0).float()
+                    zg = space.encode(images_to_tensor(np.stack([g.image for g in goals])), x0).float()
+                d = torch.linalg.vector_norm(zg - z0, dim=-1)
+                result.setdefault(method, {})[task] = {"mean": float(d.mean()), "min": float(d.min()),
+                                                       "eps": eps, "mean_over_eps": float(d.mean()) / eps}
+    finally:
+        env.close()
+    return result
+
+
+def compute_profile(out: Path, base: Path) -> dict[str, float]:
+    """Wall seconds per phase summed over every val-train run of the table (from their DONE.json),
+    whichever invocation of this script ran them: where the time goes."""
+    total: dict[str, float] = {}
+    for done in [*base.glob("*/*/DONE.json"), *out.glob("offline/*/*/DONE.json"), *out.glob("online/*/*/DONE.json")]:
+        kind = "models" if base in done.parents else done.parents[2].name
+        seconds = json.loads(done.read_text()).get("seconds")
+        if seconds:
+            key = f"{kind}/{done.parent.name}"
+            total[key] = total.get(key, 0.0) + float(seconds)
+    return dict(sorted(total.items()))
 
 
 def train_models(base: Path, args, train: list[str], logs: Path) -> dict[str, float]:
@@ -117,6 +169,9 @@ def main() -> int:
                     help="where the expert's hand is in the evaluation goal images")
     ap.add_argument("--batch-size", type=int, default=1024, help="AWAC batch (paper: 1024)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
+    ap.add_argument("--methods", default=",".join(METHODS),
+                    help="run only these methods' offline and online runs (a part of the table; the JSON and the "
+                         "docs are written when every method is done, by a run with all of them)")
     ap.add_argument("--json", type=Path, default=Path("outputs/headline.json"))
     ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md", help="regenerated from the JSON")
     args = ap.parse_args()
@@ -127,6 +182,9 @@ def main() -> int:
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     tasks, seeds = args.tasks.split(","), [int(s) for s in args.seeds.split(",")]
+    methods = [m for m in METHODS if m in args.methods.split(",")]
+    if not methods or set(args.methods.split(",")) - set(METHODS):
+        raise SystemExit(f"--methods {args.methods!r}: expected a comma-separated subset of {', '.join(METHODS)}")
     train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
     stages: dict[str, float] = {}
 
@@ -134,7 +192,7 @@ def main() -> int:
     base = args.reuse.resolve() if args.reuse else out / "models"
     if not args.reuse:
         stages.update(train_models(base, args, train, logs))
-    prior, vqvae, pixelcnn, cvae = model_paths(base)
+    prior, vqvae, pixelcnn, cvae = model_paths(base, methods)
     eps = f"offline.epsilon_scale={args.epsilon_scale}"
     val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
@@ -149,7 +207,7 @@ def main() -> int:
     scenes = {t: scene_for(t) for t in tasks}
     t0 = time.perf_counter()
     with ThreadPoolExecutor(args.jobs) as pool:
-        list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig")]))
+        list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig") if m in methods]))
     stages["offline"] = time.perf_counter() - t0
 
     # 3. online practice per task, seed, method
@@ -171,17 +229,21 @@ def main() -> int:
         return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
 
     t0 = time.perf_counter()
-    jobs = [(m, s, t) for t in tasks for s in seeds for m in METHODS]
+    jobs = [(m, s, t) for t in tasks for s in seeds for m in METHODS if m in methods]
     with ThreadPoolExecutor(args.jobs) as pool:
         list(pool.map(lambda mst: online_job(*mst), jobs))
     stages["online_and_eval"] = time.perf_counter() - t0
+    if methods != list(METHODS):
+        print(f"done: {', '.join(methods)}; rerun without --methods to run the rest and write the table")
+        return 0
 
     # 4. gather
     results: dict = {"commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                                               text=True).stdout.strip(),
                      "command": shlex.join([sys.executable, *sys.argv]), "args": {k: str(v) for k, v in vars(args).items()},
                      "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
-                     "scenes": scenes, "stage_seconds": stages, "runs": []}
+                     "scenes": scenes, "stage_seconds": stages, "compute_seconds": compute_profile(out, base),
+                     "runs": []}
     for method, seed, task in jobs:
         run_dir = out / "online" / f"{method}-{task}-seed{seed}"
         res = json.loads((run_dir / "evaluate" / "results.json").read_text())
@@ -192,6 +254,7 @@ def main() -> int:
         for phase, per in res["policies"].items():
             row[phase] = per["practised"]["summary"].get(task)
         results["runs"].append(row)
+    results["goal_distance"] = goal_distances(out, scenes, seeds[0], vqvae, cvae)
     results["total_seconds"] = time.perf_counter() - t_start
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2) + "\n")
