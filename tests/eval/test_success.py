@@ -42,6 +42,9 @@ def test_goal_frame_chooses_where_the_hand_is_in_the_goal_image(env, drawer_goal
     diff = {k: np.abs(g.image.astype(int) - obs["image"].astype(int)).sum() for k, g in (("left", left), ("home", home))}
     assert diff["left"] > diff["home"] > 0  # both show the open drawer; only one the arm moved too
     np.testing.assert_allclose(left.env_state, home.env_state, atol=0.03)  # the same drawer opening
+    # "home" is each expert's own ending: lift_object still holds its object up (it never parks)
+    lift = make_goals(env, SCENES, per_task=1, tasks=["lift_object"], goal_frame="home")
+    assert len(lift) == 1 and lift[0].task == "lift_object"
     with pytest.raises(UserError, match="goal_frame='arm_up'; expected one of: at_object, home"):
         make_goals(env, scene, per_task=1, tasks=["open_drawer"], goal_frame="arm_up")
 

@@ -4,7 +4,8 @@ The learner sees only the goal image; the goal's simulator state is kept to judg
 Where the expert's hand is in that frame is a choice (`goal_frame`):
   - "at_object" (default): the hand stays where the task left it, risen above the drawer,
     button or object, as in the paper's goal images;
-  - "home": the expert first returns the open hand to the reset pose, so that the goal differs
+  - "home": the expert's own ending (make_expert's default): it first returns the open hand to
+    the reset pose (lift_object keeps holding the object up), so that the goal differs
     from the scene's first image only by the task's effect. On a latent whose distances are
     dominated by the arm such a goal lies within the reward's eps of the first frame, and
     "doing nothing" reaches it (docs/benchmarks.md, headline benchmark).
@@ -88,7 +89,7 @@ def make_goals(
                 goals = [g for g in goals if g.task != task]
                 bar.update(per_task - made)
                 break
-            run = run_expert(env, task, scene, expert_seed, park=goal_frame == "home")
+            run = run_expert(env, task, scene, expert_seed, park=None if goal_frame == "home" else False)
             if not run.success:
                 continue
             final = run.episode.final_observation
