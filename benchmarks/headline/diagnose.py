@@ -23,12 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
+def _object_moved(s0: dict, s: dict) -> bool:
+    d = np.array([s[f"object_{k}"] - s0[f"object_{k}"] for k in "xyz"])
+    return bool(np.hypot(d[0], d[1]) > 0.01 or d[2] > 0.01)
+
+
 MOVED = {
     "open_drawer": lambda s0, s: s["handle_drawer_opening"] - s0["handle_drawer_opening"] > 0.01,
     "press_button": lambda s0, s: s["button_pressed"] > 0.5 or s["button_depth"] > 0.004,
-    "lift_object": lambda s0, s: np.hypot(*(np.array([s["object_x"], s["object_y"], s["object_z"]])
-                                            - np.array([s0["object_x"], s0["object_y"], s0["object_z"]]))[:2]) > 0.01
-    or s["object_z"] - s0["object_z"] > 0.01,
+    "lift_object": _object_moved,
 }
 """Did the episode change what the task is about (from the env state at the start and the end)?"""
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal, get_args
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -24,8 +25,9 @@ from val_lerobot.errors import UserError
 
 log = logging.getLogger(__name__)
 
-GOAL_FRAMES = ("at_object", "home")
+GoalFrame = Literal["at_object", "home"]
 """Where the expert's hand is in a goal image (module docstring)."""
+GOAL_FRAMES: tuple[str, ...] = get_args(GoalFrame)
 
 
 @dataclass(frozen=True)
@@ -54,7 +56,7 @@ def make_goals(
     tasks: list[str] | None = None,
     seed: int = 0,
     max_tries_per_goal: int = 3,
-    goal_frame: str = "at_object",
+    goal_frame: GoalFrame = "at_object",
 ) -> list[Goal]:
     """`per_task` goals for each task, spread round-robin over the scenes that afford it.
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from val_lerobot.errors import UserError
+from val_lerobot.eval.goals import GoalFrame
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +36,7 @@ class PolicyEvalConfig:
     """Camera image size the models were trained on."""
     seed: int = 0
     """Seed of the expert goal trajectories."""
-    goal_frame: Literal["at_object", "home"] = "at_object"
+    goal_frame: GoalFrame = "at_object"
     """sim: where the expert's hand is in the goal image (eval/goals.py): left at the object, or home."""
     out: Path = Path("eval_results.json")
     """Where to write the per-task summary and every episode's outcome (JSON)."""
@@ -101,6 +102,7 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.recipes.phases.common import load_pretrained
     from val_lerobot.recipes.envs import make_sim_env
     from val_lerobot.rl.agent import GoalReachingAgent
+
     policy = load_pretrained(cfg.policy, "val_awac")
     policy.eval()
     space, encoder_path = policy_latents(cfg, policy)

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from val_lerobot.errors import ArgsError
+from val_lerobot.eval.goals import GoalFrame
 
 PHASES = ("collect", "represent", "afford", "offline", "online", "evaluate")
 """The phases of a recipe, in the order they run."""
@@ -110,7 +111,7 @@ class OfflineConfig:
     """Reward threshold on ||z' - z_g||_2 (authors' code ran 3.5-4.0); unused when epsilon_scale > 0."""
     epsilon_scale: float = 0.0
     """> 0: calibrate eps to the latent instead, eps = this x the median ||z_{t+1} - z_t|| of the prior
-    data's consecutive frames (measured once, in DONE.json of the offline phase, used online too)."""
+    data's consecutive frames (measured on the run's latent; offline and online use it, both DONE.json record it)."""
     keep: float = 0.2
     """Fraction of goals kept from the rollout (paper text: 20%)."""
     future: float = 0.4
@@ -162,7 +163,7 @@ class EvaluateConfig:
     """Tasks to evaluate; default: every task the scenes afford."""
     episode_steps: int = 65
     """Control steps the policy gets per evaluation episode."""
-    goal_frame: Literal["at_object", "home"] = "at_object"
+    goal_frame: GoalFrame = "at_object"
     """sim: where the expert's hand is in the goal image: left where the task put it (the paper's
     goals), or returned home, so the goal shows only the task's effect (eval/goals.py)."""
     goal_images: Path | None = None
