@@ -118,6 +118,9 @@ class OfflineConfig:
     """Fraction of hindsight goals from later in the same episode (paper text: 40%)."""
     affordance: float = 0.4
     """Fraction of goals sampled from the affordance model (paper text: 40%)."""
+    n_step: int = 1
+    """Bellman targets over this many steps of relabelled reward (rl/relabel.py), offline and online;
+    1 = the paper's one-step targets."""
     bf16: bool = True
     """Run the networks under CPU bfloat16 autocast."""
 

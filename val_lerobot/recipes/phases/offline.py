@@ -149,9 +149,9 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     affordance = c.affordance if pool is not None else 0.0
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
     epsilon = reward_epsilon(run, art)
-    sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
-                                generator=generator)
     policy = make_awac(run, z.shape[1])
+    sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
+                                generator=generator, n_step=c.n_step, discount=policy.config.discount)
     updater = AWACUpdater(policy)
     ckpt = out / "checkpoint"
     generators = training_generators(policy, generator)
@@ -172,7 +172,8 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy
     return {"model": str(out / "model"), "trained": True, "updates": updater.num_updates, "final": last,
-            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions(), "epsilon": epsilon}
+            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions(), "epsilon": epsilon,
+            "n_step": c.n_step}
 
 
 def awac_policy(run: Run, art: Artifacts, phase: str = "offline"):
