@@ -22,3 +22,9 @@ def one_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(before)
+
+
+@pytest.fixture
+def bf16_everywhere(monkeypatch):
+    """bf16 autocast even on a CPU without native bf16 (emulated, slower): for tests of bf16 numerics."""
+    monkeypatch.setenv("VAL_CPU_BF16", "on")

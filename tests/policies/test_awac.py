@@ -320,7 +320,7 @@ class LinearEncoder48:
         return torch.nn.functional.avg_pool2d(images.float(), 4).flatten(1).repeat(1, 2)[:, :720]
 
 
-def test_bf16_gradients_reach_every_parameter_and_match_fp32():
+def test_bf16_gradients_reach_every_parameter_and_match_fp32(bf16_everywhere):
     # Regression: a no_grad forward inside the same autocast region cached weight casts without
     # autograd history, so under bf16 the policy trunk silently got no gradient at all.
     torch.manual_seed(0)

@@ -85,7 +85,7 @@ def test_tiny_training_run_reduces_reconstruction_error():
     assert info["perplexity"] >= 1.0 and 0 <= info["dead_codes"] <= 64
 
 
-def test_bf16_autocast_learns_as_well():
+def test_bf16_autocast_learns_as_well(bf16_everywhere):
     x = blob_images(8, seed=5)
     finals = {}
     for bf16 in (False, True):

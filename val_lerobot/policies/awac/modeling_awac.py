@@ -9,7 +9,6 @@ two separate optimiser steps of the authors' code, which both use the pre-update
 
 from __future__ import annotations
 
-import contextlib
 import math
 from collections.abc import Mapping
 
@@ -31,6 +30,7 @@ from val_lerobot.constants import (
 from val_lerobot.errors import UserError
 from val_lerobot.policies.awac.configuration_awac import AWACConfig
 from val_lerobot.policies.common import AtomicSaveMixin, check_finite
+from val_lerobot.policies.common.precision import bf16_autocast, use_bf16
 
 LOG_2PI = math.log(2.0 * math.pi)
 
@@ -205,11 +205,8 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         pass
 
     def autocast(self):
-        """CPU (or CUDA) bfloat16 autocast when config.bf16, else a no-op context."""
-        if not self.config.bf16:
-            return contextlib.nullcontext()
-        device = "cuda" if str(self.config.device).startswith("cuda") else "cpu"
-        return torch.autocast(device, dtype=torch.bfloat16)
+        """bfloat16 autocast when config.bf16 and bf16 is native here (policies/common/precision.py)."""
+        return bf16_autocast(self.config.bf16, self.config.device)
 
     def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict]:
         loss, stats = self.loss_terms(batch)
@@ -257,7 +254,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         """s = [z, z_g] (B, 2D), written once in the compute dtype (bf16 under config.bf16), so that
         autocast does not cast the widest tensors of the update again at every layer that reads them."""
         B, D = z.shape
-        dtype = torch.bfloat16 if self.config.bf16 else torch.float32
+        dtype = torch.bfloat16 if use_bf16(self.config.bf16, self.config.device) else torch.float32
         s = torch.empty(B, 2 * D, dtype=dtype, device=z.device)
         s[:, :D].copy_(z)
         s[:, D:].copy_(z_g)

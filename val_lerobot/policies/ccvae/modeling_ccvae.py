@@ -8,7 +8,6 @@ constants, plus the context reconstruction term). Goals: z ~ N(0, I), image g(z,
 
 from __future__ import annotations
 
-import contextlib
 
 import torch
 from torch import Tensor, nn
@@ -18,6 +17,7 @@ from lerobot.policies.pretrained import PreTrainedPolicy
 from val_lerobot.errors import UserError
 from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig
 from val_lerobot.policies.common import AtomicSaveMixin, image_batch
+from val_lerobot.policies.common.precision import bf16_autocast
 
 
 class ConvEncoder(nn.Module):
@@ -93,9 +93,7 @@ class CCVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
         raise NotImplementedError("val_ccvae is a goal model: it predicts no actions")
 
     def _autocast(self):
-        if self.config.bf16:
-            return torch.autocast("cpu", dtype=torch.bfloat16)
-        return contextlib.nullcontext()
+        return bf16_autocast(self.config.bf16)  # only where bf16 is native (policies/common/precision.py)
 
     def _pairs(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor]:
         key, S = self.config.image_key, self.config.image_size

@@ -8,7 +8,6 @@ continuous latent z_0 conditions the PixelCNN, and the loss is the cross-entropy
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 from pathlib import Path
@@ -27,6 +26,7 @@ from val_lerobot.policies.pixelcnn.configuration_pixelcnn import PixelCNNConfig
 from val_lerobot.policies.pixelcnn.gated_pixelcnn import ConditionalGatedPixelCNN
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy, load_vqvae
+from val_lerobot.policies.common.precision import bf16_autocast
 
 VQVAE_SUBDIR = "vqvae"
 """Sub-directory of a PixelCNN checkpoint holding the VQ-VAE it was trained with."""
@@ -107,9 +107,7 @@ class PixelCNNPolicy(AtomicSaveMixin, PreTrainedPolicy):
         raise NotImplementedError("val_pixelcnn is an affordance (goal) model: it predicts no actions")
 
     def _autocast(self):
-        if self.config.bf16:
-            return torch.autocast("cpu", dtype=torch.bfloat16)
-        return contextlib.nullcontext()
+        return bf16_autocast(self.config.bf16)  # only where bf16 is native (policies/common/precision.py)
 
     def _pair_codes(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor]:
         """(codes_0, codes_t), each (B, G, G), from cached codes or from (B, 2, 3, S, S) image pairs."""

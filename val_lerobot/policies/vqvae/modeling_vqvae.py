@@ -9,7 +9,6 @@ The latent used downstream is `z = z_q.flatten(1)`: 720 floats, channel-first (D
 
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 
 import torch
@@ -22,6 +21,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.policies.common import AtomicSaveMixin, image_batch
 from val_lerobot.policies.vqvae.augment import color_jitter, random_resized_crop
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
+from val_lerobot.policies.common.precision import bf16_autocast
 
 
 ENCODE_CHUNK = 256
@@ -185,9 +185,7 @@ class VQVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
         raise NotImplementedError("val_vqvae is a representation model: it predicts no actions")
 
     def _autocast(self):
-        if self.config.bf16:
-            return torch.autocast("cpu", dtype=torch.bfloat16)
-        return contextlib.nullcontext()
+        return bf16_autocast(self.config.bf16)  # only where bf16 is native (policies/common/precision.py)
 
     def augment(self, x: Tensor) -> Tensor:
         """The paper's colour jitter then random resized crop, per sample."""
