@@ -2,7 +2,7 @@
 
 A model's `bf16: true` asks for speed. CUDA GPUs and CPUs with AVX512-BF16 or AMX tiles multiply
 bf16 several times faster than fp32; on a CPU without them (AVX2 only, e.g. many AMD EPYC and
-most laptops) PyTorch emulates bf16 and the same update runs 10-25x *slower* than fp32
+most laptops) PyTorch emulates bf16 and the same update runs 8-40x *slower* than fp32
 (docs/benchmarks.md, "bf16 on a CPU without native bf16"). So on such a CPU a bf16 request runs
 fp32 instead, with one warning in the log. fp32 is the more precise of the two, so results can
 only differ by rounding.
@@ -41,7 +41,7 @@ def cpu_has_native_bf16() -> bool:
 def _warn_emulated() -> None:
     capability = torch.backends.cpu.get_cpu_capability()
     log.warning("bf16 autocast was asked for, but this CPU (%s) has no native bfloat16 (AVX512-BF16 or AMX): "
-                "running fp32, which is 10-25x faster here. Set %s=on to force bf16.", capability, ENV_VAR)
+                "running fp32, which is about 8-40x faster here. Set %s=on to force bf16.", capability, ENV_VAR)
 
 
 def use_bf16(requested: bool, device: str = "cpu") -> bool:

@@ -1,0 +1,256 @@
+"""AWAC on the simulator's true state instead of a learnt latent: what the RL part can do alone.
+
+    .venv/bin/python benchmarks/headline/oracle_state.py --data runs/models/val/prior \
+        --tasks open_drawer,press_button,lift_object --steps 5000 --eval-episodes 50 \
+        [--observe state|vqvae] [--reward state|vqvae] [--vqvae runs/.../represent/model]
+
+The headline's policies score 0% and two causes are possible: the representation (a latent that
+weighs the arm over the objects) or the goal-conditioned RL itself (relabelling, sparse reward,
+too few updates). This script removes the first: "z" is a vector of the scene's ground truth
+(hand position and gripper, drawer openings, button depth, object position, plus where the
+furniture stands) read from the prior dataset's `observation.state` and
+`observation.environment_state`. Everything else is the product's: the replay buffer, the
+relabelling sampler, the sparse reward -1[||z' - z_g|| > eps] with eps = k x the median step
+between consecutive frames, `AWACPolicy` and `AWACUpdater`, expert goals in held-out scenes and
+success by the env's predicates (the learner is given the goal's state in place of its image).
+
+If AWAC on the true state solves a task at a given number of updates, the learnt latent is what
+fails at that budget; if it does not, no representation will fix the headline at that budget.
+`--beta 1e6` makes the advantage weights uniform: goal-conditioned behaviour cloning.
+
+`--observe` and `--reward` split the two jobs of the representation: what the policy and critics
+see (z, z_g), and what the sparse reward measures distances in. Each is the true state or a
+VQ-VAE's latent (`--vqvae`: frames and goal images encoded by it), so the 2x2 table says which of
+the two jobs a learnt latent fails at. eps is calibrated on the reward's own space.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from val_lerobot import constants as K  # noqa: E402
+from val_lerobot.datasets.frames import load_frames  # noqa: E402
+from val_lerobot.sim.state import IDX  # noqa: E402
+
+MOVING = ["handle_drawer_opening", "button_depth", "button_drawer_opening", "object_x", "object_y", "object_z"]
+"""Env-state entries that the robot changes."""
+LAYOUT = ["handle_drawer_present", "handle_drawer_x", "handle_drawer_y", "handle_drawer_yaw", "button_present",
+          "button_x", "button_y", "button_drawer_present", "button_drawer_x", "button_drawer_y",
+          "button_drawer_yaw", "box_present", "box_x", "box_y", "box_yaw", "object_present"]
+"""Env-state entries fixed within a scene: where things are, and what is there."""
+SCALE = 10.0
+"""Metres -> features: x10, so a 5 cm hand step is 0.5 (yaw in rad and flags are scaled alike)."""
+
+
+def state_features(robot_state: np.ndarray, env_state: np.ndarray) -> np.ndarray:
+    """(N, 4) robot state (ee xyz, gripper) + (N, E) env state -> (N, F) float32 features."""
+    moving = env_state[:, [IDX[n] for n in MOVING]]
+    layout = env_state[:, [IDX[n] for n in LAYOUT]]
+    return (SCALE * np.concatenate([robot_state, moving, layout], axis=1)).astype(np.float32)
+
+
+class Features:
+    """Per-frame inputs of one kind ("state" or "vqvae"): from the dataset, an obs dict, or a goal."""
+
+    def __init__(self, kind: str, vqvae=None):
+        if kind == "vqvae" and vqvae is None:
+            raise SystemExit("--observe/--reward vqvae needs --vqvae <val_vqvae checkpoint>")
+        self.kind, self.vqvae = kind, vqvae
+
+    @torch.no_grad()
+    def _encode(self, images: np.ndarray, batch: int = 512) -> torch.Tensor:
+        from val_lerobot.rl.agent import images_to_tensor
+
+        return torch.cat([self.vqvae.encode(images_to_tensor(images[i : i + batch])).float()
+                          for i in range(0, len(images), batch)])
+
+    def of_frames(self, frames) -> torch.Tensor:
+        if self.kind == "state":
+            return torch.from_numpy(state_features(frames.vectors[K.OBS_STATE], frames.vectors[K.OBS_ENV_STATE]))
+        return self._encode(frames.images)
+
+    def of_obs(self, robot_state: np.ndarray, env_state: np.ndarray, image: np.ndarray) -> torch.Tensor:
+        if self.kind == "state":
+            return torch.from_numpy(state_features(np.asarray(robot_state)[None], np.asarray(env_state)[None]))
+        return self._encode(np.asarray(image)[None])
+
+
+class FeatureAgent:
+    """The rollout protocol: a(z, z_g) with z from the obs dict and z_g from the goal, both by `features`."""
+
+    def __init__(self, policy, features: Features, goal: dict):
+        self.policy, self.features = policy, features
+        self.goal = features.of_obs(goal["robot"], goal["env"], goal["image"])
+
+    def reset(self, obs, info) -> None:
+        pass
+
+    @torch.no_grad()
+    def act(self, obs, info) -> np.ndarray:
+        z = self.features.of_obs(obs[K.ENV_OBS_STATE], obs[K.ENV_OBS_ENV_STATE], obs[K.ENV_OBS_IMAGE])
+        a = self.policy.select_action({K.OBS_LATENT: z, K.GOAL_LATENT: self.goal}, deterministic=True)
+        return a[0].numpy().astype(np.float32)
+
+
+class SplitRewardSampler:
+    """Batches whose latents are [observed | rewarded] columns: the reward is recomputed on the
+    rewarded columns, and the policy gets the observed ones."""
+
+    def __init__(self, sampler, observed_dim: int, epsilon: float):
+        self.sampler, self.buffer, self.d, self.epsilon = sampler, sampler.buffer, observed_dim, epsilon
+
+    def sample(self) -> dict[str, torch.Tensor]:
+        from val_lerobot.rl.reward import latent_reward
+
+        b, d = self.sampler.sample(), self.d
+        reward = latent_reward(b[K.NEXT_OBS_LATENT][:, d:], b[K.GOAL_LATENT][:, d:], self.epsilon)
+        out = {k: b[k][:, :d].contiguous() for k in (K.OBS_LATENT, K.NEXT_OBS_LATENT, K.GOAL_LATENT)}
+        return {**out, K.ACTION: b[K.ACTION], K.REWARD: reward, K.DONE: b[K.DONE]}
+
+
+def expert_goals(env, tasks: list[str], per_task: int, scene_seeds: list[int], goal_frame: str):
+    """Expert goals as in the evaluate phase, keeping each goal's robot state too (for the goal latent)."""
+    from val_lerobot.sim.experts import run_expert
+
+    goals = []
+    for task in tasks:
+        scenes = [s for s in scene_seeds if task in env.reset(options={"scene_seed": s})[1]["tasks"]]
+        if not scenes:
+            raise SystemExit(f"no scene of {scene_seeds} affords {task}")
+        attempt = 0
+        while sum(g["task"] == task for g in goals) < per_task:
+            if attempt > 3 * per_task * len(scenes):
+                raise SystemExit(f"the {task} expert keeps failing in scenes {scenes}")
+            scene, seed = scenes[attempt % len(scenes)], attempt // len(scenes)
+            attempt += 1
+            run = run_expert(env, task, scene, seed, park=None if goal_frame == "home" else False)
+            if run.success:
+                final = run.episode.final_observation
+                goals.append({"task": task, "scene_seed": scene, "robot": np.asarray(final[K.ENV_OBS_STATE]),
+                              "env": np.asarray(final[K.ENV_OBS_ENV_STATE]), "image": np.asarray(final[K.ENV_OBS_IMAGE])})
+    return goals
+
+
+def evaluate(policy, features: Features, goals, episode_steps: int) -> dict[str, dict]:
+    from val_lerobot.eval.goals import Goal
+    from val_lerobot.eval.success import predicate_judge, summarize, EpisodeResult
+    from val_lerobot.recipes.envs import make_sim_env
+    from val_lerobot.rollout import rollout
+
+    env = make_sim_env(48)
+    results = []
+    try:
+        for g in goals:
+            ep = rollout(env, FeatureAgent(policy, features, g), episode_steps, g["scene_seed"])
+            goal = Goal(g["task"], g["scene_seed"], 0, np.zeros((1, 1, 3), np.uint8), g["env"])
+            results.append(EpisodeResult(g["task"], g["scene_seed"], predicate_judge(goal, ep, 0), ep.num_steps))
+    finally:
+        env.close()
+    return summarize(results)
+
+
+def main() -> int:
+    from val_lerobot.policies.awac.configuration_awac import AWACConfig
+    from val_lerobot.policies.awac.modeling_awac import AWACPolicy
+    from val_lerobot.recipes.envs import make_sim_env
+    from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
+    from val_lerobot.rl.replay_buffer import LatentReplayBuffer
+    from val_lerobot.rl.reward import RewardConfig, consecutive_distance
+    from val_lerobot.rl.update import AWACUpdater, run_updates
+    from val_lerobot.sim.splits import HELDOUT_SEEDS
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", type=Path, required=True, help="a prior dataset collected by val-collect")
+    ap.add_argument("--tasks", default="open_drawer,press_button,lift_object")
+    ap.add_argument("--steps", type=int, default=5000, help="offline AWAC updates")
+    ap.add_argument("--eval-at", default="", help="also evaluate after these update counts (comma-separated)")
+    ap.add_argument("--eval-episodes", type=int, default=50)
+    ap.add_argument("--episode-steps", type=int, default=65)
+    ap.add_argument("--epsilon-scale", type=float, default=1.0)
+    ap.add_argument("--future", type=float, default=0.6, help="fraction of hindsight future goals")
+    ap.add_argument("--rollout", type=float, default=0.4,
+                    help="fraction of goals drawn from any stored frame (stands in for affordance samples)")
+    ap.add_argument("--beta", type=float, default=0.3, help="AWAC temperature; 1e6: goal-conditioned BC")
+    ap.add_argument("--tau", type=float, default=5e-3)
+    ap.add_argument("--n-step", type=int, default=1, help="n-step Bellman targets (1: the paper's)")
+    ap.add_argument("--batch-size", type=int, default=1024)
+    ap.add_argument("--goal-frame", default="at_object", choices=("at_object", "home"))
+    ap.add_argument("--observe", default="state", choices=("state", "vqvae"), help="what the policy and critics see")
+    ap.add_argument("--reward", default="state", choices=("state", "vqvae"), help="where the reward measures distance")
+    ap.add_argument("--vqvae", default=None, help="a val_vqvae checkpoint (for --observe/--reward vqvae)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", type=Path, default=Path("outputs/oracle_state.json"))
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+
+    from val_lerobot.recipes.phases.common import load_pretrained
+
+    vqvae = load_pretrained(args.vqvae, "val_vqvae").eval() if args.vqvae else None
+    observe, rewarded = Features(args.observe, vqvae), Features(args.reward, vqvae)
+    frames = load_frames(args.data, vector_keys=(K.ACTION, K.OBS_STATE, K.OBS_ENV_STATE))
+    z_obs = observe.of_frames(frames)
+    z_rew = z_obs if args.reward == args.observe else rewarded.of_frames(frames)
+    episodes = torch.from_numpy(frames.episode_index)
+    step = consecutive_distance(z_rew, episodes)
+    epsilon = args.epsilon_scale * step
+    split = args.reward != args.observe
+    z = torch.cat([z_obs, z_rew], dim=1) if split else z_obs
+    buffer = LatentReplayBuffer.from_arrays(z, frames.episode_index, frames.vectors[K.ACTION], capacity=len(z))
+    generator = torch.Generator().manual_seed(args.seed)
+    relabel = RelabelConfig(keep=0.0, future=args.future, affordance=0.0, rollout=args.rollout)
+    sampler = TransitionSampler(buffer, args.batch_size, relabel, RewardConfig(epsilon=epsilon),
+                                generator=generator, n_step=args.n_step)
+    if split:
+        if args.n_step != 1:
+            raise SystemExit("--n-step > 1 needs --reward == --observe")
+        sampler = SplitRewardSampler(sampler, z_obs.shape[1], epsilon)
+    torch.manual_seed(args.seed)
+    policy = AWACPolicy(AWACConfig(device="cpu", latent_dim=z_obs.shape[1], batch_size=args.batch_size,
+                                   beta=args.beta, tau=args.tau))
+    updater = AWACUpdater(policy)
+    print(f"{len(z)} frames; observe {args.observe} ({z_obs.shape[1]}-d), reward on {args.reward} "
+          f"({z_rew.shape[1]}-d): median step {step:.3f}, eps {epsilon:.3f}", flush=True)
+
+    env = make_sim_env(48)
+    try:
+        goals = expert_goals(env, args.tasks.split(","), args.eval_episodes, list(HELDOUT_SEEDS[:5]), args.goal_frame)
+    finally:
+        env.close()
+    checkpoints = sorted({int(s) for s in args.eval_at.split(",") if s} | {args.steps})
+    rows, curve = [], []
+    for target in checkpoints:
+        t = time.perf_counter()
+        last = run_updates(updater, sampler, target - updater.num_updates, log_every=1000,
+                           on_log=lambda n, s: rows.append({"update": n, **s}), desc=f"AWAC to {target}")
+        train_s = time.perf_counter() - t
+        policy.eval()
+        summary = evaluate(policy, observe, goals, args.episode_steps)
+        curve.append({"updates": target, "train_s": train_s, "summary": summary, "final": last})
+        print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
+              + ", ".join(f"{k} {v['successes']}/{v['episodes']}" for k, v in summary.items() if k != "mean"),
+              flush=True)
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    out = {"command": " ".join(sys.argv), "commit": commit, "frames": len(z), "observed_dim": int(z_obs.shape[1]),
+           "rewarded_dim": int(z_rew.shape[1]),
+           "median_step": step, "epsilon": epsilon, "args": {k: str(v) for k, v in vars(args).items()},
+           "curve": curve, "log": rows, "seconds": time.perf_counter() - t0}
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(out, indent=2))
+    print(f"wrote {args.json} ({out['seconds']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
