@@ -87,18 +87,22 @@ class Features:
 
 
 class FeatureAgent:
-    """The rollout protocol: a(z, z_g) with z from the obs dict and z_g from the goal, both by `features`."""
+    """The rollout protocol: a(z, z_g) with z from the obs dict and z_g from the goal, both by `features`
+    (then standardized by `scale` = (mean, std) when given, as in training)."""
 
-    def __init__(self, policy, features: Features, goal: dict):
-        self.policy, self.features = policy, features
-        self.goal = features.of_obs(goal["robot"], goal["env"], goal["image"])
+    def __init__(self, policy, features: Features, goal: dict, scale=None):
+        self.policy, self.features, self.scale = policy, features, scale
+        self.goal = self._scaled(features.of_obs(goal["robot"], goal["env"], goal["image"]))
+
+    def _scaled(self, z: torch.Tensor) -> torch.Tensor:
+        return z if self.scale is None else (z - self.scale[0]) / self.scale[1]
 
     def reset(self, obs, info) -> None:
         pass
 
     @torch.no_grad()
     def act(self, obs, info) -> np.ndarray:
-        z = self.features.of_obs(obs[K.ENV_OBS_STATE], obs[K.ENV_OBS_ENV_STATE], obs[K.ENV_OBS_IMAGE])
+        z = self._scaled(self.features.of_obs(obs[K.ENV_OBS_STATE], obs[K.ENV_OBS_ENV_STATE], obs[K.ENV_OBS_IMAGE]))
         a = self.policy.select_action({K.OBS_LATENT: z, K.GOAL_LATENT: self.goal}, deterministic=True)
         return a[0].numpy().astype(np.float32)
 
@@ -142,7 +146,7 @@ def expert_goals(env, tasks: list[str], per_task: int, scene_seeds: list[int], g
     return goals
 
 
-def evaluate(policy, features: Features, goals, episode_steps: int) -> dict[str, dict]:
+def evaluate(policy, features: Features, goals, episode_steps: int, scale=None) -> dict[str, dict]:
     from val_lerobot.eval.goals import Goal
     from val_lerobot.eval.success import predicate_judge, summarize, EpisodeResult
     from val_lerobot.recipes.envs import make_sim_env
@@ -152,7 +156,7 @@ def evaluate(policy, features: Features, goals, episode_steps: int) -> dict[str,
     results = []
     try:
         for g in goals:
-            ep = rollout(env, FeatureAgent(policy, features, g), episode_steps, g["scene_seed"])
+            ep = rollout(env, FeatureAgent(policy, features, g, scale), episode_steps, g["scene_seed"])
             goal = Goal(g["task"], g["scene_seed"], 0, np.zeros((1, 1, 3), np.uint8), g["env"])
             results.append(EpisodeResult(g["task"], g["scene_seed"], predicate_judge(goal, ep, 0), ep.num_steps))
     finally:
@@ -189,6 +193,10 @@ def main() -> int:
     ap.add_argument("--observe", default="state", choices=("state", "vqvae"), help="what the policy and critics see")
     ap.add_argument("--reward", default="state", choices=("state", "vqvae"), help="where the reward measures distance")
     ap.add_argument("--vqvae", default=None, help="a val_vqvae checkpoint (for --observe/--reward vqvae)")
+    ap.add_argument("--standardize", action="store_true",
+                    help="feed the networks (z - mean) / std of the prior data's observed features (reward unchanged)")
+    ap.add_argument("--eval-scenes", default="heldout", choices=("heldout", "train"),
+                    help="evaluate in held-out scenes (the protocol) or in the first training scenes")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path, default=Path("outputs/oracle_state.json"))
     args = ap.parse_args()
@@ -205,7 +213,11 @@ def main() -> int:
     episodes = torch.from_numpy(frames.episode_index)
     step = consecutive_distance(z_rew, episodes)
     epsilon = args.epsilon_scale * step
-    split = args.reward != args.observe
+    split = args.reward != args.observe or args.standardize
+    scale = None
+    if args.standardize:
+        scale = (z_obs.mean(0), z_obs.std(0).clamp(min=1e-3))
+        z_obs = (z_obs - scale[0]) / scale[1]
     z = torch.cat([z_obs, z_rew], dim=1) if split else z_obs
     buffer = LatentReplayBuffer.from_arrays(z, frames.episode_index, frames.vectors[K.ACTION], capacity=len(z))
     generator = torch.Generator().manual_seed(args.seed)
@@ -214,7 +226,7 @@ def main() -> int:
                                 generator=generator, n_step=args.n_step)
     if split:
         if args.n_step != 1:
-            raise SystemExit("--n-step > 1 needs --reward == --observe")
+            raise SystemExit("--n-step > 1 needs --reward == --observe and no --standardize")
         sampler = SplitRewardSampler(sampler, z_obs.shape[1], epsilon)
     torch.manual_seed(args.seed)
     policy = AWACPolicy(AWACConfig(device="cpu", latent_dim=z_obs.shape[1], batch_size=args.batch_size,
@@ -225,7 +237,8 @@ def main() -> int:
 
     env = make_sim_env(48)
     try:
-        goals = expert_goals(env, args.tasks.split(","), args.eval_episodes, list(HELDOUT_SEEDS[:5]), args.goal_frame)
+        scenes = list(HELDOUT_SEEDS[:5]) if args.eval_scenes == "heldout" else list(range(5))
+        goals = expert_goals(env, args.tasks.split(","), args.eval_episodes, scenes, args.goal_frame)
     finally:
         env.close()
     checkpoints = sorted({int(s) for s in args.eval_at.split(",") if s} | {args.steps})
@@ -236,7 +249,7 @@ def main() -> int:
                            on_log=lambda n, s: rows.append({"update": n, **s}), desc=f"AWAC to {target}")
         train_s = time.perf_counter() - t
         policy.eval()
-        summary = evaluate(policy, observe, goals, args.episode_steps)
+        summary = evaluate(policy, observe, goals, args.episode_steps, scale)
         curve.append({"updates": target, "train_s": train_s, "summary": summary, "final": last})
         print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
               + ", ".join(f"{k} {v['successes']}/{v['episodes']}" for k, v in summary.items() if k != "mean"),
