@@ -56,7 +56,8 @@ class TrainConfig:
     lr: float = 1e-3
     """Adam learning rate."""
     bf16: bool = True
-    """Train under CPU bfloat16 autocast (about 2-4x faster here; see docs/benchmarks.md)."""
+    """Train under bfloat16 autocast where bf16 is native (2-4x faster there); a CPU without it runs fp32
+    (policies/common/precision.py, docs/benchmarks.md "Precision")."""
 
     def __post_init__(self) -> None:
         if self.steps < 0:
@@ -122,7 +123,7 @@ class OfflineConfig:
     """Bellman targets over this many steps of relabelled reward (rl/relabel.py), offline and online;
     1 = the paper's one-step targets."""
     bf16: bool = True
-    """Run the networks under CPU bfloat16 autocast."""
+    """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
 
 
 @dataclass

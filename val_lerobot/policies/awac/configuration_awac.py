@@ -101,7 +101,8 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     batch_size: int = 1024
     """Transitions per update (paper: 1024)."""
     bf16: bool = True
-    """Run the hidden layers under CPU bfloat16 autocast (about 2x faster here). Output heads, the
+    """Run the hidden layers under bfloat16 autocast where bf16 is native (2-4x faster there; fp32 on a
+    CPU without it, policies/common/precision.py). Output heads, the
     Bellman target, the advantages, weights and log-probabilities stay in float32."""
 
     # --- image inputs -------------------------------------------------------------------------------

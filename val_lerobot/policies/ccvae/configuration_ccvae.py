@@ -38,7 +38,7 @@ class CCVAEConfig(ImageModelConfigMixin, PreTrainedConfig):
     first_frame_offset: int = 100_000
     """Frames back from x_t to ask the dataset for (clamps to the episode's first frame)."""
     bf16: bool = False
-    """Run training forward/backward under CPU bfloat16 autocast."""
+    """Run training forward/backward under bfloat16 autocast where bf16 is native (policies/common/precision.py)."""
     optimizer_lr: float = 1e-3
     """Adam learning rate."""
     optimizer_grad_clip_norm: float = 0.0

@@ -47,7 +47,7 @@ class PixelCNNConfig(ImageModelConfigMixin, PreTrainedConfig):
     temperature: float = 1.0
     """Default sampling temperature (logits / T)."""
     bf16: bool = False
-    """Run training forward/backward under CPU bfloat16 autocast."""
+    """Run training forward/backward under bfloat16 autocast where bf16 is native (policies/common/precision.py)."""
     optimizer_lr: float = 3e-4
     """Adam learning rate (paper: 3e-4)."""
     optimizer_grad_clip_norm: float = 0.0

@@ -57,7 +57,8 @@ class VQVAEConfig(ImageModelConfigMixin, PreTrainedConfig):
     dead_code_threshold: float = 1e-4
     """A code whose running usage fraction is below this (vs 1/K uniform) counts as dead."""
     bf16: bool = False
-    """Run forward/backward under CPU bfloat16 autocast (several times faster on this CPU)."""
+    """Run forward/backward under bfloat16 autocast where bf16 is native (2-3x faster there; fp32 on a CPU
+    without it, where emulated bf16 is 8-17x slower: policies/common/precision.py)."""
     optimizer_lr: float = 1e-3
     """Adam learning rate (paper: 1e-3)."""
     optimizer_grad_clip_norm: float = 0.0
