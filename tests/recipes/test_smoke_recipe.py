@@ -64,6 +64,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "unknown option 'offline.stpes'; did you mean offline.steps" in r.stderr
     r = val_train("recipe=smoke", "skip=represent,teleport")
     assert r.returncode == 2 and "unknown phase(s) teleport" in r.stderr
+    r = val_train("recipe=smoke", "offline.n_step=0")  # refused before any phase runs
+    assert r.returncode == 2 and "offline.n_step must be >= 1" in r.stderr
     assert "Traceback" not in r.stderr
 
 
@@ -80,10 +82,12 @@ def val_eval(*args):
 def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     run_dir = tmp_path / "ccrig"
     r = val_train("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae",
-                  "offline.epsilon_scale=1.0")
+                  "offline.epsilon_scale=1.0", "offline.n_step=3")
     assert r.returncode == 0, r.stderr[-3000:]
     # eps calibrated to the CVAE latent once, and the same eps used online
-    eps = json.loads((run_dir / "offline" / "DONE.json").read_text())["epsilon"]
+    offline_done = json.loads((run_dir / "offline" / "DONE.json").read_text())
+    eps = offline_done["epsilon"]
+    assert offline_done["n_step"] == 3  # n-step targets, offline and (same sampler settings) online
     assert eps > 0 and eps != 1.0 and json.loads((run_dir / "online" / "DONE.json").read_text())["epsilon"] == eps
     assert "reward eps = " in (run_dir / "run.log").read_text()
     rep = json.loads((run_dir / "represent" / "model" / "config.json").read_text())

@@ -125,6 +125,10 @@ class OfflineConfig:
     bf16: bool = True
     """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
 
+    def __post_init__(self) -> None:
+        if self.n_step < 1:
+            raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
+
 
 @dataclass
 class OnlineConfig:
