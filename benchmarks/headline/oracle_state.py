@@ -202,6 +202,7 @@ def main() -> int:
     args = ap.parse_args()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
 
     from val_lerobot.recipes.phases.common import load_pretrained
 
@@ -254,7 +255,6 @@ def main() -> int:
         print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
               + ", ".join(f"{k} {v['successes']}/{v['episodes']}" for k, v in summary.items() if k != "mean"),
               flush=True)
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     out = {"command": " ".join(sys.argv), "commit": commit, "frames": len(z), "observed_dim": int(z_obs.shape[1]),
            "rewarded_dim": int(z_rew.shape[1]),
            "median_step": step, "epsilon": epsilon, "args": {k: str(v) for k, v in vars(args).items()},
