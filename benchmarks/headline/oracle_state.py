@@ -87,12 +87,12 @@ class Features:
 
 
 class FeatureAgent:
-    """The rollout protocol: a(z, z_g) with z from the obs dict and z_g from the goal, both by `features`
-    (then standardized by `scale` = (mean, std) when given, as in training)."""
+    """The rollout protocol: a(z, z_g) with z from the obs dict and z_g from the `eval.goals.Goal`, both by
+    `features` (then standardized by `scale` = (mean, std) when given, as in training)."""
 
-    def __init__(self, policy, features: Features, goal: dict, scale=None):
+    def __init__(self, policy, features: Features, goal, scale=None):
         self.policy, self.features, self.scale = policy, features, scale
-        self.goal = self._scaled(features.of_obs(goal["robot"], goal["env"], goal["image"]))
+        self.goal = self._scaled(features.of_obs(goal.robot_state, goal.env_state, goal.image))
 
     def _scaled(self, z: torch.Tensor) -> torch.Tensor:
         return z if self.scale is None else (z - self.scale[0]) / self.scale[1]
@@ -123,48 +123,15 @@ class SplitRewardSampler:
         return {**out, K.ACTION: b[K.ACTION], K.REWARD: reward, K.DONE: b[K.DONE]}
 
 
-def expert_goals(env, tasks: list[str], per_task: int, scene_seeds: list[int], goal_frame: str):
-    """Expert goals as in the evaluate phase, keeping each goal's robot state too (for the goal latent)."""
-    from val_lerobot.sim.experts import run_expert
+def evaluate(env, policy, features: Features, goals, episode_steps: int, scale=None) -> dict[str, dict]:
+    """The evaluate phase's loop (`run_goals`, success by the env's predicates) with `FeatureAgent`s."""
+    from val_lerobot.eval.success import run_goals, summarize
 
-    goals = []
-    for task in tasks:
-        scenes = [s for s in scene_seeds if task in env.reset(options={"scene_seed": s})[1]["tasks"]]
-        if not scenes:
-            raise SystemExit(f"no scene of {scene_seeds} affords {task}")
-        attempt = 0
-        while sum(g["task"] == task for g in goals) < per_task:
-            if attempt > 3 * per_task * len(scenes):
-                raise SystemExit(f"the {task} expert keeps failing in scenes {scenes}")
-            scene, seed = scenes[attempt % len(scenes)], attempt // len(scenes)
-            attempt += 1
-            run = run_expert(env, task, scene, seed, park=None if goal_frame == "home" else False)
-            if run.success:
-                final = run.episode.final_observation
-                goals.append({"task": task, "scene_seed": scene, "robot": np.asarray(final[K.ENV_OBS_STATE]),
-                              "env": np.asarray(final[K.ENV_OBS_ENV_STATE]), "image": np.asarray(final[K.ENV_OBS_IMAGE])})
-    return goals
-
-
-def evaluate(policy, features: Features, goals, episode_steps: int, scale=None) -> dict[str, dict]:
-    from val_lerobot.eval.goals import Goal
-    from val_lerobot.eval.success import predicate_judge, summarize, EpisodeResult
-    from val_lerobot.recipes.envs import make_sim_env
-    from val_lerobot.rollout import rollout
-
-    env = make_sim_env(48)
-    results = []
-    try:
-        for g in goals:
-            ep = rollout(env, FeatureAgent(policy, features, g, scale), episode_steps, g["scene_seed"])
-            goal = Goal(g["task"], g["scene_seed"], 0, np.zeros((1, 1, 3), np.uint8), g["env"])
-            results.append(EpisodeResult(g["task"], g["scene_seed"], predicate_judge(goal, ep, 0), ep.num_steps))
-    finally:
-        env.close()
-    return summarize(results)
+    return summarize(run_goals(env, lambda g: FeatureAgent(policy, features, g, scale), goals, episode_steps))
 
 
 def main() -> int:
+    from val_lerobot.eval.goals import make_goals
     from val_lerobot.policies.awac.configuration_awac import AWACConfig
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
     from val_lerobot.recipes.envs import make_sim_env
@@ -237,24 +204,24 @@ def main() -> int:
           f"({z_rew.shape[1]}-d): median step {step:.3f}, eps {epsilon:.3f}", flush=True)
 
     env = make_sim_env(48)
-    try:
-        scenes = list(HELDOUT_SEEDS[:5]) if args.eval_scenes == "heldout" else list(range(5))
-        goals = expert_goals(env, args.tasks.split(","), args.eval_episodes, scenes, args.goal_frame)
-    finally:
-        env.close()
+    scenes = list(HELDOUT_SEEDS[:5]) if args.eval_scenes == "heldout" else list(range(5))
+    goals = make_goals(env, scenes, args.eval_episodes, args.tasks.split(","), goal_frame=args.goal_frame)
     checkpoints = sorted({int(s) for s in args.eval_at.split(",") if s} | {args.steps})
     rows, curve = [], []
-    for target in checkpoints:
-        t = time.perf_counter()
-        last = run_updates(updater, sampler, target - updater.num_updates, log_every=1000,
-                           on_log=lambda n, s: rows.append({"update": n, **s}), desc=f"AWAC to {target}")
-        train_s = time.perf_counter() - t
-        policy.eval()
-        summary = evaluate(policy, observe, goals, args.episode_steps, scale)
-        curve.append({"updates": target, "train_s": train_s, "summary": summary, "final": last})
-        print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
-              + ", ".join(f"{k} {v['successes']}/{v['episodes']}" for k, v in summary.items() if k != "mean"),
-              flush=True)
+    try:
+        for target in checkpoints:
+            t = time.perf_counter()
+            last = run_updates(updater, sampler, target - updater.num_updates, log_every=1000,
+                               on_log=lambda n, s: rows.append({"update": n, **s}), desc=f"AWAC to {target}")
+            train_s = time.perf_counter() - t
+            policy.eval()
+            summary = evaluate(env, policy, observe, goals, args.episode_steps, scale)
+            curve.append({"updates": target, "train_s": train_s, "summary": summary, "final": last})
+            print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
+                  + ", ".join(f"{k} {v['successes']}/{v['episodes']}" for k, v in summary.items() if k != "mean"),
+                  flush=True)
+    finally:
+        env.close()
     out = {"command": " ".join(sys.argv), "commit": commit, "frames": len(z), "observed_dim": int(z_obs.shape[1]),
            "rewarded_dim": int(z_rew.shape[1]),
            "median_step": step, "epsilon": epsilon, "args": {k: str(v) for k, v in vars(args).items()},

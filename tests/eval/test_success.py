@@ -69,6 +69,8 @@ def test_goal_images_show_the_outcome_and_round_trip(env, drawer_goals, tmp_path
     back = load_goals(tmp_path / "goals.npz")
     assert [(b.task, b.scene_seed, b.expert_seed) for b in back] == [(d.task, d.scene_seed, d.expert_seed) for d in drawer_goals]
     np.testing.assert_array_equal(back[0].image, g.image)
+    np.testing.assert_array_equal(back[0].robot_state, g.robot_state)  # the goal frame's hand pose, kept
+    assert g.robot_state.shape == (4,) and not np.array_equal(g.robot_state, obs[K.ENV_OBS_STATE])
 
 
 def test_wilson_interval():

@@ -41,6 +41,9 @@ class Goal:
     """uint8 (H, W, 3): what the learner is shown."""
     env_state: np.ndarray
     """float32 (N,): what success is judged against (never shown to the learner)."""
+    robot_state: np.ndarray | None = None
+    """float32 (4,): the robot state (ee xyz, gripper) of the goal frame, for analysis (never shown to
+    the learner); None for captured goals."""
 
 
 def scene_tasks(env, scene_seed: int) -> list[str]:
@@ -95,9 +98,10 @@ def make_goals(
             if not run.success:
                 continue
             final = run.episode.final_observation
-            from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE
+            from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE, ENV_OBS_STATE
 
-            goals.append(Goal(task, scene, expert_seed, np.asarray(final[ENV_OBS_IMAGE]), np.asarray(final[ENV_OBS_ENV_STATE])))
+            goals.append(Goal(task, scene, expert_seed, np.asarray(final[ENV_OBS_IMAGE]), np.asarray(final[ENV_OBS_ENV_STATE]),
+                              np.asarray(final[ENV_OBS_STATE])))
             made += 1
             bar.update(1)
     bar.close()
@@ -114,15 +118,18 @@ def save_goals(path: Path, goals: list[Goal]) -> None:
         expert_seed=np.array([g.expert_seed for g in goals], dtype=np.int64),
         image=np.stack([g.image for g in goals]),
         env_state=np.stack([g.env_state for g in goals]),
+        **({"robot_state": np.stack([g.robot_state for g in goals])}
+           if all(g.robot_state is not None for g in goals) else {}),
     )
     tmp.replace(path)
 
 
 def load_goals(path: Path) -> list[Goal]:
     with np.load(path, allow_pickle=False) as f:
+        robot = f["robot_state"] if "robot_state" in f.files else [None] * len(f["task"])  # older files: none
         return [
-            Goal(str(t), int(s), int(e), i, st)
-            for t, s, e, i, st in zip(f["task"], f["scene_seed"], f["expert_seed"], f["image"], f["env_state"])
+            Goal(str(t), int(s), int(e), i, st, r)
+            for t, s, e, i, st, r in zip(f["task"], f["scene_seed"], f["expert_seed"], f["image"], f["env_state"], robot)
         ]
 
 

@@ -8,7 +8,6 @@ constants, plus the context reconstruction term). Goals: z ~ N(0, I), image g(z,
 
 from __future__ import annotations
 
-
 import torch
 from torch import Tensor, nn
 

@@ -3,7 +3,7 @@
 A model's `bf16: true` asks for speed. CUDA GPUs and CPUs with AVX512-BF16 or AMX tiles multiply
 bf16 several times faster than fp32; on a CPU without them (AVX2 only, e.g. many AMD EPYC and
 most laptops) PyTorch emulates bf16 and the same update runs 8-40x *slower* than fp32
-(docs/benchmarks.md, "bf16 on a CPU without native bf16"). So on such a CPU a bf16 request runs
+(docs/benchmarks.md, "Precision: bf16 autocast needs a CPU with native bf16"). So on such a CPU a bf16 request runs
 fp32 instead, with one warning in the log. fp32 is the more precise of the two, so results can
 only differ by rounding.
 
