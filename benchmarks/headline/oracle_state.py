@@ -160,6 +160,8 @@ def main() -> int:
     ap.add_argument("--observe", default="state", choices=("state", "vqvae"), help="what the policy and critics see")
     ap.add_argument("--reward", default="state", choices=("state", "vqvae"), help="where the reward measures distance")
     ap.add_argument("--vqvae", default=None, help="a val_vqvae checkpoint (for --observe/--reward vqvae)")
+    ap.add_argument("--trunk", default="mlp", choices=("mlp", "conv"),
+                    help="AWAC's input layers: the paper's flat MLP, or convolutions over the code grid (--observe vqvae)")
     ap.add_argument("--standardize", action="store_true",
                     help="feed the networks (z - mean) / std of the prior data's observed features (reward unchanged)")
     ap.add_argument("--eval-scenes", default="heldout", choices=("heldout", "train"),
@@ -167,6 +169,8 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path, default=Path("outputs/oracle_state.json"))
     args = ap.parse_args()
+    if args.trunk == "conv" and args.observe != "vqvae":
+        raise SystemExit("--trunk conv reads the VQ-VAE's code grid: it needs --observe vqvae")
     torch.set_num_threads(1)
     t0 = time.perf_counter()
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
@@ -198,7 +202,7 @@ def main() -> int:
         sampler = SplitRewardSampler(sampler, z_obs.shape[1], epsilon)
     torch.manual_seed(args.seed)
     policy = AWACPolicy(AWACConfig(device="cpu", latent_dim=z_obs.shape[1], batch_size=args.batch_size,
-                                   beta=args.beta, tau=args.tau))
+                                   beta=args.beta, tau=args.tau, trunk=args.trunk))
     updater = AWACUpdater(policy)
     print(f"{len(z)} frames; observe {args.observe} ({z_obs.shape[1]}-d), reward on {args.reward} "
           f"({z_rew.shape[1]}-d): median step {step:.3f}, eps {epsilon:.3f}", flush=True)

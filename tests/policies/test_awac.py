@@ -337,3 +337,72 @@ def test_bf16_gradients_reach_every_parameter_and_match_fp32(bf16_everywhere):
         assert g16 is not None, f"{name} gets no gradient under bf16"
         cos = torch.nn.functional.cosine_similarity(g32.flatten(), g16.flatten(), dim=0)
         assert cos > 0.98, (name, float(cos))
+
+
+# ------------------------------------------------------------------ the conv trunk over code grids
+
+C, G = 2, 3  # a (2, 3, 3) code grid: latent_dim 18
+
+
+def grid_batch(seed: int = 0, b: int = B) -> dict[str, torch.Tensor]:
+    g = torch.Generator().manual_seed(seed)
+    out = batch(seed, b)
+    for key in (OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT):
+        out[key] = torch.randn(b, C * G * G, generator=g)
+    return out
+
+
+def conv_config(**kw) -> AWACConfig:
+    base = dict(latent_dim=C * G * G, trunk="conv", grid_channels=C, conv_channels=[4, 6], conv_features=8)
+    return small_config(**(base | kw))
+
+
+def test_conv_trunk_reads_the_latent_and_the_goal_as_stacked_code_grids():
+    torch.manual_seed(0)
+    policy = AWACPolicy(conv_config())
+    assert policy.pi.grid is not None and policy.q.grid is not None and policy.pi.grid is not policy.q.grid
+    seen = []
+    policy.pi.grid.convs[0].register_forward_pre_hook(lambda m, args: seen.append(args[0]))
+    b = grid_batch()
+    policy.eval()
+    policy.select_action(b)
+    # z is the VQ-VAE's channel-first flattening of its (C, G, G) grid (indices_to_latent): the first
+    # conv sees z's channels, then z_g's, at the same cells.
+    expected = torch.cat([b[OBS_LATENT].view(B, C, G, G), b[GOAL_LATENT].view(B, C, G, G)], dim=1)
+    torch.testing.assert_close(seen[0], expected)
+    assert policy.pi.grid.convs[2].stride == (2, 2)  # the second conv halves the grid: 3 -> 2
+
+
+def test_conv_trunk_trains_every_parameter_moves_its_target_and_round_trips(tmp_path):
+    torch.manual_seed(0)
+    cfg = conv_config()
+    policy = AWACPolicy(cfg)
+    before = {k: v.clone() for k, v in policy.state_dict().items()}
+    assert any(k.startswith("q_target.grid.") for k in before)
+    loss, _ = policy.forward(grid_batch())
+    opt = cfg.get_optimizer_preset().build(policy.get_optim_params())
+    loss.backward()
+    opt.step()
+    policy.update()
+    after = policy.state_dict()
+    for k in before:
+        assert not torch.equal(before[k], after[k]), f"{k} did not change"
+        if k.startswith("q_target."):
+            online = after["q." + k.removeprefix("q_target.")]
+            torch.testing.assert_close(after[k], before[k] + cfg.tau * (online - before[k]))
+    policy.save_pretrained(tmp_path / "ckpt")
+    loaded = AWACPolicy.from_pretrained(tmp_path / "ckpt")
+    assert loaded.config.trunk == "conv" and loaded.config.conv_channels == [4, 6]
+    policy.eval()
+    b = grid_batch(5)
+    assert torch.equal(policy.select_action(b), loaded.select_action(b))
+
+
+def test_trunk_options_are_checked():
+    with pytest.raises(ValueError, match="trunk must be 'mlp' or 'conv'"):
+        small_config(trunk="cnn")
+    with pytest.raises(ValueError, match="latent_dim = grid_channels x G x G"):
+        small_config(trunk="conv", latent_dim=6, grid_channels=5)  # the CCRIG-like flat latent
+    with pytest.raises(ValueError, match="conv_channels"):
+        conv_config(conv_features=0)
+    assert AWACConfig(device="cpu", trunk="conv").grid_side == 12  # the VQ-VAE's 720 = 5 x 12 x 12

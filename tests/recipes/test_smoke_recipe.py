@@ -67,6 +67,10 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     r = val_train("recipe=smoke", "offline.n_step=0")  # refused before any phase runs
     assert r.returncode == 2 and "offline.n_step must be >= 1" in r.stderr
     assert "Traceback" not in r.stderr
+    r = val_train("recipe=smoke", "offline.trunk=conv", "represent.model=ccvae", "afford.model=ccvae")
+    assert r.returncode == 2 and "offline.trunk=conv reads the VQ-VAE's code grid" in r.stderr
+    r = val_train("recipe=smoke", "offline.trunk=cnn")
+    assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
 
 
 def test_help_lists_recipes_and_keys():

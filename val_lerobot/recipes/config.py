@@ -124,6 +124,9 @@ class OfflineConfig:
     1 = the paper's one-step targets."""
     bf16: bool = True
     """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
+    trunk: Literal["mlp", "conv"] = "mlp"
+    """AWAC's first layers over (z, z_g): "mlp" (the paper's flat MLP) or "conv" (convolutions over the
+    VQ-VAE's 12x12 code grids, policy.trunk; docs/rl.md "Input layers"); "conv" needs represent.model=vqvae."""
 
     def __post_init__(self) -> None:
         if self.n_step < 1:
@@ -253,6 +256,9 @@ class RecipeConfig:
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         self.robot.setdefault("type", "val_sawyer")
+        if self.offline.trunk == "conv" and self.represent.model != "vqvae":
+            raise ArgsError(f"offline.trunk=conv reads the VQ-VAE's code grid; represent.model={self.represent.model} "
+                            "gives a flat latent: use offline.trunk=mlp")
         if self.env == "real" and not isinstance(self.robot.get("type"), str):
             raise ArgsError("env=real needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
         if self.env == "real" and self.data.root is None and self.data.repo_id is None and "collect" not in self.skip:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from lerobot.configs.policies import PreTrainedConfig
@@ -55,6 +56,17 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     """Hidden widths of the policy MLP (paper: [256] x 4)."""
     q_hidden: list[int] = field(default_factory=lambda: [256, 256])
     """Hidden widths of each critic MLP (paper: [256, 256])."""
+    trunk: str = "mlp"
+    """What reads (z, z_g) first: "mlp" (the paper: the MLPs take the flat 2 x latent_dim vector) or
+    "conv" (z and z_g as code grids stacked on the channel axis, then `conv_channels` 3x3 convolutions
+    and a linear layer to `conv_features`, in front of each MLP: the policy and the critics each have
+    their own). "conv" needs a grid latent (the VQ-VAE's), latent_dim = grid_channels x G x G."""
+    grid_channels: int = 5
+    """With trunk="conv": channels of one latent's code grid (the VQ-VAE's embedding size, 5)."""
+    conv_channels: list[int] = field(default_factory=lambda: [16, 32])
+    """With trunk="conv": output channels of the 3x3 convolutions; the second has stride 2."""
+    conv_features: int = 256
+    """With trunk="conv": width of the linear layer after the convolutions (the MLPs' input)."""
 
     # --- policy distribution -------------------------------------------------------------------
     log_std_min: float = -6.0
@@ -137,11 +149,26 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
             raise ValueError(f"value_action must be 'sample' or 'mean', got {self.value_action!r}")
         if self.batch_size < 1:
             raise ValueError(f"batch_size must be >= 1, got {self.batch_size}")
+        if self.trunk not in ("mlp", "conv"):
+            raise ValueError(f"trunk must be 'mlp' or 'conv', got {self.trunk!r}")
+        if self.trunk == "conv":
+            side = math.isqrt(self.latent_dim // max(self.grid_channels, 1))
+            if self.grid_channels < 1 or self.grid_channels * side * side != self.latent_dim:
+                raise ValueError(f"trunk='conv' needs latent_dim = grid_channels x G x G (a code grid); got "
+                                 f"latent_dim={self.latent_dim}, grid_channels={self.grid_channels}")
+            if not self.conv_channels or min(self.conv_channels) < 1 or self.conv_features < 1:
+                raise ValueError(f"conv_channels must be non-empty widths >= 1 and conv_features >= 1, got "
+                                 f"{self.conv_channels}, {self.conv_features}")
 
     @property
     def obs_dim(self) -> int:
         """Input width of the networks: z and z_g concatenated."""
         return 2 * self.latent_dim
+
+    @property
+    def grid_side(self) -> int:
+        """G of the G x G code grid (trunk="conv")."""
+        return math.isqrt(self.latent_dim // self.grid_channels)
 
     def get_optimizer_preset(self) -> AdamConfig:
         # Per-group lr and weight decay come from `AWACPolicy.get_optim_params`; no clipping (paper).

@@ -87,12 +87,48 @@ def _uniform_(w: Tensor, fan_in: int) -> None:
     nn.init.uniform_(w, -bound, bound)
 
 
+class GridTrunk(nn.Module):
+    """s = [z, z_g] (B, 2 C G G) -> features (B, F): the two latents as (C, G, G) code grids stacked on
+    the channel axis, 3x3 convolutions with ReLU (the second one strided by 2), a linear layer, ReLU.
+
+    The paper's MLP reads the flat vector, so it must learn "a handle at cell (i, j)" once per
+    cell; a convolution shares that across the grid, which is what a new scene's layout needs.
+    """
+
+    def __init__(self, channels: int, side: int, conv_channels: list[int], features: int):
+        super().__init__()
+        layers: list[nn.Module] = []
+        width, size = 2 * channels, side
+        for i, out in enumerate(conv_channels):
+            stride = 2 if i == 1 else 1
+            layers += [nn.Conv2d(width, out, 3, stride=stride, padding=1), nn.ReLU()]
+            width, size = out, (size - 1) // stride + 1
+        self.convs = nn.Sequential(*layers)
+        self.linear = nn.Linear(width * size * size, features)
+        self.grid = (2 * channels, side, side)
+
+    def forward(self, s: Tensor) -> Tensor:
+        # z and z_g are each a channel-first flattened (C, G, G) grid, so [z, z_g] is a (2C, G, G) one.
+        h = self.convs(s.view(s.shape[0], *self.grid))
+        return torch.relu(self.linear(h.flatten(1)))
+
+
+def make_trunk(config: AWACConfig) -> tuple[GridTrunk | None, int]:
+    """The first layers reading s = [z, z_g] per config.trunk, and the width the MLP after them reads."""
+    c = config
+    if c.trunk == "conv":
+        return GridTrunk(c.grid_channels, c.grid_side, list(c.conv_channels), c.conv_features), c.conv_features
+    return None, c.obs_dim
+
+
 class GaussianPolicy(nn.Module):
-    """pi(a | s) = N(mu(s), diag(sigma^2)): mu an MLP, log sigma one learned vector, clamped."""
+    """pi(a | s) = N(mu(s), diag(sigma^2)): mu an MLP (after an optional `grid` trunk, which maps s to
+    `obs_dim` features), log sigma one learned vector, clamped."""
 
     def __init__(self, obs_dim: int, action_dim: int, hidden: list[int], log_std_min: float,
-                 log_std_max: float, log_std_init: float):
+                 log_std_max: float, log_std_init: float, grid: GridTrunk | None = None):
         super().__init__()
+        self.grid = grid
         layers: list[nn.Module] = []
         width = obs_dim
         for h in hidden:
@@ -104,8 +140,8 @@ class GaussianPolicy(nn.Module):
         self.log_std_min, self.log_std_max = log_std_min, log_std_max
 
     def forward(self, s: Tensor) -> tuple[Tensor, Tensor]:
-        """s (B, obs_dim) -> mu (B, A) float32, log_std (A,) clamped to [min, max]."""
-        h = self.trunk(s)
+        """s (B, 2D) -> mu (B, A) float32, log_std (A,) clamped to [min, max]."""
+        h = self.trunk(s if self.grid is None else self.grid(s))
         with float32_region():  # Note: a 4-wide head costs nothing in float32 and keeps mu unrounded
             mu = self.mean_head(h.float())
         return mu, self.log_std.clamp(self.log_std_min, self.log_std_max)
@@ -117,10 +153,13 @@ class TwinQ(nn.Module):
     Layer 1 is split into an observation and an action part, s @ W_s + a @ W_a + b, and W_s of both
     twins is one (obs_dim, 2H) matrix: `obs_features(s)` is 85% of a critic's FLOPs and is shared
     by every Q(s, .) at the same s (the data action and the policy's action in the advantage).
+    An optional `grid` trunk (shared by the twins) first maps s to `obs_dim` features.
     """
 
-    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int], q_max: float | None):
+    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int], q_max: float | None,
+                 grid: GridTrunk | None = None):
         super().__init__()
+        self.grid = grid
         h0 = hidden[0]
         fan_in = obs_dim + action_dim
         self.w_obs = nn.Parameter(torch.empty(obs_dim, 2 * h0))
@@ -140,8 +179,8 @@ class TwinQ(nn.Module):
         self.q_max = q_max
 
     def obs_features(self, s: Tensor) -> Tensor:
-        """s (B, obs_dim) -> s @ W_s + b (B, 2H): the action-independent part of layer 1."""
-        return torch.addmm(self.b_in, s, self.w_obs)
+        """s (B, 2D) -> s @ W_s + b (B, 2H): the action-independent part of layer 1."""
+        return torch.addmm(self.b_in, s if self.grid is None else self.grid(s), self.w_obs)
 
     def from_features(self, s_features: Tensor, a: Tensor) -> Tensor:
         """(B, 2H) features and actions (B, A) -> Q values (2, B), clamped to <= q_max."""
@@ -185,10 +224,11 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         config.validate_features()
         self.config: AWACConfig = config
         c = config
-        self.pi = GaussianPolicy(c.obs_dim, c.action_dim, list(c.policy_hidden), c.log_std_min,
-                                 c.log_std_max, c.log_std_init)
-        self.q = TwinQ(c.obs_dim, c.action_dim, list(c.q_hidden), c.q_max)
-        self.q_target = TwinQ(c.obs_dim, c.action_dim, list(c.q_hidden), c.q_max)
+        grid, width = make_trunk(c)
+        self.pi = GaussianPolicy(width, c.action_dim, list(c.policy_hidden), c.log_std_min,
+                                 c.log_std_max, c.log_std_init, grid=grid)
+        self.q = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c)[0])
+        self.q_target = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c)[0])
         self.q_target.load_state_dict(self.q.state_dict())
         self.q_target.requires_grad_(False)
         self.set_encoder(None)  # the VQ-VAE, loaded on first use
