@@ -124,10 +124,26 @@ class SplitRewardSampler:
 
 
 def evaluate(env, policy, features: Features, goals, episode_steps: int, scale=None) -> dict[str, dict]:
-    """The evaluate phase's loop (`run_goals`, success by the env's predicates) with `FeatureAgent`s."""
+    """The evaluate phase's loop (`run_goals`, success by the env's predicates) with `FeatureAgent`s.
+
+    Beside successes, each task gets the hand's distance to the goal frame's hand position (cm) at
+    the start and the end of its episodes, averaged: a graded view of whether the policy heads for
+    the goal at all, where a success rate of 0 says nothing."""
     from val_lerobot.eval.success import run_goals, summarize
 
-    return summarize(run_goals(env, lambda g: FeatureAgent(policy, features, g, scale), goals, episode_steps))
+    reach: dict[str, list[tuple[float, float]]] = {}
+
+    def hand_distance(goal, episode, ok) -> None:
+        hand = np.asarray(episode.observations[K.ENV_OBS_STATE])[:, :3]
+        d = 100.0 * np.linalg.norm(hand - np.asarray(goal.robot_state)[:3], axis=1)
+        reach.setdefault(goal.task, []).append((float(d[0]), float(d[-1])))
+
+    summary = summarize(run_goals(env, lambda g: FeatureAgent(policy, features, g, scale), goals, episode_steps,
+                                  on_episode=hand_distance))
+    for task, pairs in reach.items():
+        start, end = np.mean(pairs, axis=0)
+        summary[task]["hand_to_goal_cm"] = {"start": float(start), "end": float(end)}
+    return summary
 
 
 def main() -> int:
@@ -222,7 +238,8 @@ def main() -> int:
             summary = evaluate(env, policy, observe, goals, args.episode_steps, scale)
             curve.append({"updates": target, "train_s": train_s, "summary": summary, "final": last})
             print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
-                  + ", ".join(f"{k} {v['successes']}/{v['episodes']}" for k, v in summary.items() if k != "mean"),
+                  + ", ".join(f"{k} {v['successes']}/{v['episodes']} (hand to goal {v['hand_to_goal_cm']['start']:.0f}"
+                              f" -> {v['hand_to_goal_cm']['end']:.0f} cm)" for k, v in summary.items() if k != "mean"),
                   flush=True)
     finally:
         env.close()
