@@ -17,7 +17,8 @@ def val_train(*args, cwd=None):
 
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
-    r = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1")
+    # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate).
+    r = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0")
     assert r.returncode == 0, r.stderr[-3000:]
     for phase in ("collect", "represent", "afford", "offline", "online", "evaluate"):
         assert (run_dir / phase / "DONE.json").is_file(), phase
@@ -35,6 +36,7 @@ def test_smoke_recipe_end_to_end(tmp_path):
     for phase, kind in (("represent", "val_vqvae"), ("afford", "val_pixelcnn"), ("offline", "val_awac")):
         cfg = json.loads((run_dir / phase / "model" / "config.json").read_text())
         assert cfg["type"] == kind
+    assert (cfg["trunk"], cfg["beta"]) == ("conv", 3.0)  # the offline policy's
 
     # The report: metrics, plots, the affordance goals practised on, evaluation episodes, summary.
     report = run_dir / "report"
@@ -49,7 +51,7 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert tasks and all(f"| {t} |" in summary for t in tasks)
 
     # A rerun of the same command finds every phase done.
-    again = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1")
+    again = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0")
     assert again.returncode == 0 and again.stderr.count("already done, skipping") == 6
 
     # The same run dir with another configuration is refused, naming what differs.
@@ -69,6 +71,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert "Traceback" not in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=conv", "represent.model=ccvae", "afford.model=ccvae")
     assert r.returncode == 2 and "offline.trunk=conv reads the VQ-VAE's code grid" in r.stderr
+    r = val_train("recipe=smoke", "offline.beta=0")
+    assert r.returncode == 2 and "offline.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
 

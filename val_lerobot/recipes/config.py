@@ -124,6 +124,9 @@ class OfflineConfig:
     1 = the paper's one-step targets."""
     bf16: bool = True
     """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
+    beta: float = 0.3
+    """AWAC temperature of the advantage weights softmax(A / beta) (paper: 0.3); larger is closer to
+    goal-conditioned behaviour cloning (docs/benchmarks.md, "What fails")."""
     trunk: Literal["mlp", "conv"] = "mlp"
     """AWAC's first layers over (z, z_g): "mlp" (the paper's flat MLP) or "conv" (convolutions over the
     VQ-VAE's 12x12 code grids, policy.trunk; docs/rl.md "Input layers"); "conv" needs represent.model=vqvae."""
@@ -131,6 +134,8 @@ class OfflineConfig:
     def __post_init__(self) -> None:
         if self.n_step < 1:
             raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
+        if not self.beta > 0:
+            raise ArgsError(f"offline.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
 
 
 @dataclass
