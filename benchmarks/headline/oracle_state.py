@@ -146,6 +146,13 @@ def evaluate(env, policy, features: Features, goals, episode_steps: int, scale=N
     return summary
 
 
+def write_result(path: Path, out: dict) -> None:
+    """Write a run's JSON (its "seconds" already set) and say where."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=2))
+    print(f"wrote {path} ({out['seconds']:.0f} s)")
+
+
 def main() -> int:
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.policies.awac.configuration_awac import AWACConfig
@@ -247,9 +254,7 @@ def main() -> int:
            "rewarded_dim": int(z_rew.shape[1]),
            "median_step": step, "epsilon": epsilon, "args": {k: str(v) for k, v in vars(args).items()},
            "curve": curve, "log": rows, "seconds": time.perf_counter() - t0}
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(out, indent=2))
-    print(f"wrote {args.json} ({out['seconds']:.0f} s)")
+    write_result(args.json, out)
     return 0
 
 

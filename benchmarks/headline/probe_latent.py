@@ -16,7 +16,6 @@ with N says more prior scenes would help.
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 import time
@@ -30,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from oracle_state import LAYOUT, MOVING, Features, state_features  # noqa: E402
+from oracle_state import LAYOUT, MOVING, Features, state_features, write_result  # noqa: E402
 
 from val_lerobot import constants as K  # noqa: E402
 
@@ -137,9 +136,7 @@ def main() -> int:
     out = {"command": " ".join(sys.argv), "commit": commit, "frames": len(z), "scenes": len(episodes),
            "test_scenes": n_test, "args": {k: str(v) for k, v in vars(args).items()}, "results": results,
            "seconds": time.perf_counter() - t0}
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(out, indent=2))
-    print(f"wrote {args.json} ({out['seconds']:.0f} s)")
+    write_result(args.json, out)
     return 0
 
 

@@ -181,15 +181,22 @@ def test_plugin_is_found_by_lerobot_factory_and_has_paper_defaults():
 
 def test_forward_backward_update_changes_parameters_and_moves_targets_by_tau():
     torch.manual_seed(0)
-    cfg = small_config()
-    policy = AWACPolicy(cfg)
+    policy = AWACPolicy(small_config())
     loss, info = policy.forward(batch())
     assert loss.ndim == 0 and torch.isfinite(loss) and all(isinstance(v, float) for v in info.values())
     params = [p for g in policy.get_optim_params() for p in g["params"]]
     assert len(params) == len(list(policy.pi.parameters())) + len(list(policy.q.parameters()))
-    before = {k: v.clone() for k, v in policy.state_dict().items()}
-    opt = cfg.get_optimizer_preset().build(policy.get_optim_params())
+    opt = step_and_check_every_parameter(policy, batch())
     assert [g["weight_decay"] for g in opt.param_groups] == [1e-4, 0.0]
+
+
+def step_and_check_every_parameter(policy: AWACPolicy, b: dict):
+    """One optimiser step and target update: every tensor of the state dict changes, and each target
+    critic tensor moves by exactly tau toward its online one. Returns the optimiser."""
+    cfg = policy.config
+    before = {k: v.clone() for k, v in policy.state_dict().items()}
+    loss, _ = policy.forward(b)
+    opt = cfg.get_optimizer_preset().build(policy.get_optim_params())
     loss.backward()
     opt.step()
     policy.update()
@@ -199,6 +206,7 @@ def test_forward_backward_update_changes_parameters_and_moves_targets_by_tau():
         if k.startswith("q_target."):
             online = after["q." + k.removeprefix("q_target.")]
             torch.testing.assert_close(after[k], before[k] + cfg.tau * (online - before[k]))
+    return opt
 
 
 def test_save_load_gives_identical_outputs(tmp_path):
@@ -375,21 +383,9 @@ def test_conv_trunk_reads_the_latent_and_the_goal_as_stacked_code_grids():
 
 def test_conv_trunk_trains_every_parameter_moves_its_target_and_round_trips(tmp_path):
     torch.manual_seed(0)
-    cfg = conv_config()
-    policy = AWACPolicy(cfg)
-    before = {k: v.clone() for k, v in policy.state_dict().items()}
-    assert any(k.startswith("q_target.grid.") for k in before)
-    loss, _ = policy.forward(grid_batch())
-    opt = cfg.get_optimizer_preset().build(policy.get_optim_params())
-    loss.backward()
-    opt.step()
-    policy.update()
-    after = policy.state_dict()
-    for k in before:
-        assert not torch.equal(before[k], after[k]), f"{k} did not change"
-        if k.startswith("q_target."):
-            online = after["q." + k.removeprefix("q_target.")]
-            torch.testing.assert_close(after[k], before[k] + cfg.tau * (online - before[k]))
+    policy = AWACPolicy(conv_config())
+    assert any(k.startswith("q_target.grid.") for k in policy.state_dict())
+    step_and_check_every_parameter(policy, grid_batch())
     policy.save_pretrained(tmp_path / "ckpt")
     loaded = AWACPolicy.from_pretrained(tmp_path / "ckpt")
     assert loaded.config.trunk == "conv" and loaded.config.conv_channels == [4, 6]
