@@ -71,6 +71,10 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert "Traceback" not in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=conv", "represent.model=ccvae", "afford.model=ccvae")
     assert r.returncode == 2 and "offline.trunk=conv reads the VQ-VAE's code grid" in r.stderr
+    # A task the evaluation scenes cannot show is refused before anything trains or is written.
+    r = val_train("recipe=smoke", f"run_dir={tmp_path / 'no_drawer'}", "evaluate.tasks=[open_drawer]")
+    assert r.returncode == 2 and "open_drawer is possible in none of the practised evaluation scenes [1000000]" in r.stderr
+    assert "evaluate.scene_seeds" in r.stderr and not (tmp_path / "no_drawer").exists()
     r = val_train("recipe=smoke", "offline.beta=0")
     assert r.returncode == 2 and "offline.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")

@@ -13,10 +13,11 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import captured_goal_set, load_goals, make_goals, save_goals
+from val_lerobot.eval.goals import captured_goal_set, load_goals, make_goals, save_goals, scene_tasks
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, load_pretrained
-from val_lerobot.recipes.envs import make_env
+from val_lerobot.recipes.config import RecipeConfig
+from val_lerobot.recipes.envs import make_env, make_sim_env
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import GoalReachingAgent
 from val_lerobot.robots.robot_env import HumanPrompt
@@ -24,20 +25,43 @@ from val_lerobot.robots.robot_env import HumanPrompt
 log = logging.getLogger(__name__)
 
 
-def evaluation_scenes(run: Run) -> dict[str, list[int]]:
+def evaluation_scenes(run: Run | RecipeConfig) -> dict[str, list[int]]:
     """'practised': the online scenes (or the given ones); 'other': held-out scenes never practised in."""
     from val_lerobot.sim.splits import HELDOUT_SEEDS
 
-    e, practised = run.cfg.evaluate, list(run.cfg.evaluate.scene_seeds or run.cfg.online.scene_seeds)
+    cfg = run.cfg if isinstance(run, Run) else run
+    e, practised = cfg.evaluate, list(cfg.evaluate.scene_seeds or cfg.online.scene_seeds)
     bad = [s for s in practised if s not in HELDOUT_SEEDS]
     if bad:
         raise UserError(f"evaluation scenes {bad} are not held-out seeds ({HELDOUT_SEEDS.start}..{HELDOUT_SEEDS.stop - 1})")
-    others, s = [], HELDOUT_SEEDS.start + 500_000 + run.cfg.seed * 1000  # far from the practised seeds
+    others, s = [], HELDOUT_SEEDS.start + 500_000 + cfg.seed * 1000  # far from the practised seeds
     while len(others) < e.other_scenes:
         if s not in practised:
             others.append(s)
         s += 1
     return {"practised": practised, "other": others}
+
+
+def check_evaluation_tasks(cfg: RecipeConfig) -> None:
+    """Before any phase runs: every task named in evaluate.tasks is possible in some scene of each
+    evaluation group (sim), so that a long run does not fail only when it reaches evaluation."""
+    if cfg.env != "sim" or "evaluate" in cfg.skip or not cfg.evaluate.tasks:
+        return
+    groups = {g: scenes for g, scenes in evaluation_scenes(cfg).items() if scenes}
+    env = make_sim_env(cfg.data.image_size)
+    try:
+        possible = {g: set().union(*(scene_tasks(env, s) for s in scenes)) for g, scenes in groups.items()}
+    finally:
+        env.close()
+    for group, tasks in possible.items():
+        missing = [t for t in cfg.evaluate.tasks if t not in tasks]
+        if missing:
+            which = "evaluate.scene_seeds (default: online.scene_seeds)" if group == "practised" else "evaluate.other_scenes"
+            raise UserError(
+                f"evaluate.tasks: {', '.join(missing)} is possible in none of the {group} evaluation scenes "
+                f"{groups[group]} (they afford {', '.join(sorted(tasks)) or 'nothing'}); choose other scenes with "
+                f"{which}, or drop the task"
+            )
 
 
 def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]]:
