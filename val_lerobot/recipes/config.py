@@ -85,7 +85,8 @@ class AffordConfig(TrainConfig):
     """Phase 2: the affordance model p(z_t | z_0)."""
 
     model: Literal["pixelcnn", "ccvae", "none"] = "pixelcnn"
-    """Conditional PixelCNN (VAL), the CVAE's own prior (CCRIG), or none (online goals from the buffer)."""
+    """Conditional PixelCNN (VAL), the CVAE's own prior (CCRIG), or none: no affordance model, so offline
+    relabelling uses hindsight future goals in place of affordance samples; the online phase needs one."""
     lr: float = 3e-4
     """Adam learning rate (paper: 3e-4)."""
     batch_size: int = 32
@@ -261,6 +262,9 @@ class RecipeConfig:
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         self.robot.setdefault("type", "val_sawyer")
+        if self.afford.model == "none" and "online" not in self.skip:
+            raise ArgsError("afford.model=none leaves online practice without goals to practise: use "
+                            "afford.model=pixelcnn (or ccvae with represent.model=ccvae), or skip=online")
         if self.offline.trunk == "conv" and self.represent.model != "vqvae":
             raise ArgsError(f"offline.trunk=conv reads the VQ-VAE's code grid; represent.model={self.represent.model} "
                             "gives a flat latent: use offline.trunk=mlp")
