@@ -1,10 +1,10 @@
 """Seconds per AWAC update for each input trunk: the paper's MLP and conv trunks over the code grid.
 
-    .venv/bin/python benchmarks/bench_awac_trunk.py [--batch-size 1024] [--updates 5] [--threads 1]
+    .venv/bin/python benchmarks/bench_awac_trunk.py [--updates 5] [--threads 1]
 
-`AWACUpdater.step` on one fixed random batch at the paper's sizes (720-d z and z_g, policy
-[256] x 4, twin Q [256, 256]), fp32, after two warm-up updates; the conv variants differ in
-`conv_channels`. Prints a Markdown table and writes JSON to --out.
+`AWACUpdater.step` on bench_awac.py's fixed random batch at the paper's sizes (batch 1024,
+720-d z and z_g, policy [256] x 4, twin Q [256, 256]), fp32, after two warm-up updates; the conv
+variants differ in `conv_channels`. Prints a Markdown table and writes JSON to --out.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import torch
@@ -20,10 +19,7 @@ import torch
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from val_lerobot import constants as K  # noqa: E402
-from val_lerobot.policies.awac.configuration_awac import AWACConfig  # noqa: E402
-from val_lerobot.policies.awac.modeling_awac import AWACPolicy  # noqa: E402
-from val_lerobot.rl.update import AWACUpdater  # noqa: E402
+from bench_awac import B, fixed_batch, make_ours, time_ours  # noqa: E402
 
 VARIANTS = {"mlp": {"trunk": "mlp"}, "conv [16, 32]": {"trunk": "conv", "conv_channels": [16, 32]},
             "conv [32, 32]": {"trunk": "conv", "conv_channels": [32, 32]},
@@ -32,30 +28,19 @@ VARIANTS = {"mlp": {"trunk": "mlp"}, "conv [16, 32]": {"trunk": "conv", "conv_ch
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--batch-size", type=int, default=1024)
     ap.add_argument("--updates", type=int, default=5, help="timed updates per variant")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out", type=Path, default=ROOT / "outputs" / "bench_awac_trunk.json")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    B = args.batch_size
-    g = torch.Generator().manual_seed(0)
-    batch = {K.OBS_LATENT: torch.randn(B, 720, generator=g), K.NEXT_OBS_LATENT: torch.randn(B, 720, generator=g),
-             K.GOAL_LATENT: torch.randn(B, 720, generator=g), K.ACTION: torch.rand(B, 4, generator=g) * 2 - 1,
-             K.REWARD: -torch.ones(B), K.DONE: torch.zeros(B)}
+    batch = fixed_batch()
     rows = []
     for name, kw in VARIANTS.items():
-        torch.manual_seed(0)
-        policy = AWACPolicy(AWACConfig(device="cpu", batch_size=B, bf16=False, **kw))
-        updater = AWACUpdater(policy)
-        for _ in range(2):
-            updater.step(batch)
-        t = time.perf_counter()
-        for _ in range(args.updates):
-            updater.step(batch)
-        seconds = (time.perf_counter() - t) / args.updates
+        updater = make_ours(bf16=False, **kw)
+        time_ours(updater, 2, batch)  # warm-up
+        seconds = time_ours(updater, args.updates, batch) / args.updates
         rows.append({"variant": name, "seconds_per_update": seconds,
-                     "parameters": sum(p.numel() for p in policy.parameters() if p.requires_grad)})
+                     "parameters": sum(p.numel() for p in updater.policy.parameters() if p.requires_grad)})
     base = rows[0]["seconds_per_update"]
     print(f"| trunk (batch {B}, {args.threads} thread, fp32) | s / update | x mlp | trainable parameters |")
     print("|---|---|---|---|")

@@ -52,7 +52,7 @@ def make_probe(trunk: str, latent_dim: int, outputs: int) -> nn.Module:
 
     # The probe reads z alone; AWAC's trunk reads [z, z_g], so a config of half the width is built.
     config = AWACConfig(device="cpu", latent_dim=latent_dim // 2, trunk=trunk)
-    grid, width = make_trunk(config)
+    grid, width = make_trunk(config), config.trunk_width
     layers = [] if grid is None else [grid]
     layers += [nn.Linear(width, 256), nn.ReLU(), nn.Linear(256, 256), nn.ReLU(), nn.Linear(256, outputs)]
     return nn.Sequential(*layers)

@@ -65,11 +65,11 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         from val_lerobot.recipes.envs import check_robot
 
         check_robot(cfg.robot)
-    if "evaluate" not in cfg.skip and not (Run(cfg).dir / "evaluate" / "DONE.json").is_file():
+    run = Run(cfg)
+    if run.done("evaluate") is None:
         from val_lerobot.recipes.phases.evaluate import check_evaluation_tasks
 
         check_evaluation_tasks(cfg)  # before anything is written or trained
-    run = Run(cfg)
     run.prepare()
     from val_lerobot.cli.args import to_dict
     from val_lerobot.recipes import tracking

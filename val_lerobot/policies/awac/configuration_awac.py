@@ -166,6 +166,11 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
         return 2 * self.latent_dim
 
     @property
+    def trunk_width(self) -> int:
+        """Input width of the MLPs: obs_dim after the "mlp" trunk (none), conv_features after "conv"."""
+        return self.conv_features if self.trunk == "conv" else self.obs_dim
+
+    @property
     def grid_side(self) -> int:
         """G of the G x G code grid (trunk="conv")."""
         return math.isqrt(self.latent_dim // self.grid_channels)

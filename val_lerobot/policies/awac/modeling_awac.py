@@ -113,12 +113,13 @@ class GridTrunk(nn.Module):
         return torch.relu(self.linear(h.flatten(1)))
 
 
-def make_trunk(config: AWACConfig) -> tuple[GridTrunk | None, int]:
-    """The first layers reading s = [z, z_g] per config.trunk, and the width the MLP after them reads."""
+def make_trunk(config: AWACConfig) -> GridTrunk | None:
+    """The first layers reading s = [z, z_g] per config.trunk (None: the MLP reads s itself); the MLP
+    after them reads config.trunk_width numbers."""
     c = config
     if c.trunk == "conv":
-        return GridTrunk(c.grid_channels, c.grid_side, list(c.conv_channels), c.conv_features), c.conv_features
-    return None, c.obs_dim
+        return GridTrunk(c.grid_channels, c.grid_side, list(c.conv_channels), c.conv_features)
+    return None
 
 
 class GaussianPolicy(nn.Module):
@@ -224,11 +225,11 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         config.validate_features()
         self.config: AWACConfig = config
         c = config
-        grid, width = make_trunk(c)
+        width = c.trunk_width  # each network gets its own trunk (make_trunk)
         self.pi = GaussianPolicy(width, c.action_dim, list(c.policy_hidden), c.log_std_min,
-                                 c.log_std_max, c.log_std_init, grid=grid)
-        self.q = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c)[0])
-        self.q_target = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c)[0])
+                                 c.log_std_max, c.log_std_init, grid=make_trunk(c))
+        self.q = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c))
+        self.q_target = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c))
         self.q_target.load_state_dict(self.q.state_dict())
         self.q_target.requires_grad_(False)
         self.set_encoder(None)  # the VQ-VAE, loaded on first use

@@ -25,11 +25,10 @@ from val_lerobot.robots.robot_env import HumanPrompt
 log = logging.getLogger(__name__)
 
 
-def evaluation_scenes(run: Run | RecipeConfig) -> dict[str, list[int]]:
+def evaluation_scenes(cfg: RecipeConfig) -> dict[str, list[int]]:
     """'practised': the online scenes (or the given ones); 'other': held-out scenes never practised in."""
     from val_lerobot.sim.splits import HELDOUT_SEEDS
 
-    cfg = run.cfg if isinstance(run, Run) else run
     e, practised = cfg.evaluate, list(cfg.evaluate.scene_seeds or cfg.online.scene_seeds)
     bad = [s for s in practised if s not in HELDOUT_SEEDS]
     if bad:
@@ -67,7 +66,7 @@ def check_evaluation_tasks(cfg: RecipeConfig) -> None:
 def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]]:
     """Expert goal images per scene group (made once, then read back from goals_<group>.npz)."""
     e = run.cfg.evaluate
-    groups = evaluation_scenes(run)
+    groups = evaluation_scenes(run.cfg)
     goals = {}
     for group, scenes in groups.items():
         if not scenes:
@@ -93,7 +92,7 @@ def practised_goals(run: Run, env) -> list:
     if path.is_file():
         return load_goals(path)
     e = run.cfg.evaluate
-    goals = make_goals(env, evaluation_scenes(run)["practised"], e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
+    goals = make_goals(env, evaluation_scenes(run.cfg)["practised"], e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
                        goal_frame=e.goal_frame)
     if goals:
         save_goals(path, goals)

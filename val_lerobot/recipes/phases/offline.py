@@ -128,8 +128,8 @@ def make_awac(run: Run, latent_dim: int):
     c = run.cfg.offline
     # CCRIG's policy acts on CVAE latents: it names no VQ-VAE to encode images with.
     vqvae_dir = (run.done("represent") or {}).get("model") if run.cfg.represent.model == "vqvae" else None
-    cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk, beta=c.beta,
-                     vqvae_path=str(vqvae_dir) if vqvae_dir else None)
+    cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
+                     beta=c.beta, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
     return AWACPolicy(cfg)
 
 
