@@ -17,8 +17,10 @@ def val_train(*args, cwd=None):
 
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
-    # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate).
-    r = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0")
+    # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
+    # with another temperature for practice.
+    args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10")
+    r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     for phase in ("collect", "represent", "afford", "offline", "online", "evaluate"):
         assert (run_dir / phase / "DONE.json").is_file(), phase
@@ -37,6 +39,8 @@ def test_smoke_recipe_end_to_end(tmp_path):
         cfg = json.loads((run_dir / phase / "model" / "config.json").read_text())
         assert cfg["type"] == kind
     assert (cfg["trunk"], cfg["beta"]) == ("conv", 3.0)  # the offline policy's
+    cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
+    assert (cfg["trunk"], cfg["beta"]) == ("conv", 10.0)  # practice ran at online.beta
 
     # The report: metrics, plots, the affordance goals practised on, evaluation episodes, summary.
     report = run_dir / "report"
@@ -51,7 +55,7 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert tasks and all(f"| {t} |" in summary for t in tasks)
 
     # A rerun of the same command finds every phase done.
-    again = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0")
+    again = val_train(*args)
     assert again.returncode == 0 and again.stderr.count("already done, skipping") == 6
 
     # The same run dir with another configuration is refused, naming what differs.
@@ -79,6 +83,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "afford.model=none leaves online practice without goals" in r.stderr
     r = val_train("recipe=smoke", "offline.beta=0")
     assert r.returncode == 2 and "offline.beta must be > 0" in r.stderr
+    r = val_train("recipe=smoke", "online.beta=-1")
+    assert r.returncode == 2 and "online.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
 

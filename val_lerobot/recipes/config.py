@@ -164,6 +164,13 @@ class OnlineConfig:
     learning curve of the report; 0 = off."""
     eval_episodes_per_task: int = 5
     """Episodes per task of each learning-curve point (the first goals of evaluate's practised set)."""
+    beta: float | None = None
+    """AWAC temperature during practice; default: keep the offline policy's (offline.beta, or the one
+    saved with offline.path). E.g. offline.beta=1e6 (behaviour cloning) then online.beta=3."""
+
+    def __post_init__(self) -> None:
+        if self.beta is not None and not self.beta > 0:
+            raise ArgsError(f"online.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
 
 
 @dataclass

@@ -102,6 +102,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     else:
         buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
     policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
+    if c.beta is not None:
+        log.info("online: AWAC temperature %g (the offline policy's: %g)", c.beta, policy.config.beta)
+        policy.config.beta = c.beta
     policy.train()  # stochastic actions: the only exploration noise
     updater = AWACUpdater(policy)
 
