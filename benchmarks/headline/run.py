@@ -168,6 +168,10 @@ def main() -> int:
     ap.add_argument("--goal-frame", default="at_object", choices=("at_object", "home"),
                     help="where the expert's hand is in the evaluation goal images")
     ap.add_argument("--batch-size", type=int, default=1024, help="AWAC batch (paper: 1024)")
+    ap.add_argument("--offline-beta", type=float, default=0.3,
+                    help="AWAC temperature offline (paper: 0.3; 1e6 = goal-conditioned behaviour cloning)")
+    ap.add_argument("--online-beta", type=float, default=None,
+                    help="AWAC temperature during practice (default: the offline one)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="run only these methods' offline and online runs (a part of the table; the JSON and the "
@@ -196,7 +200,8 @@ def main() -> int:
     eps = f"offline.epsilon_scale={args.epsilon_scale}"
     val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
-    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}"]
+    betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta else [])]
+    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0]]
 
     # 2. offline AWAC once per seed and method
     def offline_job(method: str, seed: int) -> float:
@@ -219,7 +224,7 @@ def main() -> int:
                    f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
                    f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
                    f"evaluate.goal_frame={args.goal_frame}",
-                   f"offline.batch_size={args.batch_size}"]
+                   f"offline.batch_size={args.batch_size}", *betas]
         if method == "scratch":
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
         else:
