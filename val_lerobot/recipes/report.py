@@ -115,12 +115,15 @@ def _groups(policies: dict) -> list[str]:
     return [g for g in ("practised", "other") if g in found] + sorted(found - {"practised", "other"})
 
 
-def _success_table(results: dict) -> list[str]:
+def _success_table(results: dict, practised: bool = True) -> list[str]:
+    """Success per task, a table per scene group; `practised`: whether the run practised online (if not,
+    its "practised" group holds the evaluation scenes it was given, which it never acted in before)."""
     policies = results.get("policies", {})
     lines = []
     for group in _groups(policies):
         tasks = sorted({t for per in policies.values() for t in per.get(group, {}).get("summary", {}) if t != "mean"})
-        lines += [f"**{group} scenes** {results.get('scenes', {}).get(group, '')} (judged by "
+        title = f"{group} scenes" if practised or group != "practised" else "evaluation scenes (no online phase ran)"
+        lines += [f"**{title}** {results.get('scenes', {}).get(group, '')} (judged by "
                   f"{results.get('judged_by', 'simulator predicates')})", "",
                   "| task | " + " | ".join(policies) + " |", "|---|" + "---|" * len(policies)]
         for task in [*tasks, "mean"]:
@@ -171,12 +174,13 @@ def write_report(run: Run) -> Path:
              f"Run directory: `{d}`; resolved config: `config.yaml`.", "", "## Phases", "",
              "| phase | seconds | artifact |", "|---|---|---|"]
     for p, s in phases.items():
-        lines.append(f"| {p} | {s.get('seconds', '')} | `{s.get('model') or s.get('root') or s.get('results') or ''}` |")
+        artifact = s.get("model") or s.get("root") or s.get("results")
+        lines.append(f"| {p} | {s.get('seconds', '')} | {f'`{artifact}`' if artifact else '-'} |")
     lines.append("")
     if results:
         lines += ["## Evaluation: success on goal images", "",
                   "Offline = after offline AWAC on the prior data; online = after practice in the new scene.", ""]
-        lines += _success_table(results)
+        lines += _success_table(results, practised="online" in phases)
     if figures["learning_curve"]:
         lines += ["## Learning curve", "", "![learning curve](learning_curve.png)", ""]
     if figures["success"]:
