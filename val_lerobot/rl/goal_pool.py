@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
 import torch
 from torch import Tensor
 from tqdm.auto import tqdm
@@ -18,14 +19,39 @@ from val_lerobot.errors import UserError
 
 
 class GoalPool:
-    """`pool(z0) -> z_g`: for each row of z0 (B, D), one of the K goals presampled for it."""
+    """`pool(z0) -> z_g`: for each row of z0 (B, D), one of the goals presampled for the initial frame
+    nearest it. Built from E initial latents and K goals each; `GoalPool.union` joins pools of
+    different K (the prior episodes' few goals each and the practised scenes' many)."""
 
     def __init__(self, initial: Tensor, goals: Tensor, generator: torch.Generator | None = None):
         E, K, D = goals.shape
         if initial.shape != (E, D):
             raise UserError(f"goal pool: {tuple(initial.shape)} initial latents for goals of shape {(E, K, D)}")
-        self.initial, self.goals, self.generator = initial.float(), goals.float(), generator
+        self.initial, self.generator = initial.float(), generator
+        self.flat = goals.float().reshape(E * K, D)
+        """Every goal, those of initial frame e at rows first[e] .. first[e] + count[e] - 1."""
+        self.first = torch.arange(E) * K
+        self.count = torch.full((E,), K)
         self._sq_norm = (self.initial**2).sum(1)  # (E,)
+
+    @classmethod
+    def union(cls, pools: list[GoalPool], generator: torch.Generator | None = None) -> GoalPool:
+        """One pool holding every initial frame of `pools` with its own goals."""
+        if not pools:
+            raise UserError("goal pool: nothing to join")
+        out = cls.__new__(cls)
+        out.initial = torch.cat([p.initial for p in pools])
+        out.flat = torch.cat([p.flat for p in pools])
+        offsets = np.cumsum([0] + [len(p.flat) for p in pools[:-1]])
+        out.first = torch.cat([p.first + int(o) for p, o in zip(pools, offsets)])
+        out.count = torch.cat([p.count for p in pools])
+        out.generator = generator
+        out._sq_norm = (out.initial**2).sum(1)
+        return out
+
+    def __len__(self) -> int:
+        """Initial frames held."""
+        return len(self.initial)
 
     def lookup(self, z0: Tensor) -> Tensor:
         """Row of `initial` nearest to each z0 (exact for latents of the same frames)."""
@@ -34,8 +60,9 @@ class GoalPool:
 
     def __call__(self, z0: Tensor) -> Tensor:
         rows = self.lookup(z0)
-        k = torch.randint(self.goals.shape[1], (len(rows),), generator=self.generator)
-        return self.goals[rows, k]
+        count = self.count[rows]
+        k = (torch.rand(len(rows), generator=self.generator) * count).long().clamp_(max=count - 1)
+        return self.flat[self.first[rows] + k]
 
 
 def presample(

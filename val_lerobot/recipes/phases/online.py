@@ -22,7 +22,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.envs import is_real, make_env
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
-from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_z, reward_epsilon
+from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_goal_pool, prior_z, reward_epsilon
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import images_to_tensor
@@ -113,6 +113,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         scenes = online_scenes(run)
         pools, scene_first = scene_goal_pools(run, art, env)
         pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
+        if c.prior_in_buffer:  # prior transitions get goals imagined for their own episode's first frame
+            pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
         relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
         epsilon = reward_epsilon(run, art)
         sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
