@@ -18,8 +18,9 @@ def val_train(*args, cwd=None):
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
-    # with another temperature for practice.
-    args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10")
+    # with another temperature and half of each batch from the online episodes for practice.
+    args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
+            "online.online_fraction=0.5")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     for phase in ("collect", "represent", "afford", "offline", "online", "evaluate"):
@@ -85,6 +86,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "offline.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "online.beta=-1")
     assert r.returncode == 2 and "online.beta must be > 0" in r.stderr
+    r = val_train("recipe=smoke", "online.online_fraction=2")
+    assert r.returncode == 2 and "online.online_fraction must be in [0, 1]" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
 

@@ -158,3 +158,26 @@ def test_one_step_batches_have_no_discount_key_and_n_step_must_be_positive(tagge
     assert DISCOUNT not in b
     with pytest.raises(UserError, match="n_step"):
         TransitionSampler(buf, 16, RelabelConfig(keep=0, future=1.0, affordance=0), n_step=0)
+
+
+def test_recent_fraction_draws_that_share_of_each_batch_from_the_online_episodes(tagged):
+    buf = tagged.buffer([20] * 50, capacity=2000)  # prior data: 50 episodes, 950 transitions
+    first_online = buf.next_episode_id
+    mix = RelabelConfig(keep=0.0, future=1.0, affordance=0.0, rollout=0.0)
+    sampler = TransitionSampler(buf, 400, mix, generator=torch.Generator().manual_seed(0),
+                                recent_fraction=0.5, recent_from=first_online)
+    before = sampler.sample()[OBS_LATENT][:, 0]  # no online episode yet: uniform over the prior data
+    assert before.max() < 50 and before.unique().numel() > 30
+    for e in range(2):  # 2 online episodes: 38 of 988 transitions (~4% of a uniform batch)
+        buf.add_episode(tagged.episode(100 + e, 20), torch.zeros(20, 2))
+    shares = []
+    for _ in range(20):
+        z = sampler.sample()[OBS_LATENT]
+        online = z[:, 0] >= 100
+        shares.append(online.float().mean())
+        # the online rows are spread over the batch, not stacked at one end
+        assert online[:200].any() and online[200:].any()
+    share = torch.stack(shares).mean()
+    assert abs(share - (0.5 + 0.5 * 38 / 988)) < 0.02
+    with pytest.raises(UserError, match="recent_fraction must be in"):
+        TransitionSampler(buf, 8, mix, recent_fraction=1.5)

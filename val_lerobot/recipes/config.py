@@ -164,11 +164,16 @@ class OnlineConfig:
     learning curve of the report; 0 = off."""
     eval_episodes_per_task: int = 5
     """Episodes per task of each learning-curve point (the first goals of evaluate's practised set)."""
+    online_fraction: float = 0.0
+    """Share of each update's batch drawn from this phase's own episodes once there are any, the rest
+    uniformly from the whole buffer; 0 = uniform over the buffer, prior data included (the paper's)."""
     beta: float | None = None
     """AWAC temperature during practice; default: keep the offline policy's (offline.beta, or the one
     saved with offline.path). E.g. offline.beta=1e6 (behaviour cloning) then online.beta=3."""
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.online_fraction <= 1.0:
+            raise ArgsError(f"online.online_fraction must be in [0, 1] (a share of each batch), got {self.online_fraction}")
         if self.beta is not None and not self.beta > 0:
             raise ArgsError(f"online.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
 

@@ -83,14 +83,23 @@ class TransitionSampler:
 
     The returned tensors are preallocated and overwritten by the next `sample()` call (the update
     consumes a batch before the next one is drawn); clone them to keep a batch.
+
+    Transitions are drawn uniformly from the buffer; with `recent_fraction` > 0 that share of each
+    batch comes from the episodes with id >= `recent_from` (online practice's, after the prior data's)
+    as soon as one is stored.
     """
 
     def __init__(self, buffer: LatentReplayBuffer, batch_size: int, relabel: RelabelConfig | None = None,
                  reward: RewardConfig | None = None, affordance: AffordanceSampler | None = None,
-                 generator: torch.Generator | None = None, n_step: int = 1, discount: float = 0.99):
+                 generator: torch.Generator | None = None, n_step: int = 1, discount: float = 0.99,
+                 recent_fraction: float = 0.0, recent_from: int = 0):
         if n_step < 1:
             raise UserError(f"n_step must be >= 1 (1: one-step Bellman targets, the paper's), got {n_step}")
+        if not 0.0 <= recent_fraction <= 1.0:
+            raise UserError(f"recent_fraction must be in [0, 1], got {recent_fraction}")
         self.buffer, self.batch_size = buffer, batch_size
+        self.recent_count, self.recent_from = round(recent_fraction * batch_size), int(recent_from)
+        """Transitions per batch drawn from episodes with id >= recent_from (the online ones), once any exist."""
         self.n_step, self.discount = int(n_step), float(discount)
         self.relabel = relabel or RelabelConfig()
         self.reward = reward or RewardConfig()
@@ -121,7 +130,7 @@ class TransitionSampler:
         """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,),
         and with n_step > 1 DISCOUNT (B,)."""
         buf, gen, out, rows = self.buffer, self.generator, self._out, self.rows
-        idx = buf.sample_transitions(self.batch_size, gen)
+        idx = self._transitions()
         torch.index_select(buf.z, 0, idx, out=out[OBS_LATENT])
         torch.index_select(buf.z, 0, buf.next_slots(idx), out=out[NEXT_OBS_LATENT])
         torch.index_select(buf.action, 0, idx, out=out[ACTION])
@@ -146,6 +155,16 @@ class TransitionSampler:
         reward = latent_reward(out[NEXT_OBS_LATENT], goal, self.reward.epsilon, out=out[REWARD], work=self._diff)
         out[DONE].copy_(episode_done(reward, buf.terminal[idx], self.reward.terminate_on_goal))
         return out
+
+    def _transitions(self) -> Tensor:
+        """Slots of the batch: uniform over the buffer, or `recent_count` of them from the recent episodes
+        (the rest uniform over all), shuffled so that each goal source sees both alike."""
+        buf, gen, n = self.buffer, self.generator, self.recent_count
+        if n == 0 or buf.num_transitions_from(self.recent_from) == 0:
+            return buf.sample_transitions(self.batch_size, gen)
+        idx = torch.cat([buf.sample_transitions_from(n, self.recent_from, gen),
+                         buf.sample_transitions(self.batch_size - n, gen)])
+        return idx[torch.randperm(self.batch_size, generator=gen)]
 
     def _n_step_returns(self, idx: Tensor, goal: Tensor) -> None:
         """REWARD, DONE, NEXT_OBS_LATENT and DISCOUNT of n-step rows starting at slots idx (module doc)."""

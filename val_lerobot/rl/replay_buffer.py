@@ -185,6 +185,18 @@ class LatentReplayBuffer:
         return self._rejection_sample(n, lambda s: self.steps_left[s] >= 1,
                                       self.num_transitions / self.high_water, generator)
 
+    def num_transitions_from(self, first_episode: int) -> int:
+        """Stored transitions of episodes with id >= first_episode (e.g. the online ones)."""
+        return int(((self.episode >= first_episode) & (self.steps_left >= 1)).sum())
+
+    def sample_transitions_from(self, n: int, first_episode: int, generator: torch.Generator | None = None) -> Tensor:
+        """Slots of n transitions drawn uniformly from episodes with id >= first_episode."""
+        have = self.num_transitions_from(first_episode)
+        if have == 0:
+            raise UserError(f"the replay buffer holds no transitions of episodes >= {first_episode}")
+        return self._rejection_sample(n, lambda s: (self.steps_left[s] >= 1) & (self.episode[s] >= first_episode),
+                                      have / self.high_water, generator)
+
     def sample_frames(self, n: int, generator: torch.Generator | None = None) -> Tensor:
         """Slots of n stored frames drawn uniformly: states some rollout reached."""
         if self.num_frames == 0:

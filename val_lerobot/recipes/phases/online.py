@@ -118,7 +118,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
         epsilon = reward_epsilon(run, art)
         sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
-                                    generator=generator, n_step=off.n_step, discount=policy.config.discount)
+                                    generator=generator, n_step=off.n_step, discount=policy.config.discount,
+                                    recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
 
         data_root = out / "experience"
         features = online_features(run, env, space.latent_dim)
