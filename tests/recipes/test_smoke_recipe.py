@@ -23,6 +23,7 @@ def test_smoke_recipe_end_to_end(tmp_path):
             "online.online_fraction=0.5")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
+    assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
     for phase in ("collect", "represent", "afford", "offline", "online", "evaluate"):
         assert (run_dir / phase / "DONE.json").is_file(), phase
     resolved = yaml.safe_load((run_dir / "config.yaml").read_text())

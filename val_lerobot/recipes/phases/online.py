@@ -22,7 +22,8 @@ from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.envs import is_real, make_env
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
-from val_lerobot.recipes.phases.offline import awac_policy, make_awac, prior_goal_pool, prior_z, reward_epsilon
+from val_lerobot.recipes.phases.offline import (awac_policy, make_awac, offline_optimizer_state, prior_goal_pool, prior_z,
+                                                reward_epsilon)
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import images_to_tensor
@@ -134,6 +135,13 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             _replay_saved_episodes(writer, data_root, episodes_done, space, buffer, c.workers)
             log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
         else:
+            offline_state = offline_optimizer_state(run, policy)
+            if offline_state is not None:  # one training run from offline to online, as the authors' trainer
+                updater.load_state_dict(offline_state)
+                updater.num_updates = 0
+                log.info("online: the optimizer goes on from the offline phase's (Adam moments kept)")
+            else:
+                log.info("online: no offline optimizer state found beside the policy; Adam starts afresh")
             if data_root.exists():
                 from val_lerobot.datasets.writer import remove_dataset
 
