@@ -1,0 +1,64 @@
+"""A Markdown table of val-train runs with an online phase: settings, learning curve, before -> after.
+
+    .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F]
+
+Per run directory: the practice settings that differ between runs (from its config.yaml), the
+learning-curve points (successes of the practised scenes' first goals, online/curve.jsonl), and the
+evaluate phase's successes of the offline and the online policy on the practised scenes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import yaml
+
+
+def summarize(run: Path, task: str) -> dict:
+    """The practice settings, learning curve and before/after successes of one run directory."""
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    on, off = cfg["online"], cfg["offline"]
+    offline_beta = json.loads((Path(off["path"]) / "config.json").read_text())["beta"] if off.get("path") else off["beta"]
+    curve = [json.loads(line) for line in (run / "online" / "curve.jsonl").read_text().splitlines() if line.strip()]
+    results = json.loads((run / "evaluate" / "results.json").read_text())["policies"]
+    log = (run / "run.log").read_text() if (run / "run.log").is_file() else ""
+    return {"run": str(run), "seed": cfg["seed"], "scenes": on["scene_seeds"], "offline_path": off.get("path"),
+            "beta_online": on.get("beta") or offline_beta, "relabel": [off["keep"], off["future"], off["affordance"]],
+            "updates_per_env_step": on["updates_per_env_step"], "online_fraction": on.get("online_fraction", 0.0),
+            "adam": "kept" if "optimizer goes on from the offline phase" in log else "fresh",
+            "env_steps": json.loads((run / "online" / "DONE.json").read_text())["env_steps"],
+            "curve": [{"env_steps": p["env_steps"], **p["summary"][task]} for p in curve],
+            "offline": results["offline"]["practised"]["summary"][task],
+            "online": results["online"]["practised"]["summary"][task]}
+
+
+def row(r: dict) -> str:
+    points = " / ".join(str(p["successes"]) for p in r["curve"])
+    before, after = r["offline"], r["online"]
+    return (f"| `{Path(r['run']).name}` | {r['seed']} | {r['scenes']} | {r['beta_online']:g} "
+            f"| {'/'.join(f'{x:g}' for x in r['relabel'])} | {r['updates_per_env_step']:g} | {r['adam']} "
+            f"| {r['online_fraction']:g} | {r['env_steps']} | {points} (of {r['curve'][0]['episodes']}) "
+            f"| {before['successes']}/{before['episodes']} -> **{after['successes']}/{after['episodes']}** |")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--task", default="open_drawer")
+    ap.add_argument("--json", type=Path, default=None, help="also write every run's figures here")
+    args = ap.parse_args()
+    rows = [summarize(run, args.task) for run in args.runs]
+    if args.json:
+        args.json.write_text(json.dumps({"task": args.task, "runs": rows}, indent=2) + "\n")
+    print("| run | seed | scenes | beta online | keep/future/affordance | updates per env step | Adam | online share "
+          "| env steps | learning curve | offline -> online |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(row(r))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
