@@ -179,5 +179,8 @@ def test_recent_fraction_draws_that_share_of_each_batch_from_the_online_episodes
         assert online[:200].any() and online[200:].any()
     share = torch.stack(shares).mean()
     assert abs(share - (0.5 + 0.5 * 38 / 988)) < 0.02
+    only_online = TransitionSampler(buf, 64, mix, generator=torch.Generator().manual_seed(1),
+                                    recent_fraction=1.0, recent_from=first_online)
+    assert (only_online.sample()[OBS_LATENT][:, 0] >= 100).all()  # every row from the online episodes
     with pytest.raises(UserError, match="recent_fraction must be in"):
         TransitionSampler(buf, 8, mix, recent_fraction=1.5)

@@ -169,7 +169,7 @@ class LatentReplayBuffer:
     # ------------------------------------------------------------------ sampling (vectorised)
     def _rejection_sample(self, n: int, accept, rate: float, generator: torch.Generator | None) -> Tensor:
         """n slots drawn uniformly from [0, high_water) among those where accept(slots) holds."""
-        out, have = [], 0
+        out, have = [torch.empty(0, dtype=torch.int64)], 0
         while have < n:
             m = int((n - have) / max(rate, 1e-3) * 1.1) + 16
             cand = torch.randint(0, self.high_water, (m,), generator=generator)
