@@ -200,7 +200,7 @@ def main() -> int:
     eps = f"offline.epsilon_scale={args.epsilon_scale}"
     val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
-    betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta else [])]
+    betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta is not None else [])]
     common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0]]
 
     # 2. offline AWAC once per seed and method

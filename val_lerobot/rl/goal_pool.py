@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
 import torch
 from torch import Tensor
 from tqdm.auto import tqdm
@@ -27,11 +26,12 @@ class GoalPool:
         E, K, D = goals.shape
         if initial.shape != (E, D):
             raise UserError(f"goal pool: {tuple(initial.shape)} initial latents for goals of shape {(E, K, D)}")
-        self.initial, self.generator = initial.float(), generator
-        self.flat = goals.float().reshape(E * K, D)
+        self._set(initial.float(), goals.float().reshape(E * K, D), torch.arange(E) * K, torch.full((E,), K), generator)
+
+    def _set(self, initial: Tensor, flat: Tensor, first: Tensor, count: Tensor, generator) -> None:
+        self.initial, self.generator = initial, generator
+        self.flat, self.first, self.count = flat, first, count
         """Every goal, those of initial frame e at rows first[e] .. first[e] + count[e] - 1."""
-        self.first = torch.arange(E) * K
-        self.count = torch.full((E,), K)
         self._sq_norm = (self.initial**2).sum(1)  # (E,)
 
     @classmethod
@@ -39,14 +39,10 @@ class GoalPool:
         """One pool holding every initial frame of `pools` with its own goals."""
         if not pools:
             raise UserError("goal pool: nothing to join")
+        offsets = torch.tensor([0] + [len(p.flat) for p in pools[:-1]]).cumsum(0)
         out = cls.__new__(cls)
-        out.initial = torch.cat([p.initial for p in pools])
-        out.flat = torch.cat([p.flat for p in pools])
-        offsets = np.cumsum([0] + [len(p.flat) for p in pools[:-1]])
-        out.first = torch.cat([p.first + int(o) for p, o in zip(pools, offsets)])
-        out.count = torch.cat([p.count for p in pools])
-        out.generator = generator
-        out._sq_norm = (out.initial**2).sum(1)
+        out._set(torch.cat([p.initial for p in pools]), torch.cat([p.flat for p in pools]),
+                 torch.cat([p.first + o for p, o in zip(pools, offsets)]), torch.cat([p.count for p in pools]), generator)
         return out
 
     def __len__(self) -> int:

@@ -13,7 +13,7 @@ from safetensors.torch import load_file, save_file
 
 from val_lerobot import constants as K
 from val_lerobot.errors import UserError
-from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
+from val_lerobot.recipes.checkpoint import checkpoint, find_checkpoint, load_training_state, resume, training_generators
 from val_lerobot.recipes.phases.common import (
     Artifacts,
     latent_space,
@@ -124,16 +124,12 @@ def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> Goa
 def offline_optimizer_state(run: Run, policy) -> dict | None:
     """The offline phase's optimizer state, if its last checkpoint holds `policy`'s weights: the folder
     beside offline.path (a recipe run's `offline/model`) or this run's own offline/checkpoint."""
-    from safetensors.torch import load_file as load_tensors
-
-    from val_lerobot.recipes.checkpoint import find_checkpoint, load_training_state
-
     c = run.cfg.offline
     folder = (Path(c.path).parent if c.path else run.phase_dir("offline")) / "checkpoint"
     found = find_checkpoint(folder) if folder.is_dir() else None
     if found is None:
         return None
-    saved = load_tensors(str(found / "model" / "model.safetensors"))
+    saved = load_file(str(found / "model" / "model.safetensors"))
     current = policy.state_dict()
     if saved.keys() != current.keys() or any(not torch.equal(saved[k], current[k]) for k in saved):
         log.info("online: %s holds other weights than the offline policy; the optimizer starts afresh", found)

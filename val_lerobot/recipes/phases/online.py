@@ -137,8 +137,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         else:
             offline_state = offline_optimizer_state(run, policy)
             if offline_state is not None:  # one training run from offline to online, as the authors' trainer
-                updater.load_state_dict(offline_state)
-                updater.num_updates = 0
+                updater.optimizer.load_state_dict(offline_state["optimizer"])
                 log.info("online: the optimizer goes on from the offline phase's (Adam moments kept)")
             else:
                 log.info("online: no offline optimizer state found beside the policy; Adam starts afresh")
