@@ -157,3 +157,29 @@ def test_ctrl_c_during_a_commit_waits_for_it_and_commits_nothing_twice(tmp_path,
     assert ds.num_episodes == sum(calls) < 30
     assert sorted(set(np.asarray(ds.hf_dataset["episode_index"]).tolist())) == list(range(ds.num_episodes))
     assert len(ds.hf_dataset) == len(ds)  # no frame written twice or left over
+
+
+def test_ctrl_c_right_after_a_commit_does_not_commit_it_again(tmp_path, monkeypatch, capsys):
+    """A SIGINT landing the instant a commit restores the signal handlers (a race seen once in CI:
+    the episode was committed twice and the resumed dataset differed from an uninterrupted one)."""
+    from val_lerobot.datasets import collect as collect_mod
+
+    real_exit = collect_mod._DeferSignals.__exit__
+    commits = []
+
+    def exit_then_interrupt(self, *exc):
+        real_exit(self, *exc)
+        commits.append(1)
+        if len(commits) == 3 and not exc[0]:
+            raise KeyboardInterrupt  # as if Ctrl-C came right after the handlers were restored
+
+    monkeypatch.setattr(collect_mod._DeferSignals, "__exit__", exit_then_interrupt)
+    cfg = _cfg(tmp_path / "ds", num_episodes=30, commit_every_s=0, seed_start=1_000_010, split="heldout")
+    with pytest.raises(KeyboardInterrupt):
+        collect(cfg, progress=False)
+    assert "interrupted; 3 complete episodes" in capsys.readouterr().err
+    ds = _open(tmp_path / "ds")
+    seeds = np.asarray(ds.hf_dataset[K.SCENE_SEED]).reshape(-1)
+    episodes = np.asarray(ds.hf_dataset["episode_index"]).reshape(-1)
+    assert ds.num_episodes == 3
+    assert (seeds == 1_000_010 + episodes).all()  # each scene once, in order: nothing committed twice

@@ -485,9 +485,11 @@ def _commit(writer: Any, pending: list, bar: Any) -> tuple[int, int, float]:
     """
     with _DeferSignals() as held:
         writer.append_many(pending)
-    bar.update(len(pending))
-    done = len(pending), sum(p.length for p in pending), sum(p.cpu_seconds for p in pending)
-    pending.clear()
+        done = len(pending), sum(p.length for p in pending), sum(p.cpu_seconds for p in pending)
+        # Emptied before the handlers come back: a Ctrl-C landing after this block must not find
+        # the committed episodes still pending (the interrupt handler would commit them again).
+        pending.clear()
+    bar.update(done[0])
     if held.caught:
         raise KeyboardInterrupt
     return done
