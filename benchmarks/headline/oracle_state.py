@@ -146,6 +146,36 @@ def evaluate(env, policy, features: Features, goals, episode_steps: int, scale=N
     return summary
 
 
+def held_out_batches(z, episode_index, actions, relabel, observed_dim: int, batch_size: int, n: int = 8):
+    """`n` fixed batches (observed columns, relabelled goals, actions) from episodes kept out of training."""
+    from val_lerobot.rl.relabel import TransitionSampler
+    from val_lerobot.rl.replay_buffer import LatentReplayBuffer
+    from val_lerobot.rl.reward import RewardConfig
+
+    buffer = LatentReplayBuffer.from_arrays(z, episode_index, actions, capacity=len(z))
+    sampler = TransitionSampler(buffer, batch_size, relabel, RewardConfig(epsilon=1.0),
+                                generator=torch.Generator().manual_seed(12345))
+    d = observed_dim
+    return [{k: b[k][:, :d].contiguous() for k in (K.OBS_LATENT, K.GOAL_LATENT)} | {K.ACTION: b[K.ACTION]}
+            for b in (sampler.sample() for _ in range(n))]
+
+
+@torch.no_grad()
+def held_out_log_pi(policy, batches) -> dict[str, float]:
+    """Mean log-likelihood of the held-out actions under the trained policy (and its weight average)."""
+    from val_lerobot.policies.awac.modeling_awac import gaussian_log_prob
+
+    nets = {"pi": policy.pi} | ({"pi_avg": policy.pi_avg} if policy.pi_avg is not None else {})
+    out = {}
+    for name, net in nets.items():
+        values = []
+        for b in batches:
+            mu, log_std = net(policy.state(b[K.OBS_LATENT], b[K.GOAL_LATENT]))
+            values.append(gaussian_log_prob(b[K.ACTION], mu, log_std).mean())
+        out[name] = float(torch.stack(values).mean())
+    return out
+
+
 def write_result(path: Path, out: dict) -> None:
     """Write a run's JSON (its "seconds" already set) and say where."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -189,6 +219,11 @@ def main() -> int:
                     help="feed the networks (z - mean) / std of the prior data's observed features (reward unchanged)")
     ap.add_argument("--eval-scenes", default="heldout", choices=("heldout", "train"),
                     help="evaluate in held-out scenes (the protocol) or in the first training scenes")
+    ap.add_argument("--policy-avg-tau", type=float, default=0.0,
+                    help="act with an average of the policy's weights moved this far per update (0: off)")
+    ap.add_argument("--val-episodes", type=int, default=0,
+                    help="hold out the last N prior episodes and report the policy's log-likelihood of their "
+                         "actions (relabelled as in training) at each evaluation: an overfitting signal")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path, default=Path("outputs/oracle_state.json"))
     args = ap.parse_args()
@@ -214,9 +249,16 @@ def main() -> int:
         scale = (z_obs.mean(0), z_obs.std(0).clamp(min=1e-3))
         z_obs = (z_obs - scale[0]) / scale[1]
     z = torch.cat([z_obs, z_rew], dim=1) if split else z_obs
-    buffer = LatentReplayBuffer.from_arrays(z, frames.episode_index, frames.vectors[K.ACTION], capacity=len(z))
-    generator = torch.Generator().manual_seed(args.seed)
     relabel = RelabelConfig(keep=0.0, future=args.future, affordance=0.0, rollout=args.rollout)
+    train = frames.episode_index < frames.episode_index.max() + 1 - args.val_episodes  # numpy (N,) bool
+    held = torch.from_numpy(~train)
+    val_batches = held_out_batches(z[held], frames.episode_index[~train], frames.vectors[K.ACTION][~train],
+                                   relabel, z_obs.shape[1], args.batch_size) if args.val_episodes else []
+    z, actions, episode_index = z[~held], frames.vectors[K.ACTION][train], frames.episode_index[train]
+    buffer = LatentReplayBuffer.from_arrays(z, episode_index, actions, capacity=len(z))
+    generator = torch.Generator().manual_seed(args.seed)
+    if args.val_episodes:
+        print(f"holding out {args.val_episodes} episodes ({int(held.sum())} frames) for the log-likelihood check")
     sampler = TransitionSampler(buffer, args.batch_size, relabel, RewardConfig(epsilon=epsilon),
                                 generator=generator, n_step=args.n_step)
     if split:
@@ -225,7 +267,8 @@ def main() -> int:
         sampler = SplitRewardSampler(sampler, z_obs.shape[1], epsilon)
     torch.manual_seed(args.seed)
     policy = AWACPolicy(AWACConfig(device="cpu", latent_dim=z_obs.shape[1], batch_size=args.batch_size,
-                                   beta=args.beta, tau=args.tau, trunk=args.trunk))
+                                   beta=args.beta, tau=args.tau, trunk=args.trunk,
+                                   policy_avg_tau=args.policy_avg_tau))
     updater = AWACUpdater(policy)
     print(f"{len(z)} frames; observe {args.observe} ({z_obs.shape[1]}-d), reward on {args.reward} "
           f"({z_rew.shape[1]}-d): median step {step:.3f}, eps {epsilon:.3f}", flush=True)
@@ -243,7 +286,11 @@ def main() -> int:
             train_s = time.perf_counter() - t
             policy.eval()
             summary = evaluate(env, policy, observe, goals, args.episode_steps, scale)
-            curve.append({"updates": target, "train_s": train_s, "summary": summary, "final": last})
+            point = {"updates": target, "train_s": train_s, "summary": summary, "final": last}
+            if val_batches:
+                point["val_log_pi"] = held_out_log_pi(policy, val_batches)
+                print(f"held-out log pi(a | s, g) after {target} updates: {point['val_log_pi']}", flush=True)
+            curve.append(point)
             print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
                   + ", ".join(f"{k} {v['successes']}/{v['episodes']} (hand to goal {v['hand_to_goal_cm']['start']:.0f}"
                               f" -> {v['hand_to_goal_cm']['end']:.0f} cm)" for k, v in summary.items() if k != "mean"),

@@ -231,6 +231,43 @@ def test_save_load_gives_identical_outputs(tmp_path):
     assert torch.equal(out_a, out_b)
 
 
+def test_policy_average_moves_by_its_rate_acts_and_round_trips(tmp_path):
+    """policy_avg_tau: pi_avg <- pi_avg + rate (pi - pi_avg) after each update; select_action uses it;
+    it is saved with the policy. With the default 0 there is no average and the state dict is as before."""
+    assert AWACPolicy(small_config()).pi_avg is None
+    assert not any(k.startswith("pi_avg.") for k in AWACPolicy(small_config()).state_dict())
+    torch.manual_seed(0)
+    rate = 0.25
+    policy = AWACPolicy(small_config(policy_avg_tau=rate))
+    before = {k: v.clone() for k, v in policy.state_dict().items()}
+    step_and_check_every_parameter(policy, batch())
+    after = policy.state_dict()
+    for k in before:
+        if k.startswith("pi_avg."):
+            trained = after["pi." + k.removeprefix("pi_avg.")]
+            torch.testing.assert_close(after[k], before[k] + rate * (trained - before[k]))
+    assert not any(p.requires_grad for p in policy.pi_avg.parameters())
+    assert all(p.grad is None for p in policy.pi_avg.parameters())
+
+    b = batch(3)
+    policy.eval()
+    acted = policy.select_action(b)
+    with torch.no_grad():
+        mu_avg, _ = policy.pi_avg(policy.state(b[OBS_LATENT], b[GOAL_LATENT]))
+        mu_pi, _ = policy.pi(policy.state(b[OBS_LATENT], b[GOAL_LATENT]))
+    torch.testing.assert_close(acted, mu_avg.clamp(-1, 1))
+    assert not torch.allclose(acted, mu_pi.clamp(-1, 1))  # the trained weights would act otherwise
+
+    policy.save_pretrained(tmp_path / "ckpt")
+    loaded = AWACPolicy.from_pretrained(tmp_path / "ckpt")
+    assert loaded.config.policy_avg_tau == rate
+    sd_a, sd_b = policy.state_dict(), loaded.state_dict()
+    assert sd_a.keys() == sd_b.keys() and all(torch.equal(sd_a[k], sd_b[k]) for k in sd_a)
+    assert torch.equal(loaded.eval().select_action(b), acted)
+    with pytest.raises(ValueError, match="policy_avg_tau"):
+        small_config(policy_avg_tau=1.5)
+
+
 def test_select_action_from_latents_shapes_bounds_and_modes():
     torch.manual_seed(0)
     policy = AWACPolicy(small_config())

@@ -18,9 +18,10 @@ def val_train(*args, cwd=None):
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
-    # with another temperature and half of each batch from the online episodes for practice.
+    # with another temperature and half of each batch from the online episodes for practice, acting
+    # with an average of the policy's weights.
     args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
-            "online.online_fraction=0.5")
+            "online.online_fraction=0.5", "offline.policy_avg_tau=0.01")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
@@ -43,6 +44,11 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert (cfg["trunk"], cfg["beta"]) == ("conv", 3.0)  # the offline policy's
     cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
     assert (cfg["trunk"], cfg["beta"]) == ("conv", 10.0)  # practice ran at online.beta
+    assert cfg["policy_avg_tau"] == 0.01
+    from safetensors import safe_open
+
+    with safe_open(run_dir / "online" / "model" / "model.safetensors", "pt") as f:
+        assert any(k.startswith("pi_avg.") for k in f.keys())  # the averaged weights that act are saved
 
     # The report: metrics, plots, the affordance goals practised on, evaluation episodes, summary.
     report = run_dir / "report"
@@ -89,6 +95,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "online.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "online.online_fraction=2")
     assert r.returncode == 2 and "online.online_fraction must be in [0, 1]" in r.stderr
+    r = val_train("recipe=smoke", "offline.policy_avg_tau=1")
+    assert r.returncode == 2 and "offline.policy_avg_tau must be in [0, 1)" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
 

@@ -128,6 +128,10 @@ class OfflineConfig:
     beta: float = 0.3
     """AWAC temperature of the advantage weights softmax(A / beta) (paper: 0.3); larger is closer to
     goal-conditioned behaviour cloning (docs/benchmarks.md, "What fails")."""
+    policy_avg_tau: float = 0.0
+    """> 0: act with an average of the policy's weights, moved this far towards the trained ones after
+    every update, offline and online (1e-3: the last ~1,000 updates; policy.policy_avg_tau); 0: the
+    trained weights, as the paper."""
     trunk: Literal["mlp", "conv"] = "mlp"
     """AWAC's first layers over (z, z_g): "mlp" (the paper's flat MLP) or "conv" (convolutions over the
     VQ-VAE's 12x12 code grids, policy.trunk; docs/rl.md "Input layers"); "conv" needs represent.model=vqvae."""
@@ -137,6 +141,9 @@ class OfflineConfig:
             raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
         if not self.beta > 0:
             raise ArgsError(f"offline.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
+        if not 0.0 <= self.policy_avg_tau < 1.0:
+            raise ArgsError(f"offline.policy_avg_tau must be in [0, 1) (0: no weight average; 1e-3: ~1,000 updates), "
+                            f"got {self.policy_avg_tau}")
 
 
 @dataclass

@@ -110,6 +110,10 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     """L2 weight decay of the policy (Adam's coupled `weight_decay`, as the authors' code)."""
     q_weight_decay: float = 0.0
     """L2 weight decay of the critics."""
+    policy_avg_tau: float = 0.0
+    """> 0: keep an average of the policy's weights, pi_avg <- pi_avg + rate (pi - pi_avg) once per
+    update, and act with it in `select_action` (1e-3 averages over ~1,000 updates); 0: act with the
+    trained weights (the paper's). Training losses always use the trained policy."""
     batch_size: int = 1024
     """Transitions per update (paper: 1024)."""
     bf16: bool = True
@@ -143,6 +147,8 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
             raise ValueError(f"tau must be in (0, 1], got {self.tau}")
         if self.beta <= 0:
             raise ValueError(f"beta must be > 0, got {self.beta}")
+        if not 0.0 <= self.policy_avg_tau <= 1.0:
+            raise ValueError(f"policy_avg_tau must be in [0, 1] (0: no weight average), got {self.policy_avg_tau}")
         if self.target_action not in ("sample", "mean"):
             raise ValueError(f"target_action must be 'sample' or 'mean', got {self.target_action!r}")
         if self.value_action not in ("sample", "mean"):

@@ -9,6 +9,7 @@ two separate optimiser steps of the authors' code, which both use the pre-update
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Mapping
 
@@ -232,6 +233,10 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         self.q_target = TwinQ(width, c.action_dim, list(c.q_hidden), c.q_max, grid=make_trunk(c))
         self.q_target.load_state_dict(self.q.state_dict())
         self.q_target.requires_grad_(False)
+        # The policy that acts, when averaging: a copy of pi moved towards it after every update.
+        self.pi_avg: GaussianPolicy | None = None
+        if c.policy_avg_tau > 0:
+            self.pi_avg = copy.deepcopy(self.pi).requires_grad_(False)
         self.set_encoder(None)  # the VQ-VAE, loaded on first use
 
     # ------------------------------------------------------------------ LeRobot API
@@ -303,8 +308,15 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
 
     @torch.no_grad()
     def update(self) -> None:
-        """Polyak step of the target critics: Qbar <- Qbar + tau (Q - Qbar)."""
+        """Polyak step of the target critics, Qbar <- Qbar + tau (Q - Qbar), and of the policy average
+        (config.policy_avg_tau) when there is one."""
         torch._foreach_lerp_(list(self.q_target.parameters()), list(self.q.parameters()), self.config.tau)
+        if self.pi_avg is not None:
+            torch._foreach_lerp_(list(self.pi_avg.parameters()), list(self.pi.parameters()), self.config.policy_avg_tau)
+
+    def acting_policy(self) -> GaussianPolicy:
+        """The network `select_action` uses: the weight average if config.policy_avg_tau > 0, else pi."""
+        return self.pi if self.pi_avg is None else self.pi_avg
 
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], deterministic: bool | None = None, **kwargs) -> Tensor:
@@ -319,7 +331,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         if z.shape[0] != z_g.shape[0]:
             raise UserError(f"the batch holds {z.shape[0]} current frame(s) but {z_g.shape[0]} goal(s)")
         with self.autocast():
-            mu, log_std = self.pi(self.state(z, z_g))
+            mu, log_std = self.acting_policy()(self.state(z, z_g))
         if deterministic is None:
             deterministic = not self.training
         a = mu if deterministic else sample_gaussian(mu, log_std)

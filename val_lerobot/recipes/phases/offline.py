@@ -145,7 +145,7 @@ def make_awac(run: Run, latent_dim: int):
     # CCRIG's policy acts on CVAE latents: it names no VQ-VAE to encode images with.
     vqvae_dir = (run.done("represent") or {}).get("model") if run.cfg.represent.model == "vqvae" else None
     cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
-                     beta=c.beta, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
+                     beta=c.beta, policy_avg_tau=c.policy_avg_tau, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
     return AWACPolicy(cfg)
 
 
