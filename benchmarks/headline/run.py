@@ -172,6 +172,11 @@ def main() -> int:
                     help="AWAC temperature offline (paper: 0.3; 1e6 = goal-conditioned behaviour cloning)")
     ap.add_argument("--online-beta", type=float, default=None,
                     help="AWAC temperature during practice (default: the offline one)")
+    ap.add_argument("--online-fraction", type=float, default=0.0,
+                    help="share of each practice batch from the online episodes (online.online_fraction; 0: the "
+                         "paper's uniform sampling over the whole buffer)")
+    ap.add_argument("--policy-avg-tau", type=float, default=0.0,
+                    help="act with an average of the policy's weights (offline.policy_avg_tau; 0: off, the paper's)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="run only these methods' offline and online runs (a part of the table; the JSON and the "
@@ -201,7 +206,8 @@ def main() -> int:
     val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
     betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta is not None else [])]
-    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0]]
+    averaging = [f"offline.policy_avg_tau={args.policy_avg_tau}"] if args.policy_avg_tau else []
+    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0], *averaging]
 
     # 2. offline AWAC once per seed and method
     def offline_job(method: str, seed: int) -> float:
@@ -224,7 +230,9 @@ def main() -> int:
                    f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
                    f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
                    f"evaluate.goal_frame={args.goal_frame}",
-                   f"offline.batch_size={args.batch_size}", *betas]
+                   f"offline.batch_size={args.batch_size}", *betas, *averaging]
+        if args.online_fraction:
+            per_run.append(f"online.online_fraction={args.online_fraction}")
         if method == "scratch":
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
         else:
