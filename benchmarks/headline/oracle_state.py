@@ -220,7 +220,8 @@ def main() -> int:
     ap.add_argument("--eval-scenes", default="heldout", choices=("heldout", "train"),
                     help="evaluate in held-out scenes (the protocol) or in the first training scenes")
     ap.add_argument("--policy-avg-tau", type=float, default=0.0,
-                    help="act with an average of the policy's weights moved this far per update (0: off)")
+                    help="act with an average of the policy's weights moved this far per update (0: off); each "
+                         "evaluation then also runs the trained weights (the same run: a paired comparison)")
     ap.add_argument("--val-episodes", type=int, default=0,
                     help="hold out the last N prior episodes and report the policy's log-likelihood of their "
                          "actions (relabelled as in training) at each evaluation: an overfitting signal")
@@ -287,6 +288,15 @@ def main() -> int:
             policy.eval()
             summary = evaluate(env, policy, observe, goals, args.episode_steps, scale)
             point = {"updates": target, "train_s": train_s, "summary": summary, "final": last}
+            if policy.pi_avg is not None:  # the same run, acting with the trained weights instead
+                averaged, policy.pi_avg = policy.pi_avg, None
+                try:
+                    point["summary_trained"] = evaluate(env, policy, observe, goals, args.episode_steps, scale)
+                finally:
+                    policy.pi_avg = averaged
+                print("  the trained weights (not averaged): " + ", ".join(
+                    f"{k} {v['successes']}/{v['episodes']}" for k, v in point["summary_trained"].items() if k != "mean"),
+                    flush=True)
             if val_batches:
                 point["val_log_pi"] = held_out_log_pi(policy, val_batches)
                 print(f"held-out log pi(a | s, g) after {target} updates: {point['val_log_pi']}", flush=True)
