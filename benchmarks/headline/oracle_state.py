@@ -153,7 +153,7 @@ def held_out_batches(z, episode_index, actions, relabel, observed_dim: int, batc
     from val_lerobot.rl.reward import RewardConfig
 
     buffer = LatentReplayBuffer.from_arrays(z, episode_index, actions, capacity=len(z))
-    sampler = TransitionSampler(buffer, batch_size, relabel, RewardConfig(epsilon=1.0),
+    sampler = TransitionSampler(buffer, batch_size, relabel, RewardConfig(epsilon=1.0),  # rewards unused
                                 generator=torch.Generator().manual_seed(12345))
     d = observed_dim
     return [{k: b[k][:, :d].contiguous() for k in (K.OBS_LATENT, K.GOAL_LATENT)} | {K.ACTION: b[K.ACTION]}
@@ -251,15 +251,16 @@ def main() -> int:
         z_obs = (z_obs - scale[0]) / scale[1]
     z = torch.cat([z_obs, z_rew], dim=1) if split else z_obs
     relabel = RelabelConfig(keep=0.0, future=args.future, affordance=0.0, rollout=args.rollout)
-    train = frames.episode_index < frames.episode_index.max() + 1 - args.val_episodes  # numpy (N,) bool
-    held = torch.from_numpy(~train)
-    val_batches = held_out_batches(z[held], frames.episode_index[~train], frames.vectors[K.ACTION][~train],
-                                   relabel, z_obs.shape[1], args.batch_size) if args.val_episodes else []
-    z, actions, episode_index = z[~held], frames.vectors[K.ACTION][train], frames.episode_index[train]
+    held = frames.episode_index > frames.episode_index.max() - args.val_episodes  # the last N episodes
+    val_batches = []
+    if args.val_episodes:
+        val_batches = held_out_batches(z[torch.from_numpy(held)], frames.episode_index[held],
+                                       frames.vectors[K.ACTION][held], relabel, z_obs.shape[1], args.batch_size)
+        print(f"holding out {args.val_episodes} episodes ({int(held.sum())} frames) for the log-likelihood check")
+    train = ~held
+    z, actions, episode_index = z[torch.from_numpy(train)], frames.vectors[K.ACTION][train], frames.episode_index[train]
     buffer = LatentReplayBuffer.from_arrays(z, episode_index, actions, capacity=len(z))
     generator = torch.Generator().manual_seed(args.seed)
-    if args.val_episodes:
-        print(f"holding out {args.val_episodes} episodes ({int(held.sum())} frames) for the log-likelihood check")
     sampler = TransitionSampler(buffer, args.batch_size, relabel, RewardConfig(epsilon=epsilon),
                                 generator=generator, n_step=args.n_step)
     if split:
@@ -288,6 +289,10 @@ def main() -> int:
             policy.eval()
             summary = evaluate(env, policy, observe, goals, args.episode_steps, scale)
             point = {"updates": target, "train_s": train_s, "summary": summary, "final": last}
+            print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
+                  + ", ".join(f"{k} {v['successes']}/{v['episodes']} (hand to goal {v['hand_to_goal_cm']['start']:.0f}"
+                              f" -> {v['hand_to_goal_cm']['end']:.0f} cm)" for k, v in summary.items() if k != "mean"),
+                  flush=True)
             if policy.pi_avg is not None:  # the same run, acting with the trained weights instead
                 averaged, policy.pi_avg = policy.pi_avg, None
                 try:
@@ -301,10 +306,6 @@ def main() -> int:
                 point["val_log_pi"] = held_out_log_pi(policy, val_batches)
                 print(f"held-out log pi(a | s, g) after {target} updates: {point['val_log_pi']}", flush=True)
             curve.append(point)
-            print(f"after {target} updates ({train_s:.0f} s, q_mean {last.get('q_mean', float('nan')):.1f}): "
-                  + ", ".join(f"{k} {v['successes']}/{v['episodes']} (hand to goal {v['hand_to_goal_cm']['start']:.0f}"
-                              f" -> {v['hand_to_goal_cm']['end']:.0f} cm)" for k, v in summary.items() if k != "mean"),
-                  flush=True)
     finally:
         env.close()
     out = {"command": " ".join(sys.argv), "commit": commit, "frames": len(z), "observed_dim": int(z_obs.shape[1]),
