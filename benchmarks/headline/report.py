@@ -9,7 +9,6 @@ at the end of the file when missing); plots go to docs/figures/headline_curves.p
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -125,6 +124,31 @@ def distance_text(res: dict) -> list[str]:
             f"evaluation goals (<= 1 means the goal is \"reached\" by doing nothing): {'; '.join(parts)}.", ""]
 
 
+def learner_text(a: dict) -> str:
+    """The learner's settings that differ from the paper's (older JSONs lack the keys: the paper's)."""
+    beta = float(a.get("offline_beta", 0.3))
+    parts = [f"offline temperature beta {beta:g}" + (" (goal-conditioned behaviour cloning; paper 0.3)" if beta >= 1e5 else "")]
+    if a.get("online_beta") not in (None, "None"):
+        parts.append(f"online beta {a['online_beta']}")
+    if float(a.get("online_fraction", 0)):
+        parts.append(f"{float(a['online_fraction']):g} of each practice batch from the online episodes (paper: uniform)")
+    if a.get("relabel") not in (None, "None"):
+        parts.append(f"relabelled goals keep/future/affordance {a['relabel'].replace(',', '/')} (paper 0.2/0.4/0.4)")
+    if float(a.get("policy_avg_tau", 0)):
+        parts.append(f"acting with the policy's weight average, rate {a['policy_avg_tau']}")
+    return "; ".join(parts)
+
+
+def models_text(res: dict) -> str:
+    """What the shared models are (recorded since 2026-12-17; older JSONs: the script's defaults)."""
+    m = res.get("models")
+    if not m:
+        return ""
+    steps = ", ".join(f"{name} {m[key]['steps']:,} updates" for key, name in
+                      (("vqvae", "VQ-VAE"), ("pixelcnn", "PixelCNN"), ("cvae", "CVAE")) if key in m)
+    return f"prior {m['prior']['episodes']:,} play trajectories ({m['prior']['frames']:,} frames); {steps}; "
+
+
 def goal_text(a: dict) -> str:
     return {"home": "the hand returned home", "at_object": "the hand left at the object"}.get(
         a.get("goal_frame", "home"), a.get("goal_frame", ""))
@@ -148,8 +172,9 @@ def main() -> int:
         f"(stages, min: {', '.join(f'{k} {v / 60:.0f}' for k, v in res['stage_seconds'].items())}).", "",
         *compute_text(res),
         "```bash", res["command"], "```", "",
-        f"Seeds {a['seeds']}; offline AWAC {a['offline_steps']} updates (paper 25,000); online {a['online_steps']} env "
-        f"steps per run (paper up to 150k); batch {a['batch_size']}; {eps_text(res)}; "
+        f"Seeds {a['seeds']}; {models_text(res)}offline AWAC {a['offline_steps']} updates (paper 25,000); online "
+        f"{a['online_steps']} env steps per run (paper up to 150k); batch {a['batch_size']}; {learner_text(a)}; "
+        f"{eps_text(res)}; "
         f"evaluation {a['eval_episodes']} episodes per task on expert goal images ({goal_text(a)}) in the practised held-out scene, "
         "success from the simulator's predicates. Success in %, mean ± std over seeds:", "",
         *lines, "", *targets(agg), "", *distance_text(res),

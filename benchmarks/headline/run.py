@@ -67,17 +67,44 @@ def run(cmd: list[str], log: Path) -> float:
     return time.perf_counter() - t
 
 
-def model_paths(base: Path, methods=METHODS) -> tuple[Path, Path, Path, Path]:
+def model_paths(base: Path) -> tuple[Path, Path, Path, Path]:
     """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
-    vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models).
-    Those that `methods` need must exist."""
+    vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models)."""
     val = base / "vqvae" if (base / "vqvae").is_dir() else base / "val"
-    paths = (base / "val/prior", val / "represent/model", val / "afford/model", base / "ccrig/represent/model")
-    needed = [paths[0], *(paths[1:3] if {"val", "scratch"} & set(methods) else ()), *(paths[3:] if "ccrig" in methods else ())]
-    for p in needed:
+    return base / "val/prior", val / "represent/model", val / "afford/model", base / "ccrig/represent/model"
+
+
+def require(paths: list[Path], then: str = "") -> None:
+    for p in paths:
         if not p.exists():
-            raise SystemExit(f"{p} is missing: the models stage has not finished there (drop --reuse to train them)")
-    return paths
+            raise SystemExit(f"{p} is missing: the models stage has not finished there (drop --reuse to train them)"
+                             + (f"; {then}" if then else ""))
+
+
+def parse_relabel(spec: str | None) -> tuple[float, float, float] | None:
+    """`--relabel KEEP,FUTURE,AFFORDANCE` (None: the recipe's defaults)."""
+    if spec is None:
+        return None
+    try:
+        keep, future, affordance = (float(x) for x in spec.split(","))
+    except ValueError:
+        raise SystemExit(f"--relabel {spec!r}: expected three comma-separated fractions KEEP,FUTURE,AFFORDANCE") from None
+    return keep, future, affordance
+
+
+def model_sizes(paths: tuple[Path, ...]) -> dict:
+    """What the table's shared models are: the prior's episodes and frames, and each model's training
+    steps, read from the run that trained it (reused models need not match this script's defaults)."""
+    import yaml
+
+    prior, *models = paths
+    info = json.loads((prior / "meta" / "info.json").read_text())
+    sizes: dict = {"prior": {"episodes": info["total_episodes"], "frames": info["total_frames"]}}
+    for name, path, phase in zip(("vqvae", "pixelcnn", "cvae"), models, ("represent", "afford", "represent")):
+        config = path.resolve().parents[1] / "config.yaml"
+        if path.exists() and config.is_file():
+            sizes[name] = {"steps": yaml.safe_load(config.read_text())[phase]["steps"], "path": str(path)}
+    return sizes
 
 
 def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cvae: Path) -> dict:
@@ -121,7 +148,11 @@ def compute_profile(out: Path, base: Path) -> dict[str, float]:
     """Wall seconds per phase summed over every val-train run of the table (from their DONE.json),
     whichever invocation of this script ran them: where the time goes."""
     total: dict[str, float] = {}
+    seen: set[Path] = set()
     for done in [*base.glob("*/*/DONE.json"), *out.glob("offline/*/*/DONE.json"), *out.glob("online/*/*/DONE.json")]:
+        if done.resolve() in seen:  # a reused model linked into the models folder twice
+            continue
+        seen.add(done.resolve())
         kind = "models" if base in done.parents else done.parents[2].name
         seconds = json.loads(done.read_text()).get("seconds")
         if seconds:
@@ -175,6 +206,9 @@ def main() -> int:
     ap.add_argument("--online-fraction", type=float, default=0.0,
                     help="share of each practice batch from the online episodes (online.online_fraction; 0: the "
                          "paper's uniform sampling over the whole buffer)")
+    ap.add_argument("--relabel", default=None, metavar="KEEP,FUTURE,AFFORDANCE",
+                    help="fractions of relabelled goals, offline and online (offline.keep/future/affordance; default "
+                         "the paper's 0.2,0.4,0.4; 0.2,0.8,0 drops affordance goals, as behaviour cloning wants)")
     ap.add_argument("--policy-avg-tau", type=float, default=0.0,
                     help="act with an average of the policy's weights (offline.policy_avg_tau; 0: off, the paper's)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
@@ -194,6 +228,8 @@ def main() -> int:
     methods = [m for m in METHODS if m in args.methods.split(",")]
     if not methods or set(args.methods.split(",")) - set(METHODS):
         raise SystemExit(f"--methods {args.methods!r}: expected a comma-separated subset of {', '.join(METHODS)}")
+    fractions = parse_relabel(args.relabel)
+    relabel = [] if fractions is None else [f"offline.{k}={v}" for k, v in zip(("keep", "future", "affordance"), fractions)]
     train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
     stages: dict[str, float] = {}
 
@@ -201,17 +237,24 @@ def main() -> int:
     base = args.reuse.resolve() if args.reuse else out / "models"
     if not args.reuse:
         stages.update(train_models(base, args, train, logs))
-    prior, vqvae, pixelcnn, cvae = model_paths(base, methods)
+    prior, vqvae, pixelcnn, cvae = model_paths(base)
+    # Offline relabelling without affordance goals needs no PixelCNN: VAL's offline runs can go before it is trained.
+    offline_pixelcnn = fractions is None or fractions[2] > 0
+    vq_methods, cc_methods = {"val", "scratch"} & set(methods), "ccrig" in methods
+    require([prior, *([vqvae] if vq_methods else []), *([pixelcnn] if "val" in methods and offline_pixelcnn else []),
+             *([cvae] if cc_methods else [])])
     eps = f"offline.epsilon_scale={args.epsilon_scale}"
     val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
+    val_offline_models = val_models if offline_pixelcnn else [*val_models[:2], "afford.model=none", eps]
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
     betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta is not None else [])]
     averaging = [f"offline.policy_avg_tau={args.policy_avg_tau}"] if args.policy_avg_tau else []
-    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0], *averaging]
+    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0], *averaging,
+              *relabel]
 
     # 2. offline AWAC once per seed and method
     def offline_job(method: str, seed: int) -> float:
-        models = val_models if method == "val" else ccrig_models
+        models = val_offline_models if method == "val" else ccrig_models
         return run([*train, "recipe=offline_only", f"run_dir={out / 'offline' / f'{method}-seed{seed}'}", f"seed={seed}",
                     *models, *common, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
 
@@ -220,6 +263,7 @@ def main() -> int:
     with ThreadPoolExecutor(args.jobs) as pool:
         list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig") if m in methods]))
     stages["offline"] = time.perf_counter() - t0
+    require([pixelcnn] if vq_methods else [], then="the offline runs are done: rerun this command once it is")
 
     # 3. online practice per task, seed, method
     def online_job(method: str, seed: int, task: str) -> float:
@@ -230,7 +274,7 @@ def main() -> int:
                    f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
                    f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
                    f"evaluate.goal_frame={args.goal_frame}",
-                   f"offline.batch_size={args.batch_size}", *betas, *averaging]
+                   f"offline.batch_size={args.batch_size}", *betas, *averaging, *relabel]
         if args.online_fraction:
             per_run.append(f"online.online_fraction={args.online_fraction}")
         if method == "scratch":
@@ -267,6 +311,7 @@ def main() -> int:
         for phase, per in res["policies"].items():
             row[phase] = per["practised"]["summary"].get(task)
         results["runs"].append(row)
+    results["models"] = model_sizes((prior, vqvae, pixelcnn, cvae))
     results["goal_distance"] = goal_distances(out, scenes, seeds[0], vqvae, cvae)
     results["total_seconds"] = time.perf_counter() - t_start
     args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -87,7 +87,10 @@ def sample_goal_latents(pixelcnn, codes_0: torch.Tensor, num_samples: int, seed:
 
 
 def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> GoalPool | None:
-    """Presampled affordance goals for every prior episode's first frame (cached in the phase dir)."""
+    """Presampled affordance goals for every prior episode's first frame (cached in the phase dir);
+    None when relabelling takes no affordance goals (offline.affordance=0) or there is no affordance model."""
+    if run.cfg.offline.affordance == 0:
+        return None  # sampling the PixelCNN for every prior episode would cost minutes for nothing
     ccrig = run.cfg.represent.model == "ccvae"
     pixelcnn = None if ccrig else affordance_model(run, art)
     if pixelcnn is None and not ccrig:

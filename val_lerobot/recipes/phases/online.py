@@ -114,7 +114,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         scenes = online_scenes(run)
         pools, scene_first = scene_goal_pools(run, art, env)
         pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
-        if c.prior_in_buffer and off.affordance > 0:  # prior transitions: goals imagined for their own first frame
+        if c.prior_in_buffer:  # prior transitions: goals imagined for their own first frame
             pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
         relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
         epsilon = reward_epsilon(run, art)
