@@ -107,9 +107,10 @@ def model_sizes(paths: tuple[Path, ...]) -> dict:
     return sizes
 
 
-def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cvae: Path) -> dict:
+def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cvae: Path, skip: set[str]) -> dict:
     """Per method and task: ||z(goal image) - z(scene's first frame)|| of the evaluation goals, in the
-    run's latent and in units of its eps. Near or below 1, "doing nothing" already earns the reward."""
+    run's latent and in units of its eps (not for the run dirs named in `skip`, unfinished). Near or below 1,
+    "doing nothing" already earns the reward."""
     import gymnasium as gym
     import numpy as np
     import torch
@@ -129,6 +130,8 @@ def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cv
         for method, space in spaces.items():
             for task, scene in scenes.items():
                 run_dir = out / "online" / f"{method}-{task}-seed{seed}"
+                if run_dir.name in skip:
+                    continue
                 goals = [g for g in load_goals(run_dir / "evaluate" / "goals_practised.npz") if g.task == task]
                 eps = json.loads((run_dir / "online" / "DONE.json").read_text())["epsilon"]
                 obs, _ = env.reset(options={"scene_seed": scene})
@@ -215,6 +218,9 @@ def main() -> int:
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="run only these methods' offline and online runs (a part of the table; the JSON and the "
                          "docs are written when every method is done, by a run with all of them)")
+    ap.add_argument("--gather-only", action="store_true",
+                    help="start no run: write the JSON and the docs from the runs finished so far (a partial table, "
+                         "marked as such, while the rest runs or before a later invocation finishes it)")
     ap.add_argument("--json", type=Path, default=Path("outputs/headline.json"))
     ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md", help="regenerated from the JSON")
     args = ap.parse_args()
@@ -235,7 +241,7 @@ def main() -> int:
 
     # 1. prior data and models, once
     base = args.reuse.resolve() if args.reuse else out / "models"
-    if not args.reuse:
+    if not args.reuse and not args.gather_only:
         stages.update(train_models(base, args, train, logs))
     prior, vqvae, pixelcnn, cvae = model_paths(base)
     # Offline relabelling without affordance goals needs no PixelCNN: VAL's offline runs can go before it is trained.
@@ -259,11 +265,12 @@ def main() -> int:
                     *models, *common, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
 
     scenes = {t: scene_for(t) for t in tasks}
-    t0 = time.perf_counter()
-    with ThreadPoolExecutor(args.jobs) as pool:
-        list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig") if m in methods]))
-    stages["offline"] = time.perf_counter() - t0
-    require([pixelcnn] if vq_methods else [], then="the offline runs are done: rerun this command once it is")
+    if not args.gather_only:
+        t0 = time.perf_counter()
+        with ThreadPoolExecutor(args.jobs) as pool:
+            list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig") if m in methods]))
+        stages["offline"] = time.perf_counter() - t0
+        require([pixelcnn] if vq_methods else [], then="the offline runs are done: rerun this command once it is")
 
     # 3. online practice per task, seed, method
     def online_job(method: str, seed: int, task: str) -> float:
@@ -285,11 +292,12 @@ def main() -> int:
             cmd = [*train, "recipe=offline_then_online", *models, f"offline.path={trained}", *per_run]
         return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
 
-    t0 = time.perf_counter()
     jobs = [(m, s, t) for t in tasks for s in seeds for m in METHODS if m in methods]
-    with ThreadPoolExecutor(args.jobs) as pool:
-        list(pool.map(lambda mst: online_job(*mst), jobs))
-    stages["online_and_eval"] = time.perf_counter() - t0
+    if not args.gather_only:
+        t0 = time.perf_counter()
+        with ThreadPoolExecutor(args.jobs) as pool:
+            list(pool.map(lambda mst: online_job(*mst), jobs))
+        stages["online_and_eval"] = time.perf_counter() - t0
     if methods != list(METHODS):
         print(f"done: {', '.join(methods)}; rerun without --methods to run the rest and write the table")
         return 0
@@ -300,9 +308,12 @@ def main() -> int:
                      "command": shlex.join([sys.executable, *sys.argv]), "args": {k: str(v) for k, v in vars(args).items()},
                      "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
                      "scenes": scenes, "stage_seconds": stages, "compute_seconds": compute_profile(out, base),
-                     "runs": []}
+                     "runs": [], "missing": []}
     for method, seed, task in jobs:
         run_dir = out / "online" / f"{method}-{task}-seed{seed}"
+        if not (run_dir / "evaluate" / "results.json").is_file():  # only with --gather-only
+            results["missing"].append(run_dir.name)
+            continue
         res = json.loads((run_dir / "evaluate" / "results.json").read_text())
         curve = [json.loads(line) for line in (run_dir / "online" / "curve.jsonl").read_text().splitlines() if line]
         online_done = json.loads((run_dir / "online" / "DONE.json").read_text())
@@ -312,7 +323,7 @@ def main() -> int:
             row[phase] = per["practised"]["summary"].get(task)
         results["runs"].append(row)
     results["models"] = model_sizes((prior, vqvae, pixelcnn, cvae))
-    results["goal_distance"] = goal_distances(out, scenes, seeds[0], vqvae, cvae)
+    results["goal_distance"] = goal_distances(out, scenes, seeds[0], vqvae, cvae, skip=set(results["missing"]))
     results["total_seconds"] = time.perf_counter() - t_start
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2) + "\n")
