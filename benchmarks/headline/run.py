@@ -18,6 +18,8 @@ whose prior data and trained models are used as they are), it
 
 Every step is a `val-train` run in its own run directory: a killed benchmark resumes where it
 stopped when the same command is run again. `--jobs 2` runs two at a time, one torch thread each.
+The same command with `--gather-only` starts no run and writes the table from the runs finished so
+far, marked partial (a table that does not fit one session is still reported).
 """
 
 from __future__ import annotations
