@@ -252,8 +252,9 @@ def main() -> int:
     require([prior, *([vqvae] if vq_methods else []), *([pixelcnn] if "val" in methods and offline_pixelcnn else []),
              *([cvae] if cc_methods else [])])
     eps = f"offline.epsilon_scale={args.epsilon_scale}"
-    val_models = [f"data.root={prior}", f"represent.path={vqvae}", f"afford.path={pixelcnn}", eps]
-    val_offline_models = val_models if offline_pixelcnn else [*val_models[:2], "afford.model=none", eps]
+    val_data = [f"data.root={prior}", f"represent.path={vqvae}"]
+    val_models = [*val_data, f"afford.path={pixelcnn}", eps]
+    val_offline_models = val_models if offline_pixelcnn else [*val_data, "afford.model=none", eps]
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
     betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta is not None else [])]
     averaging = [f"offline.policy_avg_tau={args.policy_avg_tau}"] if args.policy_avg_tau else []
