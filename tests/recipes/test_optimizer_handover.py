@@ -1,5 +1,7 @@
 """Online practice goes on with the offline phase's optimizer state when that state belongs to the policy."""
 
+import copy
+
 import torch
 
 from val_lerobot.policies.awac.configuration_awac import AWACConfig
@@ -58,3 +60,32 @@ def test_other_weights_or_no_checkpoint_give_no_state(tmp_path):
     policy.save_pretrained(alone / "model")  # a model folder with no checkpoint beside it
     run = Run(RecipeConfig(run_dir=tmp_path / "third", offline=OfflineConfig(path=str(alone / "model"))))
     assert offline_optimizer_state(run, policy) is None
+
+
+
+def _step_sizes(policy: AWACPolicy, optimizer_state: dict) -> torch.Tensor:
+    """Hand `optimizer_state` over to `policy`, take one update, and return how far each policy weight moved."""
+    updater = AWACUpdater(policy)
+    updater.load_moments(copy.deepcopy(optimizer_state))  # Adam steps the loaded moment tensors in place
+    before = torch.cat([p.detach().flatten().clone() for p in policy.pi.parameters()])
+    torch.manual_seed(0)  # the same sampled actions in the losses
+    updater.step(_batch())
+    return torch.cat([p.detach().flatten() for p in policy.pi.parameters()]) - before
+
+
+def test_practice_learning_rate_replaces_the_saved_one_and_keeps_the_moments(tmp_path):
+    """torch's Adam.load_state_dict restores the saved lr; online.policy_lr must win over it."""
+    offline, updater = _trained_offline_run(tmp_path)
+    saved = updater.optimizer.state_dict()
+    slow = load_pretrained(str(offline / "model"), "val_awac")
+    slow.config.policy_lr = 3e-5  # what online.policy_lr=3e-5 sets before the handover
+    fresh = AWACUpdater(slow)
+    fresh.load_moments(saved)
+    assert [g["lr"] for g in fresh.optimizer.param_groups] == [3e-5, slow.config.q_lr]
+    moved = [s["exp_avg"] for s in fresh.optimizer.state.values()]
+    assert all(torch.equal(a, b) for a, b in zip(moved, [s["exp_avg"] for s in updater.optimizer.state.values()]))
+    # From the same moments and batch, Adam's step is proportional to the lr: a tenth of the offline one's.
+    small = _step_sizes(slow, saved)
+    full = _step_sizes(load_pretrained(str(offline / "model"), "val_awac"), saved)
+    assert full.abs().max() > 0
+    assert torch.allclose(small, full * 0.1, rtol=1e-2, atol=1e-9)  # float32 rounding of w + step - w

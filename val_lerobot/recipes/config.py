@@ -177,12 +177,17 @@ class OnlineConfig:
     beta: float | None = None
     """AWAC temperature during practice; default: keep the offline policy's (offline.beta, or the one
     saved with offline.path). E.g. offline.beta=1e6 (behaviour cloning) then online.beta=3."""
+    policy_lr: float | None = None
+    """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
+    policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.online_fraction <= 1.0:
             raise ArgsError(f"online.online_fraction must be in [0, 1] (a share of each batch), got {self.online_fraction}")
         if self.beta is not None and not self.beta > 0:
             raise ArgsError(f"online.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
+        if self.policy_lr is not None and not self.policy_lr > 0:
+            raise ArgsError(f"online.policy_lr must be > 0 (Adam's learning rate; paper: 3e-4), got {self.policy_lr}")
 
 
 @dataclass

@@ -46,8 +46,16 @@ class AWACUpdater:
         return {"optimizer": self.optimizer.state_dict(), "num_updates": self.num_updates}
 
     def load_state_dict(self, state: dict) -> None:
-        self.optimizer.load_state_dict(state["optimizer"])
+        self.load_moments(state["optimizer"])
         self.num_updates = int(state["num_updates"])
+
+    def load_moments(self, optimizer_state: dict) -> None:
+        """Go on from a saved Adam state (moments, step counts) under this policy's learning rates and
+        weight decays: `torch.optim` would restore the saved ones, so an `online.policy_lr` set for
+        practice would silently be the offline phase's."""
+        self.optimizer.load_state_dict(optimizer_state)
+        for group, wanted in zip(self.optimizer.param_groups, self.policy.get_optim_params()):
+            group["lr"], group["weight_decay"] = wanted["lr"], wanted["weight_decay"]
 
 
 def run_updates(updater: AWACUpdater, sampler: TransitionSampler, n: int, *, log_every: int = 1000,

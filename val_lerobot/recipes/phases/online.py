@@ -106,6 +106,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     if c.beta is not None:
         log.info("online: AWAC temperature %g (the offline policy's: %g)", c.beta, policy.config.beta)
         policy.config.beta = c.beta
+    if c.policy_lr is not None:
+        log.info("online: policy learning rate %g (the offline policy's: %g)", c.policy_lr, policy.config.policy_lr)
+        policy.config.policy_lr = c.policy_lr
     policy.train()  # stochastic actions: the only exploration noise
     updater = AWACUpdater(policy)
 
@@ -137,7 +140,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         else:
             offline_state = offline_optimizer_state(run, policy)
             if offline_state is not None:  # one training run from offline to online, as the authors' trainer
-                updater.optimizer.load_state_dict(offline_state["optimizer"])
+                updater.load_moments(offline_state["optimizer"])
                 log.info("online: the optimizer goes on from the offline phase's (Adam moments kept)")
             else:
                 log.info("online: no offline optimizer state found beside the policy; Adam starts afresh")
