@@ -57,15 +57,21 @@ class Run:
         self.dir.mkdir(parents=True, exist_ok=True)
         resolved = to_dict(self.cfg)
         path = self.dir / "config.yaml"
-        if path.is_file():
-            previous = yaml.safe_load(path.read_text())
-            if previous != resolved:
-                changed = sorted(_diff(previous, resolved))
+        previous = yaml.safe_load(path.read_text()) if path.is_file() else None
+        if previous is not None and previous != resolved:
+            changed = _diff(previous, resolved)
+            # Keys this version has and the run's config.yaml lacks, left at their defaults, are
+            # settings added to val_lerobot since the run started: the run goes on unchanged.
+            defaults = to_dict(RecipeConfig())
+            added = {k for k in changed if _at(previous, k) is _ABSENT and _at(resolved, k) == _at(defaults, k)}
+            changed = sorted(changed - added)
+            if changed:
                 raise UserError(
                     f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
                     f"{' ...' if len(changed) > 6 else ''} differ); give another run_dir= or delete it"
                 )
-        else:
+            log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
+        if previous != resolved:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(yaml.safe_dump(resolved, sort_keys=False))
             os.replace(tmp, path)
@@ -74,10 +80,23 @@ class Run:
         logging.getLogger("val_lerobot").addHandler(handler)
 
 
+_ABSENT = object()
+"""A key one of two configs does not have (unlike a key whose value is None)."""
+
+
 def _diff(a: Any, b: Any, prefix: str = "") -> set[str]:
+    """Dotted keys whose values differ, keys present on one side only included."""
     if isinstance(a, dict) and isinstance(b, dict):
         out: set[str] = set()
         for k in set(a) | set(b):
-            out |= _diff(a.get(k), b.get(k), f"{prefix}{k}.")
+            out |= _diff(a.get(k, _ABSENT), b.get(k, _ABSENT), f"{prefix}{k}.")
         return out
     return set() if a == b else {prefix.rstrip(".")}
+
+
+def _at(config: dict, dotted: str) -> Any:
+    for k in dotted.split("."):
+        if not isinstance(config, dict) or k not in config:
+            return _ABSENT
+        config = config[k]
+    return config
