@@ -439,3 +439,26 @@ def test_trunk_options_are_checked():
     with pytest.raises(ValueError, match="conv_channels"):
         conv_config(conv_features=0)
     assert AWACConfig(device="cpu", trunk="conv").grid_side == 12  # the VQ-VAE's 720 = 5 x 12 x 12
+
+
+def test_exploration_scale_scales_the_sampled_noise_and_zero_acts_with_the_mean():
+    """Train-mode actions are mu + scale x sigma x noise; eval mode and the losses ignore the scale."""
+    torch.manual_seed(0)
+    policy = AWACPolicy(small_config(log_std_init=-1.0)).train()
+    with torch.no_grad():
+        policy.pi.mean_head.weight.mul_(1e-3)  # a mean well inside [-1, 1], so no action is clipped
+    b = batch(b=4096)
+    with torch.no_grad():
+        mu, log_std = policy.pi(policy.state(b[OBS_LATENT], b[GOAL_LATENT]))
+    spread = {}
+    for scale in (1.0, 0.25, 0.0):
+        policy.config.exploration_scale = scale
+        spread[scale] = (policy.select_action(b) - mu).std(0)
+    sigma = log_std.exp()
+    torch.testing.assert_close(spread[1.0], sigma, rtol=0.05, atol=0)  # 4,096 samples: ~1% error
+    torch.testing.assert_close(spread[0.25], 0.25 * sigma, rtol=0.05, atol=0)
+    assert torch.equal(spread[0.0], torch.zeros_like(sigma))
+    policy.config.exploration_scale = 0.25
+    assert torch.equal(policy.eval().select_action(b), mu.clamp(-1, 1))
+    with pytest.raises(ValueError, match="exploration_scale must be >= 0"):
+        small_config(exploration_scale=-0.5)

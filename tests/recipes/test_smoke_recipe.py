@@ -19,9 +19,10 @@ def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
     # with another temperature and half of each batch from the online episodes for practice, acting
-    # with an average of the policy's weights and a smaller policy learning rate.
+    # with an average of the policy's weights, a smaller policy learning rate and less exploration noise.
     args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
-            "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4")
+            "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4",
+            "online.exploration_scale=0.5")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
@@ -44,6 +45,7 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert (cfg["trunk"], cfg["beta"], cfg["policy_lr"]) == ("conv", 3.0, 3e-4)  # the offline policy's
     cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
     assert (cfg["trunk"], cfg["beta"], cfg["policy_lr"]) == ("conv", 10.0, 1e-4)  # practice's beta and lr
+    assert cfg["exploration_scale"] == 0.5
     assert cfg["policy_avg_tau"] == 0.01
     from safetensors import safe_open
 
@@ -95,6 +97,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "online.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "online.policy_lr=0")
     assert r.returncode == 2 and "online.policy_lr must be > 0" in r.stderr
+    r = val_train("recipe=smoke", "online.exploration_scale=-1")
+    assert r.returncode == 2 and "online.exploration_scale must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "online.online_fraction=2")
     assert r.returncode == 2 and "online.online_fraction must be in [0, 1]" in r.stderr
     r = val_train("recipe=smoke", "offline.policy_avg_tau=1")

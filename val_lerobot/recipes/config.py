@@ -180,12 +180,18 @@ class OnlineConfig:
     policy_lr: float | None = None
     """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
     policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""
+    exploration_scale: float = 1.0
+    """Practice actions are mu + this x sigma x noise, sigma the policy's learned standard deviation:
+    1 samples the policy (the paper's), smaller practises closer to the mean action that evaluation uses."""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.online_fraction <= 1.0:
             raise ArgsError(f"online.online_fraction must be in [0, 1] (a share of each batch), got {self.online_fraction}")
         if self.beta is not None and not self.beta > 0:
             raise ArgsError(f"online.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
+        if not self.exploration_scale >= 0:
+            raise ArgsError(f"online.exploration_scale must be >= 0 (1: sample the policy; 0: its mean action), "
+                            f"got {self.exploration_scale}")
         if self.policy_lr is not None and not self.policy_lr > 0:
             raise ArgsError(f"online.policy_lr must be > 0 (Adam's learning rate; paper: 3e-4), got {self.policy_lr}")
 

@@ -75,6 +75,10 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     """Upper clamp of the log standard deviation (paper: 0)."""
     log_std_init: float = 0.0
     """Initial value of the (learned, state-independent) log standard deviation."""
+    exploration_scale: float = 1.0
+    """Train-mode actions are mu + exploration_scale x sigma x noise: 1 samples pi (the paper's online
+    exploration), smaller explores closer to the mean action, 0 acts with the mean. Training losses
+    always use pi itself."""
     action_low: float = -1.0
     """Actions given to the env are clipped to [action_low, action_high]."""
     action_high: float = 1.0
@@ -141,6 +145,9 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
         if not self.log_std_min <= self.log_std_init <= self.log_std_max:
             raise ValueError(f"need log_std_min <= log_std_init <= log_std_max, got "
                              f"{self.log_std_min}, {self.log_std_init}, {self.log_std_max}")
+        if not self.exploration_scale >= 0:
+            raise ValueError(f"exploration_scale must be >= 0 (1: sample pi; 0: the mean action), got "
+                             f"{self.exploration_scale}")
         if not 0.0 <= self.discount <= 1.0:
             raise ValueError(f"discount must be in [0, 1], got {self.discount}")
         if not 0.0 < self.tau <= 1.0:

@@ -323,7 +323,8 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         """(B, A) actions in [action_low, action_high] for the current frame and goal in `batch`.
 
         deterministic=None returns the mean in eval mode (`policy.eval()`) and a sample of pi in
-        train mode (online exploration: the stochastic policy is the only exploration noise).
+        train mode (online exploration: the stochastic policy is the only exploration noise), its
+        standard deviation scaled by `config.exploration_scale`.
         """
         c = self.config
         z = self._latent(batch, OBS_LATENT, c.image_key)
@@ -334,7 +335,10 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             mu, log_std = self.acting_policy()(self.state(z, z_g))
         if deterministic is None:
             deterministic = not self.training
-        a = mu if deterministic else sample_gaussian(mu, log_std)
+        if deterministic or c.exploration_scale == 0:
+            a = mu
+        else:
+            a = mu + torch.randn_like(mu) * log_std.exp() * c.exploration_scale
         return a.float().clamp(c.action_low, c.action_high)
 
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:

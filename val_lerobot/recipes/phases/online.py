@@ -109,6 +109,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     if c.policy_lr is not None:
         log.info("online: policy learning rate %g (the offline policy's: %g)", c.policy_lr, policy.config.policy_lr)
         policy.config.policy_lr = c.policy_lr
+    policy.config.exploration_scale = c.exploration_scale
     policy.train()  # stochastic actions: the only exploration noise
     updater = AWACUpdater(policy)
 
