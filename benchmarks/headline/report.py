@@ -142,6 +142,8 @@ def learner_text(a: dict) -> str:
         parts.append(f"online beta {a['online_beta']}")
     if float(a.get("online_fraction", 0)):
         parts.append(f"{float(a['online_fraction']):g} of each practice batch from the online episodes (paper: uniform)")
+    if float(a.get("exploration_scale", 1)) != 1:
+        parts.append(f"practice actions mu + {float(a['exploration_scale']):g} x sigma x noise (paper: samples of pi)")
     if a.get("relabel") not in (None, "None"):
         parts.append(f"relabelled goals keep/future/affordance {a['relabel'].replace(',', '/')} (paper 0.2/0.4/0.4)")
     if float(a.get("policy_avg_tau", 0)):

@@ -211,6 +211,9 @@ def main() -> int:
     ap.add_argument("--online-fraction", type=float, default=0.0,
                     help="share of each practice batch from the online episodes (online.online_fraction; 0: the "
                          "paper's uniform sampling over the whole buffer)")
+    ap.add_argument("--exploration-scale", type=float, default=1.0,
+                    help="practice actions are mu + this x sigma x noise (online.exploration_scale; 1: sample the "
+                         "policy, the paper's)")
     ap.add_argument("--relabel", default=None, metavar="KEEP,FUTURE,AFFORDANCE",
                     help="fractions of relabelled goals, offline and online (offline.keep/future/affordance; default "
                          "the paper's 0.2,0.4,0.4; 0.2,0.8,0 drops affordance goals, as behaviour cloning wants)")
@@ -287,6 +290,8 @@ def main() -> int:
                    f"offline.batch_size={args.batch_size}", *betas, *averaging, *relabel]
         if args.online_fraction:
             per_run.append(f"online.online_fraction={args.online_fraction}")
+        if args.exploration_scale != 1.0:
+            per_run.append(f"online.exploration_scale={args.exploration_scale}")
         if method == "scratch":
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
         else:
