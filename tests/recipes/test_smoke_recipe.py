@@ -69,8 +69,8 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert again.returncode == 0 and again.stderr.count("already done, skipping") == 6
 
     # The same run dir with another configuration is refused, naming what differs.
-    other = val_train("recipe=smoke", f"run_dir={run_dir}", "seed=2")
-    assert other.returncode == 2 and "different configuration" in other.stderr and "seed" in other.stderr
+    other = val_train(*["seed=2" if a == "seed=1" else a for a in args])
+    assert other.returncode == 2 and "different configuration (seed differ)" in other.stderr
 
 
 def test_unknown_recipe_and_key_fail_clearly(tmp_path):
