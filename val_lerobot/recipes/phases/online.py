@@ -180,9 +180,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                         writer.append(pack_episode(_episode_columns(ep, features, space, task.goal), features,
                                                    "online:affordance_goal", FPS))
                     episodes_done += 1
-                    reached = float(torch.linalg.vector_norm(z[-1] - task.goal)) <= epsilon
+                    distance = float(torch.linalg.vector_norm(z[-1] - task.goal)) / epsilon  # in eps units
                     rows.append({"episode": episodes_done, "env_steps": env_steps, "scene": task.scene,
-                                 "latent_goal_reached": reached})
+                                 "latent_goal_reached": distance <= 1.0, "goal_distance_eps": distance})
                 stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
                 owed -= int(owed)
                 for i, row in enumerate(rows):  # the round's update statistics go with its last episode
