@@ -3,8 +3,10 @@
     .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F]
 
 Per run directory: the practice settings that differ between runs (from its config.yaml), the
-learning-curve points (successes of the practised scenes' first goals, online/curve.jsonl), and the
-evaluate phase's successes of the offline and the online policy on the practised scenes.
+learning-curve points (successes of the practised scenes' first goals, online/curve.jsonl), how
+many practice episodes ended within eps of their affordance goal (online/metrics.jsonl), how far
+practice moved the policy's weights (||pi_online - pi_offline|| / ||pi_offline||), and the evaluate
+phase's successes of the offline and the online policy on the practised scenes.
 """
 
 from __future__ import annotations
@@ -14,6 +16,23 @@ import json
 from pathlib import Path
 
 import yaml
+from safetensors.torch import load_file
+
+
+def weight_change(before: Path, after: Path) -> float | None:
+    """||pi_after - pi_before|| / ||pi_before|| over the policy's weights (the "pi." tensors), or None."""
+    if not (before.is_file() and after.is_file()):
+        return None
+    a, b = load_file(before), load_file(after)
+    keys = [k for k in a if k.startswith("pi.")]
+    num = sum(float((b[k] - a[k]).pow(2).sum()) for k in keys)
+    return (num / sum(float(a[k].pow(2).sum()) for k in keys)) ** 0.5
+
+
+def practice_episodes(run: Path) -> list[dict]:
+    path = run / "online" / "metrics.jsonl"
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+    return [r for r in rows if "latent_goal_reached" in r]
 
 
 def summarize(run: Path, task: str) -> dict:
@@ -24,9 +43,17 @@ def summarize(run: Path, task: str) -> dict:
     curve = [json.loads(line) for line in (run / "online" / "curve.jsonl").read_text().splitlines() if line.strip()]
     results = json.loads((run / "evaluate" / "results.json").read_text())["policies"]
     log = (run / "run.log").read_text() if (run / "run.log").is_file() else ""
+    offline_cfg = json.loads((Path(off["path"]) / "config.json").read_text()) if off.get("path") else {}
+    episodes = practice_episodes(run)
+    change = weight_change(Path(off["path"]) / "model.safetensors", run / "online" / "model" / "model.safetensors") \
+        if off.get("path") else None
     return {"run": str(run), "seed": cfg["seed"], "scenes": on["scene_seeds"], "offline_path": off.get("path"),
             "beta_online": on.get("beta") or offline_beta, "relabel": [off["keep"], off["future"], off["affordance"]],
             "updates_per_env_step": on["updates_per_env_step"], "online_fraction": on.get("online_fraction", 0.0),
+            "policy_lr": on.get("policy_lr") or offline_cfg.get("policy_lr", 3e-4),
+            "exploration_scale": on.get("exploration_scale", 1.0),
+            "goals_reached": [sum(bool(e["latent_goal_reached"]) for e in episodes), len(episodes)],
+            "weight_change": change,
             "adam": "kept" if "optimizer goes on from the offline phase" in log else "fresh",
             "env_steps": json.loads((run / "online" / "DONE.json").read_text())["env_steps"],
             "curve": [{"env_steps": p["env_steps"], **p["summary"][task]} for p in curve],
@@ -39,7 +66,10 @@ def row(r: dict) -> str:
     before, after = r["offline"], r["online"]
     return (f"| `{Path(r['run']).name}` | {r['seed']} | {r['scenes']} | {r['beta_online']:g} "
             f"| {'/'.join(f'{x:g}' for x in r['relabel'])} | {r['updates_per_env_step']:g} | {r['adam']} "
-            f"| {r['online_fraction']:g} | {r['env_steps']} | {points} (of {r['curve'][0]['episodes']}) "
+            f"| {r['online_fraction']:g} | {r['policy_lr']:g} | {r['exploration_scale']:g} | {r['env_steps']} "
+            f"| {r['goals_reached'][0]}/{r['goals_reached'][1]} "
+            f"| {'-' if r['weight_change'] is None else format(r['weight_change'], '.3f')} "
+            f"| {points} (of {r['curve'][0]['episodes']}) "
             f"| {before['successes']}/{before['episodes']} -> **{after['successes']}/{after['episodes']}** |")
 
 
@@ -53,8 +83,9 @@ def main() -> int:
     if args.json:
         args.json.write_text(json.dumps({"task": args.task, "runs": rows}, indent=2) + "\n")
     print("| run | seed | scenes | beta online | keep/future/affordance | updates per env step | Adam | online share "
-          "| env steps | learning curve | offline -> online |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| policy lr | exploration | env steps | practice goals reached | weight change | learning curve "
+          "| offline -> online |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(row(r))
     return 0
