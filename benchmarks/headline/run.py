@@ -264,10 +264,13 @@ def main() -> int:
     common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0], *averaging,
               *relabel]
 
-    # 2. offline AWAC once per seed and method
+    # 2. offline AWAC once per seed and method. Resolved: a variant of the table may link another table's
+    # offline/ folder, and a run dir's config.yaml names the path it was made under.
+    offline_root = (out / "offline").resolve()
+
     def offline_job(method: str, seed: int) -> float:
         models = val_offline_models if method == "val" else ccrig_models
-        return run([*train, "recipe=offline_only", f"run_dir={out / 'offline' / f'{method}-seed{seed}'}", f"seed={seed}",
+        return run([*train, "recipe=offline_only", f"run_dir={offline_root / f'{method}-seed{seed}'}", f"seed={seed}",
                     *models, *common, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
 
     scenes = {t: scene_for(t) for t in tasks}
@@ -296,7 +299,7 @@ def main() -> int:
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
         else:
             models = val_models if method == "val" else ccrig_models
-            trained = out / "offline" / f"{method}-seed{seed}" / "offline" / "model"
+            trained = offline_root / f"{method}-seed{seed}" / "offline" / "model"
             cmd = [*train, "recipe=offline_then_online", *models, f"offline.path={trained}", *per_run]
         return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
 
