@@ -57,7 +57,7 @@ def summarize(run: Path, task: str) -> dict:
             "adam": "kept" if "optimizer goes on from the offline phase" in log else "fresh",
             "env_steps": json.loads((run / "online" / "DONE.json").read_text())["env_steps"],
             "curve": [{"env_steps": p["env_steps"], **p["summary"][task]} for p in curve],
-            "offline": results["offline"]["practised"]["summary"][task],
+            "offline": results["offline"]["practised"]["summary"][task] if "offline" in results else None,
             "online": results["online"]["practised"]["summary"][task]}
 
 
@@ -70,7 +70,12 @@ def row(r: dict) -> str:
             f"| {r['goals_reached'][0]}/{r['goals_reached'][1]} "
             f"| {'-' if r['weight_change'] is None else format(r['weight_change'], '.3f')} "
             f"| {points} (of {r['curve'][0]['episodes']}) "
-            f"| {before['successes']}/{before['episodes']} -> **{after['successes']}/{after['episodes']}** |")
+            f"| {_count(before)} -> **{_count(after)}** |")
+
+
+def _count(summary: dict | None) -> str:
+    """"12/50" from an evaluation summary; "-" where there is none (online from scratch: no offline policy)."""
+    return "-" if summary is None else f"{summary['successes']}/{summary['episodes']}"
 
 
 def main() -> int:
