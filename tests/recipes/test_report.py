@@ -20,3 +20,20 @@ def test_scenes_of_a_run_without_practice_are_not_called_practised():
 def test_scenes_of_a_run_with_practice_are_called_practised():
     text = "\n".join(_success_table(_results(), practised=True))
     assert "**practised scenes** [1000002]" in text and "no online phase" not in text
+
+
+def test_the_practice_plot_reads_goal_distances_and_older_runs_without_them(tmp_path):
+    """Episodes with goal_distance_eps are plotted as distances; a run recorded before it existed still plots."""
+    from PIL import Image
+
+    from val_lerobot.recipes.report import _plot_curve
+
+    curve = [{"env_steps": s, "summary": {"open_drawer": {"success_rate": r}, "mean": {"success_rate": r}}}
+             for s, r in ((0, 0.6), (130, 0.4))]
+    new = [{"env_steps": 65 * (i + 1), "latent_goal_reached": d <= 1.0, "goal_distance_eps": d}
+           for i, d in enumerate((2.5, 0.8, 1.7))]
+    old = [{k: v for k, v in e.items() if k != "goal_distance_eps"} for e in new]
+    for name, episodes in (("new", new), ("old", old)):
+        path = _plot_curve(curve, episodes, tmp_path / f"{name}.png")
+        assert path == tmp_path / f"{name}.png" and Image.open(path).size[0] > 500
+    assert not list(tmp_path.glob("*.tmp.png"))

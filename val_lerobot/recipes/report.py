@@ -76,14 +76,21 @@ def _plot_curve(curve: list[dict], episodes: list[dict], path: Path) -> Path | N
     ax.set(xlabel="online env steps", ylabel="success on expert goals (%)", ylim=(-5, 105),
            title="practised scenes: success vs practice")
     ax = axes[1]
-    if episodes:
-        x = [e["env_steps"] for e in episodes]
-        reached = np.array([float(e.get("latent_goal_reached", 0.0)) for e in episodes])
-        window = max(1, len(reached) // 10)
-        smooth = np.convolve(reached, np.ones(window) / window, mode="same")
-        ax.plot(x, 100 * smooth)
-    ax.set(xlabel="online env steps", ylabel="episodes ending within eps of their goal (%)", ylim=(-5, 105),
-           title="practice: affordance goals reached (latent)")
+    x = [e["env_steps"] for e in episodes]
+    if episodes and all("goal_distance_eps" in e for e in episodes):
+        ax.plot(x, [e["goal_distance_eps"] for e in episodes], "o", ms=3, alpha=0.6, label="episode")
+        ax.axhline(1.0, color="k", ls="--", lw=1, label="eps (reached below)")
+        reached = sum(bool(e["latent_goal_reached"]) for e in episodes)
+        ax.set(xlabel="online env steps", ylabel="final ||z - z_g|| / eps", ylim=(0, None),
+               title=f"practice: distance to the affordance goal ({reached}/{len(episodes)} reached)")
+        ax.legend(fontsize=8)
+    else:  # runs from before goal_distance_eps was recorded
+        if episodes:
+            reached = np.array([float(e.get("latent_goal_reached", 0.0)) for e in episodes])
+            window = max(1, len(reached) // 10)
+            ax.plot(x, 100 * np.convolve(reached, np.ones(window) / window, mode="same"))
+        ax.set(xlabel="online env steps", ylabel="episodes ending within eps of their goal (%)", ylim=(-5, 105),
+               title="practice: affordance goals reached (latent)")
     return _save(fig, path)
 
 
