@@ -1,0 +1,99 @@
+"""How far practice episodes get from the affordance goals they chase, and how typical those goals are.
+
+    .venv/bin/python benchmarks/headline/practice_goals.py runs/headline_expl/online/val-open_drawer-seed{0,1,2} \\
+        --prior runs/models/val/prior --vqvae runs/models/vqvae/represent/model
+
+Per run directory (a VQ-VAE run with an online phase): every practice episode of its experience
+dataset is re-encoded, and the goal's distance in eps units is taken from the first frame, the last
+frame and the closest frame along the episode (medians over the episodes). Each goal's nearest
+prior frame is measured too, against the same for prior frames (their nearest frame in another
+episode), which says whether the goals are outliers in the latent. eps is the run's own (its
+online/DONE.json).
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+from PIL import Image
+
+from val_lerobot import constants as K
+from val_lerobot.datasets.latent_cache import load_latent_cache
+from val_lerobot.recipes.phases.common import load_pretrained
+from val_lerobot.rl.agent import images_to_tensor
+from val_lerobot.rl.latent_space import VQLatents
+
+
+def _frames(root: Path) -> pd.DataFrame:
+    return pd.concat([pd.read_parquet(f) for f in sorted(glob.glob(str(root / "data" / "*" / "*.parquet")))])
+
+
+def _image(cell: dict) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(cell["bytes"])).convert("RGB"))
+
+
+def nearest(queries: torch.Tensor, z: torch.Tensor, episode: np.ndarray | None = None,
+            own: np.ndarray | None = None) -> torch.Tensor:
+    """Distance from each query to its nearest row of z, skipping rows of the query's own episode if given."""
+    d = torch.cdist(queries, z)
+    if own is not None:
+        d[torch.from_numpy(episode[None, :] == own[:, None])] = float("inf")
+    return d.min(1).values
+
+
+def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
+    df = _frames(run / "online" / "experience")
+    first, last, closest, goals = [], [], [], []
+    with torch.no_grad():
+        for _, ep in df.groupby("episode_index"):
+            ep = ep.sort_values("frame_index")
+            z = space.encode(images_to_tensor(np.stack([_image(c) for c in ep[K.OBS_IMAGE]])))
+            goal = torch.tensor(np.stack(ep[K.GOAL_LATENT].to_numpy())[0], dtype=torch.float32)
+            d = torch.linalg.vector_norm(z - goal, dim=1) / eps
+            first.append(float(d[0])), last.append(float(d[-1])), closest.append(float(d.min()))
+            goals.append(goal)
+    return {"episodes": len(first), "first": float(np.median(first)), "last": float(np.median(last)),
+            "closest": float(np.median(closest)), "closest_min": float(min(closest)), "goals": torch.stack(goals)}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--prior", type=Path, required=True, help="the prior dataset (its latent cache beside it)")
+    ap.add_argument("--vqvae", type=Path, required=True, help="the runs' VQ-VAE model folder")
+    ap.add_argument("--reference-frames", type=int, default=300, help="prior frames for the nearest-frame baseline")
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args()
+
+    space = VQLatents(load_pretrained(str(args.vqvae), "val_vqvae").eval())
+    z = load_latent_cache(args.prior, space.vqvae).z().float()
+    episode = _frames(args.prior)["episode_index"].to_numpy()
+    pick = torch.randint(len(z), (args.reference_frames,), generator=torch.Generator().manual_seed(0))
+    eps0 = json.loads((args.runs[0] / "online" / "DONE.json").read_text())["epsilon"]
+    baseline = nearest(z[pick], z, episode, episode[pick.numpy()]) / eps0
+    out = {"prior_nearest_other_episode": float(baseline.median()), "eps": eps0, "runs": {}}
+    print(f"prior frames: nearest frame of another episode, median {out['prior_nearest_other_episode']:.2f} eps")
+    print("| run | goal / eps from the first frame | from the last frame | closest along the episode (min) "
+          "| goal's nearest prior frame / eps |")
+    print("|---|---|---|---|---|")
+    for run in args.runs:
+        eps = json.loads((run / "online" / "DONE.json").read_text())["epsilon"]
+        r = practice_distances(run, space, eps)
+        r["goal_nearest_prior"] = float((nearest(r.pop("goals"), z) / eps).median())
+        out["runs"][str(run)] = r
+        print(f"| `{run.name}` | {r['first']:.2f} | {r['last']:.2f} | {r['closest']:.2f} ({r['closest_min']:.2f}) "
+              f"| {r['goal_nearest_prior']:.2f} |")
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
