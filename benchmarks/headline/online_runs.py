@@ -20,11 +20,14 @@ from safetensors.torch import load_file
 
 
 def weight_change(before: Path, after: Path) -> float | None:
-    """||pi_after - pi_before|| / ||pi_before|| over the policy's weights (the "pi." tensors), or None."""
+    """||pi_after - pi_before|| / ||pi_before|| over the trained policy's weights (the "pi." tensors, not a
+    weight average the policy may act with), or None."""
     if not (before.is_file() and after.is_file()):
         return None
     a, b = load_file(before), load_file(after)
-    keys = [k for k in a if k.startswith("pi.")]
+    keys = [k for k in a if k.startswith("pi.") and k in b]
+    if not keys:
+        return None
     num = sum(float((b[k] - a[k]).pow(2).sum()) for k in keys)
     return (num / sum(float(a[k].pow(2).sum()) for k in keys)) ** 0.5
 

@@ -39,11 +39,12 @@ def _image(cell: dict) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(cell["bytes"])).convert("RGB"))
 
 
-def nearest(queries: torch.Tensor, z: torch.Tensor, episode: np.ndarray | None = None,
-            own: np.ndarray | None = None) -> torch.Tensor:
-    """Distance from each query to its nearest row of z, skipping rows of the query's own episode if given."""
+def nearest(queries: torch.Tensor, z: torch.Tensor, skip: tuple[np.ndarray, np.ndarray] | None = None) -> torch.Tensor:
+    """Distance from each query to its nearest row of z; skip=(episode of each row of z, episode of each
+    query) leaves out the rows of the query's own episode."""
     d = torch.cdist(queries, z)
-    if own is not None:
+    if skip is not None:
+        episode, own = skip
         d[torch.from_numpy(episode[None, :] == own[:, None])] = float("inf")
     return d.min(1).values
 
@@ -55,9 +56,11 @@ def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
         for _, ep in df.groupby("episode_index"):
             ep = ep.sort_values("frame_index")
             z = space.encode(images_to_tensor(np.stack([_image(c) for c in ep[K.OBS_IMAGE]])))
-            goal = torch.tensor(np.stack(ep[K.GOAL_LATENT].to_numpy())[0], dtype=torch.float32)
+            goal = torch.tensor(np.asarray(ep[K.GOAL_LATENT].iloc[0]), dtype=torch.float32)
             d = torch.linalg.vector_norm(z - goal, dim=1) / eps
-            first.append(float(d[0])), last.append(float(d[-1])), closest.append(float(d.min()))
+            first.append(float(d[0]))
+            last.append(float(d[-1]))
+            closest.append(float(d.min()))
             goals.append(goal)
     return {"episodes": len(first), "first": float(np.median(first)), "last": float(np.median(last)),
             "closest": float(np.median(closest)), "closest_min": float(min(closest)), "goals": torch.stack(goals)}
@@ -73,13 +76,14 @@ def main() -> int:
     args = ap.parse_args()
 
     space = VQLatents(load_pretrained(str(args.vqvae), "val_vqvae").eval())
-    z = load_latent_cache(args.prior, space.vqvae).z().float()
-    episode = _frames(args.prior)["episode_index"].to_numpy()
+    cache = load_latent_cache(args.prior, space.vqvae)
+    z, episode = cache.z().float(), cache.episode_index.numpy()
     pick = torch.randint(len(z), (args.reference_frames,), generator=torch.Generator().manual_seed(0))
     eps0 = json.loads((args.runs[0] / "online" / "DONE.json").read_text())["epsilon"]
-    baseline = nearest(z[pick], z, episode, episode[pick.numpy()]) / eps0
+    baseline = nearest(z[pick], z, (episode, episode[pick.numpy()])) / eps0
     out = {"prior_nearest_other_episode": float(baseline.median()), "eps": eps0, "runs": {}}
-    print(f"prior frames: nearest frame of another episode, median {out['prior_nearest_other_episode']:.2f} eps")
+    print(f"prior frames: nearest frame of another episode, median {out['prior_nearest_other_episode']:.2f} eps "
+          f"(eps {eps0:.3f}, the first run's)")
     print("| run | goal / eps from the first frame | from the last frame | closest along the episode (min) "
           "| goal's nearest prior frame / eps |")
     print("|---|---|---|---|---|")

@@ -239,6 +239,8 @@ def main() -> int:
     methods = [m for m in METHODS if m in args.methods.split(",")]
     if not methods or set(args.methods.split(",")) - set(METHODS):
         raise SystemExit(f"--methods {args.methods!r}: expected a comma-separated subset of {', '.join(METHODS)}")
+    if args.exploration_scale < 0:
+        raise SystemExit(f"--exploration-scale {args.exploration_scale}: expected >= 0 (1: sample the policy; 0: its mean)")
     fractions = parse_relabel(args.relabel)
     relabel = [] if fractions is None else [f"offline.{k}={v}" for k, v in zip(("keep", "future", "affordance"), fractions)]
     train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]

@@ -442,7 +442,7 @@ def test_trunk_options_are_checked():
 
 
 def test_exploration_scale_scales_the_sampled_noise_and_zero_acts_with_the_mean():
-    """Train-mode actions are mu + scale x sigma x noise; eval mode and the losses ignore the scale."""
+    """Sampled actions are mu + scale x sigma x noise; eval mode (the mean) ignores the scale."""
     torch.manual_seed(0)
     policy = AWACPolicy(small_config(log_std_init=-1.0)).train()
     with torch.no_grad():

@@ -62,7 +62,6 @@ def test_other_weights_or_no_checkpoint_give_no_state(tmp_path):
     assert offline_optimizer_state(run, policy) is None
 
 
-
 def _step_sizes(policy: AWACPolicy, optimizer_state: dict) -> torch.Tensor:
     """Hand `optimizer_state` over to `policy`, take one update, and return how far each policy weight moved."""
     updater = AWACUpdater(policy)

@@ -22,18 +22,32 @@ def test_scenes_of_a_run_with_practice_are_called_practised():
     assert "**practised scenes** [1000002]" in text and "no online phase" not in text
 
 
-def test_the_practice_plot_reads_goal_distances_and_older_runs_without_them(tmp_path):
+def test_the_practice_plot_reads_goal_distances_and_older_runs_without_them(tmp_path, monkeypatch):
     """Episodes with goal_distance_eps are plotted as distances; a run recorded before it existed still plots."""
     from PIL import Image
 
-    from val_lerobot.recipes.report import _plot_curve
+    from val_lerobot.recipes import report
 
+    panels = {}
+    save = report._save
+
+    def keep_panel(fig, path):  # what the practice panel shows, read before the figure is closed
+        ax = fig.axes[1]
+        panels[path.stem] = (ax.get_title(), ax.get_ylabel(), [list(line.get_ydata()) for line in ax.get_lines()])
+        return save(fig, path)
+
+    monkeypatch.setattr(report, "_save", keep_panel)
     curve = [{"env_steps": s, "summary": {"open_drawer": {"success_rate": r}, "mean": {"success_rate": r}}}
              for s, r in ((0, 0.6), (130, 0.4))]
     new = [{"env_steps": 65 * (i + 1), "latent_goal_reached": d <= 1.0, "goal_distance_eps": d}
            for i, d in enumerate((2.5, 0.8, 1.7))]
     old = [{k: v for k, v in e.items() if k != "goal_distance_eps"} for e in new]
     for name, episodes in (("new", new), ("old", old)):
-        path = _plot_curve(curve, episodes, tmp_path / f"{name}.png")
+        path = report._plot_curve(curve, episodes, tmp_path / f"{name}.png")
         assert path == tmp_path / f"{name}.png" and Image.open(path).size[0] > 500
     assert not list(tmp_path.glob("*.tmp.png"))
+    title, ylabel, lines = panels["new"]
+    assert "(1/3 reached)" in title and "eps" in ylabel
+    assert [2.5, 0.8, 1.7] in lines and [1.0, 1.0] in lines  # the episodes and the threshold
+    title, ylabel, lines = panels["old"]
+    assert title == "practice: affordance goals reached (latent)" and "%" in ylabel and len(lines) == 1

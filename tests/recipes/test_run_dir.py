@@ -51,7 +51,7 @@ def test_a_setting_added_since_but_set_is_a_difference_and_is_named(tmp_path):
     _, saved = _started(tmp_path)
     del saved["online"]["policy_lr"]
     _rewrite(tmp_path, saved)
-    with pytest.raises(UserError, match=r"\(online\.policy_lr differ\)"):
+    with pytest.raises(UserError, match=r"\(online\.policy_lr \(new since this run\) differ\)"):
         Run(RecipeConfig(run_dir=tmp_path / "run", online=OnlineConfig(policy_lr=1e-5))).prepare()
 
 

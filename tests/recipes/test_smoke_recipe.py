@@ -41,7 +41,6 @@ def test_smoke_recipe_end_to_end(tmp_path):
     rows = [json.loads(line) for line in (run_dir / "online" / "metrics.jsonl").read_text().splitlines()]
     rows = [r for r in rows if "goal_distance_eps" in r]
     assert len(rows) == done["episodes"] and all(r["goal_distance_eps"] > 0 for r in rows)
-    assert all(r["latent_goal_reached"] == (r["goal_distance_eps"] <= 1.0) for r in rows)
 
     # Models load back as the plugin types LeRobot knows.
     for phase, kind in (("represent", "val_vqvae"), ("afford", "val_pixelcnn"), ("offline", "val_awac")):

@@ -58,19 +58,20 @@ class Run:
         resolved = to_dict(self.cfg)
         path = self.dir / "config.yaml"
         previous = yaml.safe_load(path.read_text()) if path.is_file() else None
+        added: set[str] = set()
         if previous is not None and previous != resolved:
             changed = _diff(previous, resolved)
             # Keys this version has and the run's config.yaml lacks, left at their defaults, are
             # settings added to val_lerobot since the run started: the run goes on unchanged.
             defaults = to_dict(RecipeConfig())
             added = {k for k in changed if _at(previous, k) is _ABSENT and _at(resolved, k) == _at(defaults, k)}
-            changed = sorted(changed - added)
+            changed = sorted(k + (" (new since this run)" if _at(previous, k) is _ABSENT else "")
+                             for k in changed - added)
             if changed:
                 raise UserError(
                     f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
                     f"{' ...' if len(changed) > 6 else ''} differ); give another run_dir= or delete it"
                 )
-            log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
         if previous != resolved:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(yaml.safe_dump(resolved, sort_keys=False))
@@ -78,6 +79,8 @@ class Run:
         handler = logging.FileHandler(self.dir / "run.log")
         handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
         logging.getLogger("val_lerobot").addHandler(handler)
+        if added:  # after the handler: the only record that this run's config.yaml was rewritten
+            log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
 
 
 _ABSENT = object()

@@ -76,7 +76,7 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     log_std_init: float = 0.0
     """Initial value of the (learned, state-independent) log standard deviation."""
     exploration_scale: float = 1.0
-    """Train-mode actions are mu + exploration_scale x sigma x noise: 1 samples pi (the paper's online
+    """Sampled (non-deterministic) actions are mu + exploration_scale x sigma x noise: 1 samples pi (the paper's online
     exploration), smaller explores closer to the mean action, 0 acts with the mean. Training losses
     always use pi itself."""
     action_low: float = -1.0

@@ -337,7 +337,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             deterministic = not self.training
         if deterministic or c.exploration_scale == 0:
             a = mu
-        else:
+        else:  # sample_gaussian's draw with sigma scaled (at scale 1 bit for bit sample_gaussian's)
             a = mu + torch.randn_like(mu) * log_std.exp() * c.exploration_scale
         return a.float().clamp(c.action_low, c.action_high)
 
