@@ -27,8 +27,8 @@ from PIL import Image
 from val_lerobot import constants as K
 from val_lerobot.datasets.latent_cache import load_latent_cache
 from val_lerobot.recipes.phases.common import load_pretrained
-from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.latent_space import VQLatents
+from val_lerobot.rl.practice import encode_episode
 
 
 def _frames(root: Path) -> pd.DataFrame:
@@ -55,7 +55,7 @@ def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
     with torch.no_grad():
         for _, ep in df.groupby("episode_index"):
             ep = ep.sort_values("frame_index")
-            z = space.encode(images_to_tensor(np.stack([_image(c) for c in ep[K.OBS_IMAGE]])))
+            z = encode_episode(space, np.stack([_image(c) for c in ep[K.OBS_IMAGE]]))
             goal = torch.tensor(np.asarray(ep[K.GOAL_LATENT].iloc[0]), dtype=torch.float32)
             d = torch.linalg.vector_norm(z - goal, dim=1) / eps
             first.append(float(d[0]))
