@@ -13,6 +13,7 @@ from val_lerobot.eval.affordance import (
     affordance_grid,
     collect_scene_outcomes,
     evaluate_affordances,
+    initial_frame_sampler,
     latent_scale,
     marginal_sampler,
     nll_bits_per_code,
@@ -37,6 +38,8 @@ def test_precision_and_coverage_count_hits_within_eps():
     samples = torch.tensor([[0.5, 0.0], [10.0, 4.0], [50.0, 50.0], [3.0, 0.0]])
     r = precision_coverage(samples, outcomes, eps=1.0)
     assert r["precision"] == pytest.approx(0.5) and r["coverage"] == 1.0 and r["tasks_hit"] == ["open", "press"]
+    # nearest outcome per sample: 0.5, 1, ~52, 3; torch's median of an even count is the lower middle
+    assert r["nearest"] == pytest.approx(1.0)
     r = precision_coverage(samples[:1], outcomes, eps=1.0)
     assert r["precision"] == 1.0 and r["coverage"] == 0.5 and r["tasks_hit"] == ["open"]
     assert math.isnan(precision_coverage(samples, {}, eps=1.0)["precision"])
@@ -49,6 +52,9 @@ def test_reference_samplers():
     z = marginal_sampler(vq, codes)(torch.zeros(2, 3, 48, 48), 4, 0)
     expected = codes[:1].expand(8, -1, -1)
     assert z.shape == (8, 720) and torch.equal(z, vq.indices_to_latent(expected))
+    x0 = blob_images(2, seed=1)
+    z = initial_frame_sampler(vq)(x0, 3, 0)
+    assert z.shape == (6, 720) and torch.equal(z[3:], vq.encode(x0[1:]).expand(3, -1))
     pool = {1: torch.zeros(3, 720), 2: torch.ones(3, 720), 3: 2 * torch.ones(3, 720)}
     z = other_scenes_sampler(pool, [1, 2])(torch.zeros(2, 3, 48, 48), 50, 0)
     assert z.shape == (100, 720)
@@ -75,6 +81,9 @@ def test_evaluate_affordances_perfect_and_useless_samplers():
     assert rep["models"]["perfect"]["precision"] == 1.0 and rep["models"]["perfect"]["coverage"] == 1.0
     assert rep["models"]["useless"]["precision"] == 0.0 and rep["models"]["useless"]["coverage"] == 0.0
     assert [r["scene_seed"] for r in rep["models"]["perfect"]["per_scene"]] == [1, 2]
+    assert rep["models"]["perfect"]["nearest"] == pytest.approx(0.0, abs=1e-3)
+    useless_nearest = rep["models"]["useless"]["nearest"]
+    assert useless_nearest > 1e4 and rep["models"]["useless"]["nearest_eps"] == pytest.approx(useless_nearest / 1e-3)
     scale = latent_scale(scenes, vq)
     within = float(torch.dist(targets[0][0], targets[0][1]))  # scene 1's two outcomes (scene 2's: one task, two frames)
     within2 = float(torch.dist(targets[1][0], targets[1][1]))
@@ -145,9 +154,11 @@ def test_one_command_writes_the_report_and_grids(tmp_path, capsys):
                f"out_dir={tmp_path / 'out'}", "heldout_scenes=2", "train_scenes=1", "k=4", "show=2"])
     assert rc == 0
     report = json.loads((tmp_path / "out" / "report.json").read_text())
-    assert set(report["affordance"]["models"]) == {"val_pixelcnn", "ccrig_ccvae", "ref_marginal_codes", "ref_other_scenes"}
+    assert set(report["affordance"]["models"]) == {"val_pixelcnn", "ccrig_ccvae", "ref_initial_frame",
+                                                   "ref_marginal_codes", "ref_other_scenes"}
     for m in report["affordance"]["models"].values():
         assert 0 <= m["precision"] <= 1 and 0 <= m["coverage"] <= 1 and len(m["per_scene"]) >= 1
+        assert m["nearest_eps"] == pytest.approx(m["nearest"] / report["affordance"]["eps"])
     assert report["vqvae"]["recon_mse_heldout_scenes_heldout_objects"] > 0
     assert report["latent_scale"]["median_distance_across_scenes"] > 0
     assert report["pixelcnn"]["test_nll_bits_per_code"] > 0

@@ -19,10 +19,11 @@ def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
     # with another temperature and half of each batch from the online episodes for practice, acting
-    # with an average of the policy's weights, a smaller policy learning rate and less exploration noise.
+    # with an average of the policy's weights, a smaller policy learning rate and less exploration noise;
+    # the PixelCNN conditioned per position.
     args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
             "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4",
-            "online.exploration_scale=0.5")
+            "online.exploration_scale=0.5", "afford.conditioning=spatial")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
@@ -46,6 +47,8 @@ def test_smoke_recipe_end_to_end(tmp_path):
     for phase, kind in (("represent", "val_vqvae"), ("afford", "val_pixelcnn"), ("offline", "val_awac")):
         cfg = json.loads((run_dir / phase / "model" / "config.json").read_text())
         assert cfg["type"] == kind
+        if kind == "val_pixelcnn":
+            assert cfg["conditioning"] == "spatial"
     assert (cfg["trunk"], cfg["beta"], cfg["policy_lr"]) == ("conv", 3.0, 3e-4)  # the offline policy's
     cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
     assert (cfg["trunk"], cfg["beta"], cfg["policy_lr"]) == ("conv", 10.0, 1e-4)  # practice's beta and lr

@@ -15,7 +15,8 @@ def _run(cfg: AffordanceEvalConfig) -> None:
     print(f"eps {report['affordance']['eps']:.3f}; median outcome distance within a scene "
           f"{scale['median_distance_within_scene']:.3f}, across scenes {scale['median_distance_across_scenes']:.3f}")
     for name, m in report["affordance"]["models"].items():
-        print(f"{name:22s} precision {m['precision']:.3f}  coverage {m['coverage']:.3f}")
+        print(f"{name:22s} precision {m['precision']:.3f}  coverage {m['coverage']:.3f}  "
+              f"median nearest outcome {m['nearest_eps']:.2f} eps")
     print(f"report: {cfg.out_dir}/report.json")
 
 

@@ -8,8 +8,10 @@ the reward threshold eps:
     coverage  = fraction of the scene's tasks with at least one sample within eps of one of
                 that task's outcomes.
 Samplers: VQ-VAE + PixelCNN (VAL), CC-VAE (its decoded goals, re-encoded by the VQ-VAE so all
-models are judged in one latent space), and two references: codes drawn independently per
-position from their marginal over training frames, and latents of frames of other scenes.
+models are judged in one latent space), and three references: the initial frame itself (the goal
+"change nothing"), codes drawn independently per position from their marginal over training
+frames, and latents of frames of other scenes. Beside precision and coverage at one eps: the
+median distance of the samples to their nearest outcome, in latent units and in eps.
 Also: VQ-VAE reconstruction MSE, PixelCNN test NLL in bits per code, and PNG grids.
 """
 
@@ -72,10 +74,20 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
     return scenes
 
 
+def nearest_outcome(samples: Tensor, outcomes: dict[str, Tensor]) -> Tensor:
+    """samples (K, D); outcomes task -> (n, D), at least one -> (K,) distance of each sample to its
+    nearest outcome of any task."""
+    return torch.cdist(samples.float(), torch.cat([z.float() for z in outcomes.values()])).min(dim=1).values
+
+
 def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float) -> dict:
-    """samples (K, D); outcomes task -> (n, D) -> {"precision", "coverage", "tasks_hit"}."""
+    """samples (K, D); outcomes task -> (n, D) -> {"precision", "coverage", "tasks_hit", "nearest"}.
+
+    `nearest` is the median over the samples of the distance to their nearest outcome (any task):
+    how far the samples miss by, which precision at one eps does not say.
+    """
     if not outcomes:
-        return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": []}
+        return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": [], "nearest": float("nan")}
     hit_by_task = {t: (torch.cdist(samples.float(), z.float()).min(dim=1).values <= eps) for t, z in outcomes.items()}
     any_hit = torch.stack(list(hit_by_task.values())).any(dim=0)  # (K,)
     tasks_hit = sorted(t for t, h in hit_by_task.items() if bool(h.any()))
@@ -83,6 +95,7 @@ def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float)
         "precision": float(any_hit.float().mean()),
         "coverage": len(tasks_hit) / len(outcomes),
         "tasks_hit": tasks_hit,
+        "nearest": float(nearest_outcome(samples, outcomes).median()),
     }
 
 
@@ -120,6 +133,15 @@ def marginal_sampler(vqvae, codes: Tensor) -> Sampler:
     return sample
 
 
+def initial_frame_sampler(vqvae) -> Sampler:
+    """The scene as it starts, k times: the goal "change nothing", the distance any useful goal must beat."""
+
+    def sample(x0: Tensor, k: int, seed: int) -> Tensor:
+        return vqvae.encode(x0).repeat_interleave(k, dim=0)
+
+    return sample
+
+
 def other_scenes_sampler(pool: dict[int, Tensor], scene_of_row: list[int]) -> Sampler:
     """Latents of random frames of *other* scenes; `pool` scene -> (n, D), `scene_of_row` the
     scene of each initial image the sampler will be called with (in order)."""
@@ -145,7 +167,8 @@ def evaluate_affordances(
     seed: int = 0,
     keep_samples: dict[str, Tensor] | None = None,
 ) -> dict:
-    """Precision and coverage per sampler, mean over scenes and per scene.
+    """Precision and coverage per sampler, mean over scenes and per scene, and the median distance
+    of the samples to their scene's nearest outcome (`nearest`, in latent units; `nearest_eps` in eps).
 
     `keep_samples`, if given, receives each sampler's goal latents (S*K, D) (for the grids).
     """
@@ -160,9 +183,13 @@ def evaluate_affordances(
         per_scene = [precision_coverage(z[i], outcome_z[i], eps) | {"scene_seed": s.scene_seed}
                      for i, s in enumerate(scenes)]
         valid = [r for r in per_scene if not math.isnan(r["precision"])]
+        nearest = [nearest_outcome(z[i], outcome_z[i]) for i in range(len(scenes)) if outcome_z[i]]
+        median = float(torch.cat(nearest).median()) if nearest else float("nan")
         report["models"][name] = {
             "precision": float(np.mean([r["precision"] for r in valid])) if valid else float("nan"),
             "coverage": float(np.mean([r["coverage"] for r in valid])) if valid else float("nan"),
+            "nearest": median,
+            "nearest_eps": median / eps,
             "per_scene": per_scene,
         }
     return report

@@ -124,6 +124,7 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
         samplers["val_pixelcnn"] = A.pixelcnn_sampler(pixelcnn, cfg.temperature)
     if ccvae is not None:
         samplers["ccrig_ccvae"] = A.ccvae_sampler(ccvae, vqvae)
+    samplers["ref_initial_frame"] = A.initial_frame_sampler(vqvae)
     samplers["ref_marginal_codes"] = A.marginal_sampler(vqvae, vqvae.encode_indices(A.to_tensor(train_frames)))
     if len(heldout) > 1:
         pool = {s.scene_seed: vqvae.encode(A.to_tensor(_frames([s]))) for s in heldout}
@@ -135,7 +136,7 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
     kept: dict[str, torch.Tensor] = {}
     report["affordance"] = A.evaluate_affordances(heldout, samplers, vqvae, cfg.k, eps, cfg.seed, keep_samples=kept)
 
-    decoded = {name: vqvae.decode(z) for name, z in kept.items()}
+    decoded = {name: vqvae.decode(z) for name, z in kept.items() if name != "ref_initial_frame"}  # row 1 shows it
     initial = np.stack([s.initial_image for s in heldout])
     report["figures"] = {
         "affordance_grid": str(A.affordance_grid(initial, A.decoded_blocks(decoded, len(heldout), cfg.show),
@@ -149,5 +150,6 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
     tmp.write_text(json.dumps(report, indent=2) + "\n")
     os.replace(tmp, out / "report.json")
     for name, m in report["affordance"]["models"].items():
-        log.info("%s: precision %.3f coverage %.3f (K=%d, eps=%.3f)", name, m["precision"], m["coverage"], cfg.k, eps)
+        log.info("%s: precision %.3f coverage %.3f, median nearest outcome %.2f eps (K=%d, eps=%.3f)",
+                 name, m["precision"], m["coverage"], m["nearest_eps"], cfg.k, eps)
     return report

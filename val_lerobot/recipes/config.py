@@ -97,6 +97,9 @@ class AffordConfig(TrainConfig):
     """PixelCNN channels (paper: 144; smaller only for smoke tests)."""
     num_layers: int = 15
     """PixelCNN gated layers (paper: 15; fewer only for smoke tests)."""
+    conditioning: Literal["global", "spatial"] = "global"
+    """How z_0 enters every PixelCNN layer: 'global' = a Linear(720, 2C) bias at every position (the
+    paper); 'spatial' = a 1x1 conv of z_0's code grid, a bias per position (docs/paper_deviations.md)."""
 
 
 @dataclass

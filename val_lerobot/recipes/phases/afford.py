@@ -41,7 +41,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     vqvae_dir = run.done("represent")["model"]  # type: ignore[index]
     policy = PixelCNNPolicy(
         PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
-                       channels=c.channels, num_layers=c.num_layers)
+                       channels=c.channels, num_layers=c.num_layers, conditioning=c.conditioning)
     )
     latents = prior_latents(run, art)
     last = fit(
