@@ -24,3 +24,18 @@ def test_no_affordance_goals_means_no_sampling(tmp_path):
     run = Run(cfg)
     assert prior_goal_pool(run, _Tripwire(), torch.Generator()) is None
     assert not (tmp_path / "run" / "offline" / "prior_goals.safetensors").exists()
+
+
+def test_a_loaded_pixelcnn_samples_at_the_recipes_temperature(tmp_path):
+    from val_lerobot.policies.pixelcnn.configuration_pixelcnn import PixelCNNConfig
+    from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
+    from val_lerobot.recipes.phases.common import affordance_model
+
+    pixelcnn = PixelCNNPolicy(PixelCNNConfig(device="cpu", channels=8, num_layers=2, head_channels=8, temperature=1.0))
+    codes_0 = torch.randint(0, 512, (2, 12, 12))
+    cold = pixelcnn.sample_goals(codes_0=codes_0, num_samples=2, temperature=0.25, seed=3)["codes"]
+    cfg = RecipeConfig(run_dir=tmp_path / "run", afford=AffordConfig(path="from-the-hub", temperature=0.25))
+    art = Artifacts()
+    art.affordance = pixelcnn  # as the afford phase leaves a model loaded from afford.path
+    assert affordance_model(Run(cfg), art) is pixelcnn and pixelcnn.config.temperature == 0.25
+    assert torch.equal(pixelcnn.sample_goals(codes_0=codes_0, num_samples=2, seed=3)["codes"], cold)

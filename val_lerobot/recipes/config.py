@@ -92,7 +92,8 @@ class AffordConfig(TrainConfig):
     batch_size: int = 32
     """Pairs (z_0, z_t) per step (paper: 32)."""
     temperature: float = 1.0
-    """Softmax temperature when sampling goals."""
+    """Softmax temperature when sampling goals, offline and online; it also applies to a model from
+    afford.path, whatever default that checkpoint was saved with."""
     channels: int = 144
     """PixelCNN channels (paper: 144; smaller only for smoke tests)."""
     num_layers: int = 15

@@ -82,14 +82,23 @@ def latent_space(run: Run, art: Artifacts):
         if run.cfg.represent.model == "ccvae":
             art.extra["space"] = CVAELatents(rep)
         else:
-            pixelcnn = None
-            if art.affordance is None:
-                done = run.done("afford")
-                if done is not None and done.get("model") is not None:
-                    art.affordance = load_pretrained(done["model"], "val_pixelcnn")
-            pixelcnn = art.affordance
-            art.extra["space"] = VQLatents(rep, pixelcnn)
+            art.extra["space"] = VQLatents(rep, affordance_model(run, art))
     return art.extra["space"]
+
+
+def affordance_model(run: Run, art: Artifacts):
+    """The PixelCNN of the afford phase (None without one), sampling at the recipe's afford.temperature."""
+    if art.affordance is None:
+        done = run.done("afford")
+        if done is None or done.get("model") is None:
+            return None
+        art.affordance = load_pretrained(done["model"], "val_pixelcnn")
+    pixelcnn, t = art.affordance, run.cfg.afford.temperature
+    if pixelcnn.config.temperature != t:  # a model from afford.path or a Hub repo, saved with another default
+        log.info("afford: goals sampled at afford.temperature=%g (the checkpoint's default: %g)",
+                 t, pixelcnn.config.temperature)
+        pixelcnn.config.temperature = t
+    return pixelcnn
 
 
 def prior_latents(run: Run, art: Artifacts):

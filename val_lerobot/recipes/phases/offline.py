@@ -16,6 +16,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, find_checkpoint, load_training_state, resume, training_generators
 from val_lerobot.recipes.phases.common import (
     Artifacts,
+    affordance_model,
     latent_space,
     load_pretrained,
     prior_frames,
@@ -70,15 +71,6 @@ def _cvae_z(space, frames, batch: int = 1024) -> torch.Tensor:
         x0 = images[first[i : i + batch]].permute(0, 3, 1, 2).float().div_(255.0)
         out.append(space.encode(x, x0).float())
     return torch.cat(out)
-
-
-def affordance_model(run: Run, art: Artifacts):
-    if art.affordance is None:
-        done = run.done("afford")
-        if done is None or done.get("model") is None:
-            return None
-        art.affordance = load_pretrained(done["model"], "val_pixelcnn")
-    return art.affordance
 
 
 def sample_goal_latents(pixelcnn, codes_0: torch.Tensor, num_samples: int, seed: int) -> torch.Tensor:
