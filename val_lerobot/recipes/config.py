@@ -164,6 +164,12 @@ class OnlineConfig:
     """Gradient updates per collected transition (paper: 1)."""
     goal_pool: int = 256
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
+    goal_source: Literal["affordance", "expert"] = "affordance"
+    """Where practice goals come from: the affordance model (VAL); or, sim only and for diagnosis, the
+    scripted experts' final frames of every task the scene affords (expert seeds disjoint from the
+    evaluation goals'): an oracle affordance model, what practice gains with perfect goals."""
+    expert_goals_per_task: int = 8
+    """goal_source=expert: expert runs per task and scene whose final frames make the pool."""
     prior_in_buffer: bool = True
     """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
     workers: int = 1
@@ -196,6 +202,8 @@ class OnlineConfig:
         if not self.exploration_scale >= 0:
             raise ArgsError(f"online.exploration_scale must be >= 0 (1: sample the policy; 0: its mean action), "
                             f"got {self.exploration_scale}")
+        if self.expert_goals_per_task < 1:
+            raise ArgsError(f"online.expert_goals_per_task must be >= 1, got {self.expert_goals_per_task}")
         if self.policy_lr is not None and not self.policy_lr > 0:
             raise ArgsError(f"online.policy_lr must be > 0 (Adam's learning rate; paper: 3e-4), got {self.policy_lr}")
 
@@ -296,7 +304,7 @@ class RecipeConfig:
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         self.robot.setdefault("type", "val_sawyer")
-        if self.afford.model == "none" and "online" not in self.skip:
+        if self.afford.model == "none" and "online" not in self.skip and self.online.goal_source != "expert":
             raise ArgsError("afford.model=none leaves online practice without goals to practise: use "
                             "afford.model=pixelcnn (or ccvae with represent.model=ccvae), or skip=online")
         if self.offline.trunk == "conv" and self.represent.model != "vqvae":

@@ -42,21 +42,46 @@ def online_scenes(run: Run) -> list[int]:
     return [run.cfg.real.scene_seed] if run.cfg.env == "real" else list(run.cfg.online.scene_seeds)
 
 
+EXPERT_GOAL_SEED = 1_000_000
+"""goal_source=expert: expert seeds start here (+ 1000 x the run's seed); evaluation's start at the seed."""
+
+
+def expert_goal_pool(run: Run, env, space, scene: int, initial: torch.Tensor) -> torch.Tensor:
+    """(goal_pool, D) latents of the scripted experts' final frames of every task `scene` affords, each
+    goal repeated in turn to fill the pool (the oracle of goal_source=expert)."""
+    from val_lerobot.eval.goals import make_goals
+
+    c = run.cfg.online
+    goals = make_goals(env, [scene], c.expert_goals_per_task, seed=EXPERT_GOAL_SEED + 1000 * run.cfg.seed,
+                       goal_frame=run.cfg.evaluate.goal_frame)
+    if not goals:
+        raise UserError(f"online.goal_source=expert: no scripted expert succeeded in scene {scene}")
+    log.info("online: scene %d: %d expert goals (%s) instead of affordance samples", scene, len(goals),
+             ", ".join(sorted({g.task for g in goals})))
+    z = space.encode(images_to_tensor(np.stack([g.image for g in goals])), initial)
+    return z[torch.arange(c.goal_pool) % len(z)]
+
+
 def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Tensor], dict[int, torch.Tensor]]:
-    """Per online scene: `goal_pool` goals sampled from p(z_t | z_0) for its first frame, and z_0.
+    """Per online scene: `goal_pool` goals sampled from p(z_t | z_0) for its first frame (or the
+    experts', with online.goal_source=expert), and z_0.
 
     One reset per scene (on a real robot each reset asks the operator to set the scene up)."""
     c = run.cfg.online
     space = latent_space(run, art)
-    if space.name == "vqvae" and space.pixelcnn is None:
+    expert = c.goal_source == "expert"
+    if expert and is_real(env):
+        raise UserError("online.goal_source=expert needs the simulator's scripted experts; a real robot has none")
+    if not expert and space.name == "vqvae" and space.pixelcnn is None:
         raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
     pools, first, initial = {}, {}, []
     for scene in online_scenes(run):
         obs, _ = env.reset(options={"scene_seed": int(scene)})
         initial.append(np.asarray(obs[K.ENV_OBS_IMAGE]))
         img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
-        pools[scene] = space.sample_goals(img, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000)
         first[scene] = space.encode(img, img)[0]
+        pools[scene] = (expert_goal_pool(run, env, space, scene, img) if expert
+                        else space.sample_goals(img, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000))
     _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], space)
     return pools, first
 
