@@ -158,6 +158,7 @@ def other_scenes_sampler(pool: dict[int, Tensor], scene_of_row: list[int]) -> Sa
 
 
 # ----------------------------------------------------------------------------- metrics
+@torch.no_grad()
 def evaluate_affordances(
     scenes: list[SceneOutcomes],
     samplers: dict[str, Sampler],
