@@ -61,3 +61,14 @@ def test_a_setting_that_no_longer_exists_is_named(tmp_path):
     _rewrite(tmp_path, saved)
     with pytest.raises(UserError, match=r"\(online\.retired_key differ\)"):
         Run(cfg).prepare()
+
+
+def test_a_rerun_may_change_the_thread_count_and_says_so(tmp_path, caplog):
+    cfg, _ = _started(tmp_path)
+    again = RecipeConfig(run_dir=tmp_path / "run", threads=1)
+    with caplog.at_level(logging.INFO, logger="val_lerobot"):
+        Run(again).prepare()
+    assert "threads was 0, now 1" in caplog.text
+    assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["threads"] == 1
+    with pytest.raises(UserError, match=r"\(seed differ\)"):  # what the run computes still may not change
+        Run(RecipeConfig(run_dir=tmp_path / "run", threads=2, seed=5)).prepare()

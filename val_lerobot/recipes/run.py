@@ -59,14 +59,17 @@ class Run:
         path = self.dir / "config.yaml"
         previous = yaml.safe_load(path.read_text()) if path.is_file() else None
         added: set[str] = set()
+        runtime: set[str] = set()
         if previous is not None and previous != resolved:
             changed = _diff(previous, resolved)
             # Keys this version has and the run's config.yaml lacks, left at their defaults, are
             # settings added to val_lerobot since the run started: the run goes on unchanged.
             defaults = to_dict(RecipeConfig())
             added = {k for k in changed if _at(previous, k) is _ABSENT and _at(resolved, k) == _at(defaults, k)}
+            # How to run, not what: a resumed run may take another thread count or metrics backend.
+            runtime = {k for k in changed if k.split(".")[0] in RUNTIME_KEYS and _at(previous, k) is not _ABSENT}
             changed = sorted(k + (" (new since this run)" if _at(previous, k) is _ABSENT else "")
-                             for k in changed - added)
+                             for k in changed - added - runtime)
             if changed:
                 raise UserError(
                     f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
@@ -81,7 +84,13 @@ class Run:
         logging.getLogger("val_lerobot").addHandler(handler)
         if added:  # after the handler: the only record that this run's config.yaml was rewritten
             log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
+        for k in sorted(runtime):
+            log.info("%s: %s was %s, now %s (it changes how the run runs, not what it computes)", path, k,
+                     _at(previous, k), _at(resolved, k))
 
+
+RUNTIME_KEYS = ("threads", "tracking")
+"""Top-level config keys a rerun of a run may change: the torch thread count and where metrics go."""
 
 _ABSENT = object()
 """A key one of two configs does not have (unlike a key whose value is None)."""
