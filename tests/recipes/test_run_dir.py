@@ -72,3 +72,20 @@ def test_a_rerun_may_change_the_thread_count_and_says_so(tmp_path, caplog):
     assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["threads"] == 1
     with pytest.raises(UserError, match=r"\(seed differ\)"):  # what the run computes still may not change
         Run(RecipeConfig(run_dir=tmp_path / "run", threads=2, seed=5)).prepare()
+
+
+def test_a_second_process_in_a_run_dir_in_use_is_refused(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    cfg, _ = _started(tmp_path)
+    holder = Run(cfg)
+    holder.prepare()  # this process holds the run dir now
+    code = ("from val_lerobot.recipes.config import RecipeConfig; from val_lerobot.recipes.run import Run\n"
+            f"Run(RecipeConfig(run_dir={str(tmp_path / 'run')!r})).prepare()")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode != 0 and f"is in use by another val-train (pid {os.getpid()})" in r.stderr
+    holder.unlock()  # released: the same command goes on
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]

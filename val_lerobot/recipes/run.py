@@ -5,6 +5,7 @@
   <run_dir>/<phase>/DONE.json    written last by a phase: its summary; a rerun skips the phase
   <run_dir>/<phase>/...          the phase's artifacts (model/, checkpoint/, metrics.jsonl, ...)
   <run_dir>/report/              metrics JSON, plots, grids, summary.md
+  <run_dir>/.lock                held by the val-train working in it (its pid inside)
 """
 
 from __future__ import annotations
@@ -52,9 +53,40 @@ class Run:
         tmp.write_text(json.dumps(summary, indent=2, default=str))
         os.replace(tmp, path)
 
+    def lock(self) -> None:
+        """Hold <run_dir>/.lock while this process lives, or stop: a second val-train in the same run
+        dir would interleave its checkpoints and episodes with the first's. The kernel releases the
+        lock when the process ends, however it ends (a SIGKILLed run can be rerun at once)."""
+        try:
+            import fcntl
+        except ImportError:  # not POSIX: no lock
+            return
+        f = open(self.dir / LOCK_FILE, "a+")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            holder = f.read().strip() or "unknown"
+            f.close()
+            raise UserError(f"{self.dir} is in use by another val-train (pid {holder}): wait for it to end or "
+                            "stop it, or give another run_dir=") from None
+        f.seek(0)
+        f.truncate()
+        f.write(f"{os.getpid()}\n")
+        f.flush()
+        self._lock_file = f  # kept open: closing it would release the lock
+
+    def unlock(self) -> None:
+        """Release the run dir (the end of a run; a process's end does it too)."""
+        f = getattr(self, "_lock_file", None)
+        if f is not None:
+            f.close()
+            self._lock_file = None
+
     def prepare(self) -> None:
-        """Create the run dir, refuse one made by a different recipe, write the resolved config."""
+        """Create the run dir, refuse one in use or made by a different recipe, write the resolved config."""
         self.dir.mkdir(parents=True, exist_ok=True)
+        self.lock()
         resolved = to_dict(self.cfg)
         path = self.dir / "config.yaml"
         previous = yaml.safe_load(path.read_text()) if path.is_file() else None
@@ -88,6 +120,9 @@ class Run:
             log.info("%s: %s was %s, now %s (it changes how the run runs, not what it computes)", path, k,
                      _at(previous, k), _at(resolved, k))
 
+
+LOCK_FILE = ".lock"
+"""Held (flock) by the process working in a run dir."""
 
 RUNTIME_KEYS = ("threads", "tracking")
 """Top-level config keys a rerun of a run may change: the torch thread count and where metrics go."""

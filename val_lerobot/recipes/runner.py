@@ -80,6 +80,7 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         return _run_phases(cfg, run)
     finally:
         tracking.close_tracker()
+        run.unlock()
 
 
 def _run_phases(cfg: RecipeConfig, run: Run) -> dict[str, dict[str, Any]]:
