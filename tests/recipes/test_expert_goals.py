@@ -31,12 +31,16 @@ def test_the_pool_is_the_experts_final_frames_of_every_task(tmp_path):
         pool = expert_goal_pool(Run(cfg), env, VQLatents(vq), SCENE, images_to_tensor(obs[K.ENV_OBS_IMAGE])[None])
         goals = make_goals(env, [SCENE], 1, seed=EXPERT_GOAL_SEED + 2000, goal_frame=cfg.evaluate.goal_frame)
         evaluation = make_goals(env, [SCENE], 1, seed=cfg.seed, goal_frame=cfg.evaluate.goal_frame)
+        cfg.online.expert_goal_tasks = ["open_drawer"]
+        drawer = expert_goal_pool(Run(cfg), env, VQLatents(vq), SCENE, images_to_tensor(obs[K.ENV_OBS_IMAGE])[None])
     finally:
         env.close()
     assert {g.task for g in goals} == set(info["tasks"]) and "open_drawer" in info["tasks"]
     z = vq.encode(images_to_tensor(np.stack([g.image for g in goals])))
     assert pool.shape == (9, z.shape[1])
     assert torch.equal(pool, z[torch.arange(9) % len(z)])  # every task's goal, in turn
+    # One task only: its goal, repeated.
+    assert torch.equal(drawer, z[[g.task for g in goals].index("open_drawer")].expand(9, -1))
     # Not the evaluation's goal images: other expert seeds.
     assert all(g.expert_seed >= EXPERT_GOAL_SEED for g in goals) and all(g.expert_seed < 1000 for g in evaluation)
 

@@ -170,6 +170,9 @@ class OnlineConfig:
     evaluation goals'): an oracle affordance model, what practice gains with perfect goals."""
     expert_goals_per_task: int = 8
     """goal_source=expert: expert runs per task and scene whose final frames make the pool."""
+    expert_goal_tasks: list[str] = field(default_factory=list)
+    """goal_source=expert: only these tasks' outcomes (e.g. the evaluated task: practice on its own
+    goals, an upper bound); default: every task the scene affords."""
     prior_in_buffer: bool = True
     """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
     workers: int = 1

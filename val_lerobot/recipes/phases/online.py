@@ -47,13 +47,13 @@ EXPERT_GOAL_SEED = 1_000_000
 
 
 def expert_goal_pool(run: Run, env, space, scene: int, initial: torch.Tensor) -> torch.Tensor:
-    """(goal_pool, D) latents of the scripted experts' final frames of every task `scene` affords, each
-    goal repeated in turn to fill the pool (the oracle of goal_source=expert)."""
+    """(goal_pool, D) latents of the scripted experts' final frames of every task `scene` affords (or of
+    online.expert_goal_tasks), each goal repeated in turn to fill the pool (the oracle of goal_source=expert)."""
     from val_lerobot.eval.goals import make_goals
 
     c = run.cfg.online
-    goals = make_goals(env, [scene], c.expert_goals_per_task, seed=EXPERT_GOAL_SEED + 1000 * run.cfg.seed,
-                       goal_frame=run.cfg.evaluate.goal_frame)
+    goals = make_goals(env, [scene], c.expert_goals_per_task, c.expert_goal_tasks or None,
+                       seed=EXPERT_GOAL_SEED + 1000 * run.cfg.seed, goal_frame=run.cfg.evaluate.goal_frame)
     if not goals:
         raise UserError(f"online.goal_source=expert: no scripted expert succeeded in scene {scene}")
     log.info("online: scene %d: %d expert goals (%s) instead of affordance samples", scene, len(goals),
