@@ -7,12 +7,12 @@ import torch
 
 import val_lerobot.sim  # noqa: F401  registers the env id
 from val_lerobot import constants as K
-from val_lerobot.errors import ArgsError
+from val_lerobot.errors import ArgsError, UserError
 from val_lerobot.eval.goals import make_goals
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
 from val_lerobot.recipes.config import AffordConfig, OnlineConfig, RecipeConfig
-from val_lerobot.recipes.phases.online import EXPERT_GOAL_SEED, expert_goal_pool
+from val_lerobot.recipes.phases.online import EXPERT_GOAL_SEED, check_practice_tasks, expert_goal_pool
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.latent_space import VQLatents
@@ -41,8 +41,10 @@ def test_the_pool_is_the_experts_final_frames_of_every_task(tmp_path):
     assert torch.equal(pool, z[torch.arange(9) % len(z)])  # every task's goal, in turn
     # One task only: its goal, repeated.
     assert torch.equal(drawer, z[[g.task for g in goals].index("open_drawer")].expand(9, -1))
-    # Not the evaluation's goal images: other expert seeds.
-    assert all(g.expert_seed >= EXPERT_GOAL_SEED for g in goals) and all(g.expert_seed < 1000 for g in evaluation)
+    # Other expert seeds than the evaluation's: where the expert is noisy (the drawer) the images differ.
+    # (The lift_object expert is deterministic: its goal image is the evaluation's whatever the seed.)
+    drawer_goal, drawer_eval = ([g.image for g in gs if g.task == "open_drawer"][0] for gs in (goals, evaluation))
+    assert not np.array_equal(drawer_goal, drawer_eval)
 
 
 def test_expert_goals_need_no_affordance_model_and_a_positive_count(tmp_path):
@@ -51,3 +53,15 @@ def test_expert_goals_need_no_affordance_model_and_a_positive_count(tmp_path):
         RecipeConfig(run_dir=tmp_path, afford=AffordConfig(model="none"))
     with pytest.raises(ArgsError, match="expert_goals_per_task"):
         OnlineConfig(expert_goals_per_task=0)
+
+
+def test_unknown_practice_tasks_and_real_robots_are_refused_before_anything_runs(tmp_path):
+    cfg = RecipeConfig(run_dir=tmp_path, online=OnlineConfig(goal_source="expert", scene_seeds=[SCENE],
+                                                             expert_goal_tasks=["open_drawer", "open_drawr"]))
+    with pytest.raises(UserError, match=r"open_drawr is possible in none of the online scenes \[1000002\]"):
+        check_practice_tasks(cfg)
+    cfg.online.expert_goal_tasks = ["open_drawer"]
+    check_practice_tasks(cfg)
+    cfg.env = "real"
+    with pytest.raises(UserError, match="a real robot has none"):
+        check_practice_tasks(cfg)

@@ -24,7 +24,9 @@ def _no_run_log_handlers():
 
 def _started(tmp_path, **online) -> tuple[RecipeConfig, dict]:
     cfg = RecipeConfig(run_dir=tmp_path / "run", online=OnlineConfig(**online))
-    Run(cfg).prepare()
+    run = Run(cfg)
+    run.prepare()
+    run.unlock()
     return cfg, yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
 
 

@@ -166,8 +166,8 @@ class OnlineConfig:
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
     goal_source: Literal["affordance", "expert"] = "affordance"
     """Where practice goals come from: the affordance model (VAL); or, sim only and for diagnosis, the
-    scripted experts' final frames of every task the scene affords (expert seeds disjoint from the
-    evaluation goals'): an oracle affordance model, what practice gains with perfect goals."""
+    scripted experts' final frames of every task the scene affords (other expert seeds than the
+    evaluation goals', so the same or near images): an oracle, what practice gains with perfect goals."""
     expert_goals_per_task: int = 8
     """goal_source=expert: expert runs per task and scene whose final frames make the pool."""
     expert_goal_tasks: list[str] = field(default_factory=list)

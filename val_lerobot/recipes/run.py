@@ -64,7 +64,11 @@ class Run:
         f = open(self.dir / LOCK_FILE, "a+")
         try:
             fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
+        except OSError as e:
+            if not isinstance(e, BlockingIOError):  # e.g. a filesystem without flock
+                log.warning("%s: could not lock the run dir (%s); nothing stops a second val-train in it", self.dir, e)
+                f.close()
+                return
             f.seek(0)
             holder = f.read().strip() or "unknown"
             f.close()
@@ -99,7 +103,7 @@ class Run:
             defaults = to_dict(RecipeConfig())
             added = {k for k in changed if _at(previous, k) is _ABSENT and _at(resolved, k) == _at(defaults, k)}
             # How to run, not what: a resumed run may take another thread count or metrics backend.
-            runtime = {k for k in changed if k.split(".")[0] in RUNTIME_KEYS and _at(previous, k) is not _ABSENT}
+            runtime = {k for k in changed if k.split(".")[0] in RUNTIME_KEYS}
             changed = sorted(k + (" (new since this run)" if _at(previous, k) is _ABSENT else "")
                              for k in changed - added - runtime)
             if changed:
@@ -117,8 +121,9 @@ class Run:
         if added:  # after the handler: the only record that this run's config.yaml was rewritten
             log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
         for k in sorted(runtime):
-            log.info("%s: %s was %s, now %s (it changes how the run runs, not what it computes)", path, k,
-                     _at(previous, k), _at(resolved, k))
+            was, now = (v if v is not _ABSENT else "(unset)" for v in (_at(previous, k), _at(resolved, k)))
+            log.info("%s: %s was %s, now %s (how the run runs; threads may change the last bits of floats)",
+                     path, k, was, now)
 
 
 LOCK_FILE = ".lock"

@@ -70,16 +70,22 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         from val_lerobot.recipes.phases.evaluate import check_evaluation_tasks
 
         check_evaluation_tasks(cfg)  # before anything is written or trained
+    if run.done("online") is None:
+        from val_lerobot.recipes.phases.online import check_practice_tasks
+
+        check_practice_tasks(cfg)
     run.prepare()
     from val_lerobot.cli.args import to_dict
     from val_lerobot.recipes import tracking
 
-    tracking.open_tracker(cfg.tracking.backend, run.dir, cfg.tracking.project, cfg.tracking.wandb_mode,
-                          name=f"{cfg.name}-seed{cfg.seed}", config=to_dict(cfg))
     try:
-        return _run_phases(cfg, run)
+        tracking.open_tracker(cfg.tracking.backend, run.dir, cfg.tracking.project, cfg.tracking.wandb_mode,
+                              name=f"{cfg.name}-seed{cfg.seed}", config=to_dict(cfg))
+        try:
+            return _run_phases(cfg, run)
+        finally:
+            tracking.close_tracker()
     finally:
-        tracking.close_tracker()
         run.unlock()
 
 

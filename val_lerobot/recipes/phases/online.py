@@ -46,13 +46,44 @@ EXPERT_GOAL_SEED = 1_000_000
 """goal_source=expert: expert seeds start here (+ 1000 x the run's seed); evaluation's start at the seed."""
 
 
+def check_practice_tasks(cfg) -> None:
+    """Before any phase runs: online.goal_source=expert needs the simulator, and each task named in
+    online.expert_goal_tasks must be possible in some online scene (a typo must not fail a long run
+    only when it reaches practice)."""
+    c = cfg.online
+    if "online" in cfg.skip or c.goal_source != "expert":
+        return
+    if cfg.env != "sim":
+        raise UserError("online.goal_source=expert needs the simulator's scripted experts; a real robot has none")
+    if not c.expert_goal_tasks:
+        return
+    from val_lerobot.eval.goals import scene_tasks
+    from val_lerobot.recipes.envs import make_sim_env
+
+    env = make_sim_env(cfg.data.image_size)
+    try:
+        possible = set().union(*(scene_tasks(env, s) for s in c.scene_seeds))
+    finally:
+        env.close()
+    missing = [t for t in c.expert_goal_tasks if t not in possible]
+    if missing:
+        raise UserError(f"online.expert_goal_tasks: {', '.join(missing)} is possible in none of the online scenes "
+                        f"{list(c.scene_seeds)} (they afford {', '.join(sorted(possible)) or 'nothing'}); "
+                        "choose other online.scene_seeds, or drop the task")
+
+
 def expert_goal_pool(run: Run, env, space, scene: int, initial: torch.Tensor) -> torch.Tensor:
     """(goal_pool, D) latents of the scripted experts' final frames of every task `scene` affords (or of
-    online.expert_goal_tasks), each goal repeated in turn to fill the pool (the oracle of goal_source=expert)."""
-    from val_lerobot.eval.goals import make_goals
+    those of online.expert_goal_tasks it affords), each goal repeated in turn to fill the pool (the oracle
+    of goal_source=expert)."""
+    from val_lerobot.eval.goals import make_goals, scene_tasks
 
     c = run.cfg.online
-    goals = make_goals(env, [scene], c.expert_goals_per_task, c.expert_goal_tasks or None,
+    tasks = [t for t in c.expert_goal_tasks if t in scene_tasks(env, scene)] if c.expert_goal_tasks else None
+    if tasks == []:
+        raise UserError(f"online.goal_source=expert: scene {scene} affords none of online.expert_goal_tasks "
+                        f"{c.expert_goal_tasks}")
+    goals = make_goals(env, [scene], c.expert_goals_per_task, tasks,
                        seed=EXPERT_GOAL_SEED + 1000 * run.cfg.seed, goal_frame=run.cfg.evaluate.goal_frame)
     if not goals:
         raise UserError(f"online.goal_source=expert: no scripted expert succeeded in scene {scene}")
@@ -70,8 +101,6 @@ def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Ten
     c = run.cfg.online
     space = latent_space(run, art)
     expert = c.goal_source == "expert"
-    if expert and is_real(env):
-        raise UserError("online.goal_source=expert needs the simulator's scripted experts; a real robot has none")
     if not expert and space.name == "vqvae" and space.pixelcnn is None:
         raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
     pools, first, initial = {}, {}, []
