@@ -9,7 +9,8 @@ reachable outcomes (val_lerobot/eval/affordance.py, as `val-eval-affordance` col
 for all models). Per model: the test NLL of those outcomes given the scene's first frame; per
 model and temperature: precision and coverage at eps, and the median distance of the goals to
 their scene's nearest outcome, in eps. The references are the first frame itself ("change
-nothing") and codes drawn from their marginal. A grid of decoded goals per model and temperature
+nothing") and codes drawn from their marginal over these outcomes (val-eval-affordance fits it on
+training-scene frames instead, so this one is a little kinder). A grid of decoded goals per model and temperature
 is written beside the JSON.
 """
 
@@ -55,6 +56,8 @@ def main() -> int:
     finally:
         env.close()
     scenes = [s for s in scenes if s.outcomes]
+    if not scenes:
+        raise SystemExit("no held-out scene had a successful expert run: nothing to measure against")
     c0 = torch.cat([vqvae.encode_indices(A.to_tensor(s.initial_image[None])).expand(
         sum(len(f) for f in s.outcomes.values()), -1, -1) for s in scenes])
     ct = torch.cat([vqvae.encode_indices(A.to_tensor(np.concatenate(list(s.outcomes.values())))) for s in scenes])
