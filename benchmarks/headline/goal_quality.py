@@ -80,7 +80,7 @@ def main() -> int:
     print("| model | test NLL (bits per code) |\n|---|---|")
     for name, v in nll.items():
         print(f"| {name} | {v:.2f} |")
-    print(f"\n| sampler | precision at eps | coverage | median nearest outcome / eps |\n|---|---|---|---|")
+    print("\n| sampler | precision at eps | coverage | median nearest outcome / eps |\n|---|---|---|---|")
     for r in rows:
         print(f"| {r['sampler']} | {r['precision']:.3f} | {r['coverage']:.3f} | {r['nearest_eps']:.2f} |")
 
