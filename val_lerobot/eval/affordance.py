@@ -74,10 +74,16 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
     return scenes
 
 
+def distances_by_task(samples: Tensor, outcomes: dict[str, Tensor]) -> dict[str, Tensor]:
+    """samples (K, D); outcomes task -> (n, D) -> task -> (K,) distance of each sample to that task's
+    nearest outcome."""
+    return {t: torch.cdist(samples.float(), z.float()).min(dim=1).values for t, z in outcomes.items()}
+
+
 def nearest_outcome(samples: Tensor, outcomes: dict[str, Tensor]) -> Tensor:
     """samples (K, D); outcomes task -> (n, D), at least one -> (K,) distance of each sample to its
     nearest outcome of any task."""
-    return torch.cdist(samples.float(), torch.cat([z.float() for z in outcomes.values()])).min(dim=1).values
+    return torch.stack(list(distances_by_task(samples, outcomes).values())).min(dim=0).values
 
 
 def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float) -> dict:
@@ -88,14 +94,14 @@ def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float)
     """
     if not outcomes:
         return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": [], "nearest": float("nan")}
-    hit_by_task = {t: (torch.cdist(samples.float(), z.float()).min(dim=1).values <= eps) for t, z in outcomes.items()}
-    any_hit = torch.stack(list(hit_by_task.values())).any(dim=0)  # (K,)
-    tasks_hit = sorted(t for t, h in hit_by_task.items() if bool(h.any()))
+    by_task = distances_by_task(samples, outcomes)
+    nearest = torch.stack(list(by_task.values())).min(dim=0).values  # (K,)
+    tasks_hit = sorted(t for t, d in by_task.items() if bool((d <= eps).any()))
     return {
-        "precision": float(any_hit.float().mean()),
+        "precision": float((nearest <= eps).float().mean()),
         "coverage": len(tasks_hit) / len(outcomes),
         "tasks_hit": tasks_hit,
-        "nearest": float(nearest_outcome(samples, outcomes).median()),
+        "nearest": float(nearest.median()),
     }
 
 

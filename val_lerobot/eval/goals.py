@@ -52,6 +52,11 @@ def scene_tasks(env, scene_seed: int) -> list[str]:
     return list(info["tasks"])
 
 
+def afforded_tasks(env, scene_seeds) -> set[str]:
+    """The tasks possible in at least one of `scene_seeds` (one reset each)."""
+    return set().union(*(scene_tasks(env, s) for s in scene_seeds))
+
+
 def make_goals(
     env,
     scene_seeds: list[int],

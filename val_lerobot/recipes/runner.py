@@ -81,11 +81,9 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
     try:
         tracking.open_tracker(cfg.tracking.backend, run.dir, cfg.tracking.project, cfg.tracking.wandb_mode,
                               name=f"{cfg.name}-seed{cfg.seed}", config=to_dict(cfg))
-        try:
-            return _run_phases(cfg, run)
-        finally:
-            tracking.close_tracker()
+        return _run_phases(cfg, run)
     finally:
+        tracking.close_tracker()  # a no-op if it never opened
         run.unlock()
 
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import captured_goal_set, load_goals, make_goals, save_goals, scene_tasks
+from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, load_goals, make_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, load_pretrained
 from val_lerobot.recipes.config import RecipeConfig
@@ -49,7 +49,7 @@ def check_evaluation_tasks(cfg: RecipeConfig) -> None:
     groups = {g: scenes for g, scenes in evaluation_scenes(cfg).items() if scenes}
     env = make_sim_env(cfg.data.image_size)
     try:
-        possible = {g: set().union(*(scene_tasks(env, s) for s in scenes)) for g, scenes in groups.items()}
+        possible = {g: afforded_tasks(env, scenes) for g, scenes in groups.items()}
     finally:
         env.close()
     for group, tasks in possible.items():

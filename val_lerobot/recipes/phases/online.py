@@ -57,12 +57,12 @@ def check_practice_tasks(cfg) -> None:
         raise UserError("online.goal_source=expert needs the simulator's scripted experts; a real robot has none")
     if not c.expert_goal_tasks:
         return
-    from val_lerobot.eval.goals import scene_tasks
+    from val_lerobot.eval.goals import afforded_tasks
     from val_lerobot.recipes.envs import make_sim_env
 
     env = make_sim_env(cfg.data.image_size)
     try:
-        possible = set().union(*(scene_tasks(env, s) for s in c.scene_seeds))
+        possible = afforded_tasks(env, c.scene_seeds)
     finally:
         env.close()
     missing = [t for t in c.expert_goal_tasks if t not in possible]
