@@ -55,3 +55,24 @@ def test_bad_actions_are_refused_or_clipped():
         rollout(env, Scripted([np.array([0, np.nan, 0, 0])]), 4, 0)
     ep = rollout(env, Scripted([np.array([2.0, -3.0, 0.5, 1.0])]), 2, 0)
     assert ep.actions.dtype == np.float32 and ep.actions[0].tolist() == [1.0, -1.0, 0.5, 1.0]
+
+
+class StopsAfter(Scripted):
+    """Returns None (ends its episode) once it has acted `n` times."""
+
+    def __init__(self, n):
+        super().__init__([np.zeros(4, np.float32)])
+        self.n = n
+
+    def act(self, obs, info):
+        return None if self.t >= self.n else super().act(obs, info)
+
+
+def test_a_policy_may_end_its_episode_after_its_first_action():
+    env = gym.make(FAKE_ENV_ID, image_size=16, max_episode_steps=100)
+    ep = rollout(env, StopsAfter(3), max_steps=10, scene_seed=0)
+    assert ep.stopped and ep.num_steps == 3 and len(ep.images) == 4 and not ep.truncated
+    ep = rollout(env, StopsAfter(10), max_steps=10, scene_seed=0)
+    assert not ep.stopped and ep.num_steps == 10
+    with pytest.raises(UserError, match="before its first action"):
+        rollout(env, StopsAfter(0), max_steps=10, scene_seed=0)

@@ -6,6 +6,9 @@ a real robot wrapped as an env alike. Every policy (scripted or learned) follows
     policy.reset(obs, info)            # once, after env.reset
     action = policy.act(obs, info)     # float32 (4,) in [-1, 1], once per control step
 
+After its first action a policy may end the episode itself by returning None from `act` (a
+goal-reaching agent that sees it has arrived); the observation it was shown is then the last.
+
 An `Episode` keeps the T+1 observations o_0..o_T (the final observation matters: it is the
 goal image of an expert trajectory and the state success is judged on) and the T actions,
 rewards and infos between them.
@@ -30,7 +33,7 @@ class Policy(Protocol):
 
     def reset(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> None: ...
 
-    def act(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray: ...
+    def act(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray | None: ...
 
 
 OnStep = Callable[[int, dict, np.ndarray, float, dict], "bool | None"]
@@ -55,6 +58,8 @@ class Episode:
     """Seed of the scene the episode ran in."""
     infos: list[dict[str, Any]] = field(default_factory=list)
     """info of reset followed by the info of each step: T+1 dicts."""
+    stopped: bool = False
+    """The policy ended the episode itself (returned None) before max_steps."""
 
     @property
     def num_steps(self) -> int:
@@ -107,8 +112,8 @@ def rollout(
 ) -> Episode:
     """Reset `env` into scene `scene_seed`, run `policy` for at most `max_steps` control steps.
 
-    The episode ends at `max_steps`, when the env terminates or truncates, or when `on_step`
-    returns True.
+    The episode ends at `max_steps`, when the env terminates or truncates, when `on_step`
+    returns True, or when the policy returns None instead of an action (not before its first).
     """
     if max_steps < 1:
         raise UserError(f"max_steps must be >= 1, got {max_steps}")
@@ -118,9 +123,15 @@ def rollout(
     actions: list[np.ndarray] = []
     rewards: list[float] = []
     infos = [info]
-    terminated = truncated = False
+    terminated = truncated = stopped = False
     for t in range(max_steps):
-        action = check_action(policy.act(obs, info), t)
+        proposed = policy.act(obs, info)
+        if proposed is None:
+            if t == 0:
+                raise UserError("the policy ended its episode before its first action (act returned None at step 0)")
+            stopped = True
+            break
+        action = check_action(proposed, t)
         obs, reward, terminated, truncated, info = env.step(action)
         observations.append(_copy_obs(obs))
         actions.append(action)
@@ -138,4 +149,5 @@ def rollout(
         truncated=bool(truncated),
         scene_seed=int(scene_seed),
         infos=infos,
+        stopped=stopped,
     )

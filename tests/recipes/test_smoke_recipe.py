@@ -104,6 +104,10 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "online.beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "online.policy_lr=0")
     assert r.returncode == 2 and "online.policy_lr must be > 0" in r.stderr
+    r = val_train("recipe=smoke", "evaluate.stop_at_goal=-1")
+    assert r.returncode == 2 and "evaluate.stop_at_goal must be >= 0" in r.stderr
+    r = val_train("recipe=smoke", "online.stop_at_goal=-1")
+    assert r.returncode == 2 and "online.stop_at_goal must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "online.exploration_scale=-1")
     assert r.returncode == 2 and "online.exploration_scale must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "online.online_fraction=2")
@@ -126,8 +130,9 @@ def val_eval(*args):
 
 def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     run_dir = tmp_path / "ccrig"
+    # The agent stops at its goal in practice and in evaluation; at 1e4 x eps every goal is "reached" at once.
     r = val_train("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae",
-                  "offline.epsilon_scale=1.0", "offline.n_step=3")
+                  "offline.epsilon_scale=1.0", "offline.n_step=3", "online.stop_at_goal=1e4", "evaluate.stop_at_goal=1e4")
     assert r.returncode == 0, r.stderr[-3000:]
     # eps calibrated to the CVAE latent once, and the same eps used online
     offline_done = json.loads((run_dir / "offline" / "DONE.json").read_text())
@@ -145,6 +150,15 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
     results = json.loads((run_dir / "evaluate" / "results.json").read_text())
     assert set(results["policies"]) == {"offline", "online"}
+    # Stopping: each practice and evaluation episode ended after its first action, by the agent's own choice.
+    assert results["stop_within"] == 1e4 * eps
+    episodes = [e for p in results["policies"].values() for g in p.values() for e in g["episodes"]]
+    assert episodes and all(e["steps"] == 1 and e["stopped"] for e in episodes)
+    practice = [json.loads(line) for line in (run_dir / "online" / "metrics.jsonl").read_text().splitlines()]
+    practice = [row for row in practice if "stopped" in row]
+    assert len(practice) == 12 and all(row["stopped"] for row in practice)  # 12 env steps of 1-step episodes
+    for phase in ("offline", "online"):  # the eps an agent stops within travels with the policy
+        assert json.loads((run_dir / phase / "model" / "config.json").read_text())["goal_epsilon"] == eps
 
     # val-eval evaluates a CCRIG checkpoint given its CVAE; without it, or with the wrong model, it says so.
     policy, cvae = run_dir / "online" / "model", run_dir / "represent" / "model"
@@ -154,7 +168,24 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     report = json.loads(out.read_text())
     assert report["ccvae"] == str(cvae) and report["summary"]["open_drawer"]["episodes"] == 2
-    assert [e["steps"] for e in report["episodes"]] == [4, 4]
+    assert [e["steps"] for e in report["episodes"]] == [4, 4]  # fixed-length episodes by default
+    r = val_eval(f"policy={policy}", f"ccvae={cvae}", *common, "stop_at_goal=1e4", f"out={out}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    report = json.loads(out.read_text())
+    assert report["stop_within"] == 1e4 * eps and report["summary"]["open_drawer"]["stopped"] == 2
+    assert [e["steps"] for e in report["episodes"]] == [1, 1]
+    # A checkpoint that does not record its eps needs goal_epsilon= to stop.
+    import shutil
+
+    old_policy = tmp_path / "old_policy"
+    shutil.copytree(policy, old_policy)
+    cfg = json.loads((old_policy / "config.json").read_text())
+    del cfg["goal_epsilon"]
+    (old_policy / "config.json").write_text(json.dumps(cfg))
+    r = val_eval(f"policy={old_policy}", f"ccvae={cvae}", *common, "stop_at_goal=1", f"out={out}")
+    assert r.returncode == 2 and "does not record one" in r.stderr and "goal_epsilon=" in r.stderr
+    r = val_eval(f"policy={old_policy}", f"ccvae={cvae}", *common, "stop_at_goal=1e4", "goal_epsilon=1", f"out={out}")
+    assert r.returncode == 0 and json.loads(out.read_text())["stop_within"] == 1e4
     r = val_eval(f"policy={policy}", *common)
     assert r.returncode == 2 and "names no VQ-VAE" in r.stderr and "ccvae=<val_ccvae checkpoint>" in r.stderr
     r = val_eval(f"policy={policy}", f"vqvae={cvae}", *common)

@@ -51,8 +51,17 @@ class PolicyEvalConfig:
     """env=real: the LeRobot robot, robot.type=<registered type> plus its options (robot.host=...)."""
     reset: Literal["prompt", "none"] = "prompt"
     """env=real: between episodes the arm goes home, then `prompt` waits for the operator's Enter."""
+    stop_at_goal: float = 0.0
+    """> 0: the agent ends an episode itself at the first frame within this x eps of the goal image's
+    latent (success is still judged on that frame's state); 0: every episode runs episode_steps (the paper's)."""
+    goal_epsilon: float | None = None
+    """eps for stop_at_goal; default: the one saved with the policy (its config's goal_epsilon)."""
 
     def __post_init__(self) -> None:
+        if not self.stop_at_goal >= 0:
+            raise UserError(f"stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
+        if self.goal_epsilon is not None and not self.goal_epsilon > 0:
+            raise UserError(f"goal_epsilon must be > 0 (a latent distance), got {self.goal_epsilon}")
         if not self.policy:
             raise UserError("give policy=<val_awac checkpoint folder or Hub repo id>")
         if self.ccvae and self.vqvae:
@@ -96,6 +105,18 @@ def policy_latents(cfg: PolicyEvalConfig, policy):
     return space, path
 
 
+def stop_distance(cfg: PolicyEvalConfig, policy) -> float | None:
+    """stop_at_goal in latent units: x goal_epsilon, or x the eps saved with the policy; None when off."""
+    if cfg.stop_at_goal <= 0:
+        return None
+    eps = cfg.goal_epsilon if cfg.goal_epsilon is not None else policy.config.goal_epsilon
+    if eps is None:
+        raise UserError(f"stop_at_goal={cfg.stop_at_goal} needs the reward eps the policy was trained with, and "
+                        f"{cfg.policy} does not record one (trained before goal_epsilon was saved): give "
+                        "goal_epsilon=<its run's eps, in offline/DONE.json>")
+    return cfg.stop_at_goal * eps
+
+
 def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.eval.success import results_table, run_goals, summarize
@@ -106,9 +127,10 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     policy = load_pretrained(cfg.policy, "val_awac")
     policy.eval()
     space, encoder_path = policy_latents(cfg, policy)
+    stop_within = stop_distance(cfg, policy)
 
     def make_agent(goal):
-        return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True)
+        return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within)
 
     if cfg.env == "real":
         from val_lerobot.eval.goals import captured_goal_set
@@ -132,6 +154,7 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
             env.close()
     report = {"policy": cfg.policy, space.name: str(encoder_path), "env": cfg.env,
               "judged_by": "operator" if cfg.env == "real" else "simulator predicates",
+              "stop_at_goal": cfg.stop_at_goal, "stop_within": stop_within,
               "scene_seeds": cfg.scene_seeds if cfg.env == "sim" else [],
               "summary": summarize(results), "episodes": results_table(results)}
     cfg.out.parent.mkdir(parents=True, exist_ok=True)

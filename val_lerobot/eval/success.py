@@ -19,6 +19,8 @@ class EpisodeResult:
     scene_seed: int
     success: bool
     steps: int
+    stopped: bool = False
+    """The agent ended the episode itself before episode_steps (it judged its goal reached)."""
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -53,7 +55,7 @@ def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], epis
     for i, g in enumerate(tqdm(goals, desc=desc, leave=False)):
         ep = rollout(env, make_agent(g), episode_steps, g.scene_seed)
         ok = bool(judge(g, ep, i))
-        results.append(EpisodeResult(g.task, g.scene_seed, ok, ep.num_steps))
+        results.append(EpisodeResult(g.task, g.scene_seed, ok, ep.num_steps, ep.stopped))
         if on_episode is not None:
             on_episode(g, ep, ok)
     return results
@@ -78,6 +80,8 @@ def summarize(results: list[EpisodeResult]) -> dict[str, dict]:
         k = sum(r.success for r in rs)
         lo, hi = wilson_interval(k, len(rs))
         out[task] = {"episodes": len(rs), "successes": k, "success_rate": k / len(rs), "ci95": [lo, hi]}
+        if any(r.stopped for r in rs):
+            out[task]["stopped"] = sum(r.stopped for r in rs)
     if out:
         out["mean"] = {"success_rate": float(np.mean([v["success_rate"] for v in out.values()]))}
     return out

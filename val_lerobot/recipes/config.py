@@ -196,8 +196,13 @@ class OnlineConfig:
     exploration_scale: float = 1.0
     """Practice actions are mu + this x sigma x noise, sigma the policy's learned standard deviation:
     1 samples the policy (the paper's), smaller practises closer to the mean action that evaluation uses."""
+    stop_at_goal: float = 0.0
+    """> 0: a practice episode ends at its first frame within this x eps of its goal's latent (the agent's
+    own judgement, as evaluate.stop_at_goal); 0: every episode runs episode_steps (the paper's)."""
 
     def __post_init__(self) -> None:
+        if not self.stop_at_goal >= 0:
+            raise ArgsError(f"online.stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
         if not 0.0 <= self.online_fraction <= 1.0:
             raise ArgsError(f"online.online_fraction must be in [0, 1] (a share of each batch), got {self.online_fraction}")
         if self.beta is not None and not self.beta > 0:
@@ -233,6 +238,15 @@ class EvaluateConfig:
     evaluation goals and the operator judges success (there is no simulator predicate)."""
     repeats: int = 1
     """env=real: episodes per captured goal image."""
+    stop_at_goal: float = 0.0
+    """> 0: the agent ends an episode itself at the first frame whose latent is within this x eps (the
+    reward's) of the goal image's, as a robot that sees it has arrived would; success is still the
+    simulator's predicate, on that frame's state. 0: every episode runs episode_steps (the paper's)."""
+
+    def __post_init__(self) -> None:
+        if not self.stop_at_goal >= 0:
+            raise ArgsError(f"evaluate.stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), "
+                            f"got {self.stop_at_goal}")
 
 
 @dataclass

@@ -21,25 +21,39 @@ class GoalReachingAgent:
     `space` is a latent space (rl/latent_space.py): frames are encoded given the episode's first
     frame, captured at reset. The goal is a latent, or a goal image encoded at reset (CCRIG's
     latent of an image depends on the episode's first frame).
+
+    With `stop_within` (a latent distance, e.g. the reward's eps), the agent ends its episode itself,
+    from its first action on, at the first frame whose latent lies within that distance of the goal:
+    it judges from the camera alone that it has arrived, and does not wander off again.
     """
 
     def __init__(self, policy, space, goal: Tensor | None = None, deterministic: bool = True,
-                 goal_image: np.ndarray | None = None):
+                 goal_image: np.ndarray | None = None, stop_within: float | None = None):
         if (goal is None) == (goal_image is None):
             raise ValueError("give exactly one of goal (a latent) or goal_image")
+        if stop_within is not None and not stop_within > 0:
+            raise ValueError(f"stop_within must be a positive latent distance, got {stop_within}")
         self.policy, self.space, self.deterministic = policy, space, deterministic
         self.goal = None if goal is None else goal.reshape(1, -1).float()
         self.goal_image = goal_image
+        self.stop_within = stop_within
         self.initial: Tensor | None = None
+        self.steps = 0
 
     @torch.no_grad()
     def reset(self, obs, info) -> None:
         self.initial = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
+        self.steps = 0
         if self.goal_image is not None:
             self.goal = self.space.encode(images_to_tensor(self.goal_image)[None], self.initial).reshape(1, -1).float()
 
     @torch.no_grad()
-    def act(self, obs, info) -> np.ndarray:
+    def act(self, obs, info) -> np.ndarray | None:
+        """The action for this frame, or None (with stop_within) when the frame is within reach of the goal."""
         z = self.space.encode(images_to_tensor(obs[K.ENV_OBS_IMAGE])[None], self.initial)
+        if self.stop_within is not None and self.steps > 0:
+            if float(torch.linalg.vector_norm(z.float() - self.goal)) <= self.stop_within:
+                return None
         a = self.policy.select_action({K.OBS_LATENT: z, K.GOAL_LATENT: self.goal}, deterministic=self.deterministic)
+        self.steps += 1
         return a[0].numpy().astype(np.float32)

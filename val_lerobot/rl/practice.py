@@ -28,13 +28,16 @@ class PracticeTask:
     goal: Tensor
     seed: int
     steps: int
+    stop_within: float | None = None
+    """End the episode at the first frame this close to the goal's latent (None: run all `steps`)."""
 
 
 def practise(env, policy, space, task: PracticeTask) -> tuple[Episode, Tensor]:
     """Roll `policy` out towards `task.goal`; returns the episode and the latents of its frames."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(task.seed)
-        ep = rollout(env, GoalReachingAgent(policy, space, task.goal, deterministic=False), task.steps, task.scene)
+        agent = GoalReachingAgent(policy, space, task.goal, deterministic=False, stop_within=task.stop_within)
+        ep = rollout(env, agent, task.steps, task.scene)
     return ep, encode_episode(space, ep.images)
 
 

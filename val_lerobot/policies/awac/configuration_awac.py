@@ -120,6 +120,10 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     trained weights (the paper's). Training losses always use the trained policy."""
     batch_size: int = 1024
     """Transitions per update (paper: 1024)."""
+    goal_epsilon: float | None = None
+    """The reward's eps the policy was trained with: the latent distance within which a goal counts as
+    reached (written by the recipe). A goal-reaching agent told to stop at its goal stops there. None:
+    not recorded (checkpoints from before 2026-12-18)."""
     bf16: bool = True
     """Run the hidden layers under bfloat16 autocast where bf16 is native (2-4x faster there; fp32 on a
     CPU without it, policies/common/precision.py). Output heads, the

@@ -16,6 +16,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, load_goals, make_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, load_pretrained
+from val_lerobot.recipes.phases.offline import reward_epsilon
 from val_lerobot.recipes.config import RecipeConfig
 from val_lerobot.recipes.envs import make_env, make_sim_env
 from val_lerobot.recipes.run import Run
@@ -99,14 +100,22 @@ def practised_goals(run: Run, env) -> list:
     return goals
 
 
-def goal_agent(policy, space, goal) -> GoalReachingAgent:
-    """The deterministic agent that evaluates `policy` on one goal image in latent `space`."""
-    return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True)
+def goal_agent(policy, space, goal, stop_within: float | None = None) -> GoalReachingAgent:
+    """The deterministic agent that evaluates `policy` on one goal image in latent `space` (ending its
+    episode within `stop_within` of the goal's latent, if given)."""
+    return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within)
 
 
-def success_on(env, policy, space, goals: list, episode_steps: int, desc: str) -> dict:
+def success_on(env, policy, space, goals: list, episode_steps: int, desc: str, stop_within: float | None = None) -> dict:
     """Deterministic success of `policy` on `goals`, per task (summarize's format)."""
-    return summarize(run_goals(env, lambda g: goal_agent(policy, space, g), goals, episode_steps, desc=desc))
+    return summarize(run_goals(env, lambda g: goal_agent(policy, space, g, stop_within), goals, episode_steps,
+                               desc=desc))
+
+
+def stop_distance(run: Run, art: Artifacts) -> float | None:
+    """evaluate.stop_at_goal in latent units (x the run's reward eps), or None for fixed-length episodes."""
+    factor = run.cfg.evaluate.stop_at_goal
+    return factor * reward_epsilon(run, art) if factor > 0 else None
 
 
 def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:
@@ -156,6 +165,10 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     if not checkpoints:
         raise UserError("nothing to evaluate: neither the offline nor the online phase produced a policy")
     real = run.cfg.env == "real"
+    stop_within = stop_distance(run, art)
+    if stop_within is not None:
+        log.info("evaluate: the agent stops at its goal (within %.3f = %g x eps of its latent)", stop_within,
+                 e.stop_at_goal)
     kept: list = []
     if real:
         groups, goals = robot_goals(run)  # checked before the robot is connected
@@ -167,13 +180,14 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
         else:
             groups, goals = sim_goals(run, env, out)
         results: dict[str, Any] = {"scenes": groups, "episodes_per_task": e.episodes_per_task, "policies": {},
+                                   "stop_at_goal": e.stop_at_goal, "stop_within": stop_within,
                                    "judged_by": "operator" if real else "simulator predicates"}
         for phase, model_dir in checkpoints.items():
             policy = load_pretrained(model_dir, "val_awac")
             policy.eval()
 
             def make_agent(goal, policy=policy):
-                return goal_agent(policy, space, goal)
+                return goal_agent(policy, space, goal, stop_within)
 
             per_group = {}
             for group, gs in goals.items():

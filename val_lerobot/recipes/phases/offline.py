@@ -161,6 +161,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
     epsilon = reward_epsilon(run, art)
     policy = make_awac(run, z.shape[1])
+    policy.config.goal_epsilon = float(epsilon)
     sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                 generator=generator, n_step=c.n_step, discount=policy.config.discount)
     updater = AWACUpdater(policy)

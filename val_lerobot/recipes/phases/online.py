@@ -176,6 +176,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
         relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
         epsilon = reward_epsilon(run, art)
+        stop_within = c.stop_at_goal * epsilon if c.stop_at_goal > 0 else None
         sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                     generator=generator, n_step=off.n_step, discount=policy.config.discount,
                                     recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
@@ -208,7 +209,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             torch.manual_seed(run.cfg.seed + 5)
 
         metrics_path = out / "metrics.jsonl"
-        curve = LearningCurve(run, env, policy, space, out / "curve.jsonl")
+        from val_lerobot.recipes.phases.evaluate import stop_distance
+
+        curve = LearningCurve(run, env, policy, space, out / "curve.jsonl", stop_distance(run, art))
         curve.maybe_point(env_steps, force=env_steps == 0)
         owed = 0.0
         practice = _practice(run, env, policy, space, c.workers)
@@ -220,7 +223,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                     scene = scenes[(episodes_done + j) % len(scenes)]
                     k = int(torch.randint(c.goal_pool, (1,), generator=generator))
                     tasks.append(PracticeTask(scene, pools[scene][k], episode_seed(run.cfg.seed, episodes_done + j),
-                                              c.episode_steps))
+                                              c.episode_steps, stop_within))
                 round_start, rows = env_steps, []
                 for task, (ep, z) in zip(tasks, practice.round(tasks)):
                     if env_steps >= c.env_steps:
@@ -236,7 +239,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                     episodes_done += 1
                     distance = float(torch.linalg.vector_norm(z[-1] - task.goal)) / epsilon  # in eps units
                     rows.append({"episode": episodes_done, "env_steps": env_steps, "scene": task.scene,
-                                 "latent_goal_reached": distance <= 1.0, "goal_distance_eps": distance})
+                                 "latent_goal_reached": distance <= 1.0, "goal_distance_eps": distance,
+                                 "stopped": ep.stopped})
                 stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
                 owed -= int(owed)
                 for i, row in enumerate(rows):  # the round's update statistics go with its last episode
@@ -252,6 +256,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     finally:
         env.close()
     policy.eval()
+    policy.config.goal_epsilon = float(epsilon)
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy
     return {"model": str(out / "model"), "episodes": episodes_done, "env_steps": env_steps,
@@ -261,10 +266,11 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
 class LearningCurve:
     """Success on the practised scenes' expert goals as practice goes on (sim only; online.eval_every)."""
 
-    def __init__(self, run: Run, env, policy, space, path: Path):
+    def __init__(self, run: Run, env, policy, space, path: Path, stop_within: float | None = None):
         c = run.cfg.online
         self.every, self.path, self.run, self.env, self.policy, self.space = c.eval_every, path, run, env, policy, space
         self.goals = None
+        self.stop_within = stop_within  # evaluate.stop_at_goal's: the curve measures what the evaluation does
         if self.every > 0 and is_real(env):
             log.warning("online.eval_every is ignored on a real robot (success there is judged by the operator)")
             self.every = 0
@@ -289,7 +295,7 @@ class LearningCurve:
         was_training = self.policy.training
         self.policy.eval()
         summary = success_on(self.env, self.policy, self.space, self.goals, self.run.cfg.evaluate.episode_steps,
-                             desc=f"learning curve @ {env_steps} steps")
+                             desc=f"learning curve @ {env_steps} steps", stop_within=self.stop_within)
         self.policy.train(was_training)
         record(self.path, {"env_steps": env_steps, "summary": summary}, phase="online_success", step=env_steps)
         log.info("online @ %d env steps: success %s", env_steps,
