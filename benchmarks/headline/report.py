@@ -161,6 +161,21 @@ def models_text(res: dict) -> str:
     return f"prior {m['prior']['episodes']:,} play trajectories ({m['prior']['frames']:,} frames); {steps}; "
 
 
+def stop_text(res: dict) -> str:
+    """How evaluation episodes end: after episode_steps (the paper's), or at the agent's own stop."""
+    a = res["args"]
+    stop = float(res.get("reevaluated", {}).get("stop_at_goal", a.get("stop_at_goal", 0)))
+    practice = float(a.get("practice_stop_at_goal", 0))
+    text = (f"; the agent ends an episode itself at its first frame within {stop:g} x eps of the goal image's latent, "
+            "and the predicate judges the state there" if stop else "")
+    if "reevaluated" in res:
+        text += (f" (the policies of `{res['reevaluated']['from']}` scored again by "
+                 "benchmarks/headline/reevaluate.py; no learning curves)")
+    if practice:
+        text += f"; practice episodes end within {practice:g} x eps of their goal"
+    return text
+
+
 def goal_text(a: dict) -> str:
     return {"home": "the hand returned home", "at_object": "the hand left at the object"}.get(
         a.get("goal_frame", "home"), a.get("goal_frame", ""))
@@ -190,7 +205,7 @@ def main() -> int:
         f"{a['online_steps']} env steps per run (paper up to 150k); batch {a['batch_size']}; {learner_text(a)}; "
         f"{eps_text(res)}; "
         f"evaluation {a['eval_episodes']} episodes per task on expert goal images ({goal_text(a)}) in the practised held-out scene, "
-        "success from the simulator's predicates. Success in %, mean ± std over seeds:", "",
+        f"success from the simulator's predicates{stop_text(res)}. Success in %, mean ± std over seeds:", "",
         *lines, "", *targets(agg), "", *distance_text(res),
         "![learning curves](figures/headline_curves.png)", "", END,
     ]

@@ -219,6 +219,11 @@ def main() -> int:
                          "the paper's 0.2,0.4,0.4; 0.2,0.8,0 drops affordance goals, as behaviour cloning wants)")
     ap.add_argument("--policy-avg-tau", type=float, default=0.0,
                     help="act with an average of the policy's weights (offline.policy_avg_tau; 0: off, the paper's)")
+    ap.add_argument("--stop-at-goal", type=float, default=0.0,
+                    help="evaluation (and learning curves): the agent ends an episode at its first frame within this "
+                         "x eps of the goal (evaluate.stop_at_goal; 0: fixed-length episodes, the paper's)")
+    ap.add_argument("--practice-stop-at-goal", type=float, default=0.0,
+                    help="practice episodes end within this x eps of their goal (online.stop_at_goal; 0: the paper's)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="run only these methods' offline and online runs (a part of the table; the JSON and the "
@@ -239,6 +244,8 @@ def main() -> int:
     methods = [m for m in METHODS if m in args.methods.split(",")]
     if not methods or set(args.methods.split(",")) - set(METHODS):
         raise SystemExit(f"--methods {args.methods!r}: expected a comma-separated subset of {', '.join(METHODS)}")
+    if args.stop_at_goal < 0 or args.practice_stop_at_goal < 0:
+        raise SystemExit("--stop-at-goal and --practice-stop-at-goal: expected >= 0 (x eps; 0: fixed-length episodes)")
     if args.exploration_scale < 0:
         raise SystemExit(f"--exploration-scale {args.exploration_scale}: expected >= 0 (1: sample the policy; 0: its mean)")
     fractions = parse_relabel(args.relabel)
@@ -297,6 +304,10 @@ def main() -> int:
             per_run.append(f"online.online_fraction={args.online_fraction}")
         if args.exploration_scale != 1.0:
             per_run.append(f"online.exploration_scale={args.exploration_scale}")
+        if args.stop_at_goal:
+            per_run.append(f"evaluate.stop_at_goal={args.stop_at_goal}")
+        if args.practice_stop_at_goal:
+            per_run.append(f"online.stop_at_goal={args.practice_stop_at_goal}")
         if method == "scratch":
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
         else:
