@@ -17,7 +17,8 @@ def _run(cfg: PolicyEvalConfig) -> int:
             print(f"{'mean':<16} {s['success_rate']:6.1%}")
         else:
             lo, hi = s["ci95"]
-            print(f"{task:<16} {s['success_rate']:6.1%}  ({s['successes']}/{s['episodes']}, 95% CI {lo:.0%}-{hi:.0%})")
+            stopped = f", {s['stopped']} stopped at the goal by the agent" if "stopped" in s else ""
+            print(f"{task:<16} {s['success_rate']:6.1%}  ({s['successes']}/{s['episodes']}, 95% CI {lo:.0%}-{hi:.0%}{stopped})")
     print(f"results: {cfg.out}")
     return 0
 
