@@ -15,6 +15,7 @@ from val_lerobot.cli.collect import main
 from val_lerobot.datasets.collect import CollectConfig, collect
 from val_lerobot.testing.datasets import assert_stats_close, dataset_content, fake_args
 from val_lerobot.testing.fake_env import STEP_DELAY_VAR
+from val_lerobot.testing.signals import interruptible
 
 N = 40
 
@@ -28,7 +29,8 @@ def _start(args, log):
     env = dict(os.environ, **{STEP_DELAY_VAR: "0.02"})  # ~0.25 s per episode: time to interrupt it
     # Output to a file, not a pipe: the forkserver keeps inherited pipes open a while after we stop.
     with open(log, "w") as f:
-        return subprocess.Popen([sys.executable, "-m", "val_lerobot.cli.collect", *args], stdout=f, stderr=f, env=env)
+        return subprocess.Popen([sys.executable, "-m", "val_lerobot.cli.collect", *args], stdout=f, stderr=f, env=env,
+                                preexec_fn=interruptible)
 
 
 def _wait_for_episodes(proc, root, n, log, timeout=120):

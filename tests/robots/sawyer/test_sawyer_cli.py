@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from val_lerobot.testing.signals import interruptible
+
 REPO = Path(__file__).resolve().parents[3]
 
 # A driver loop with no cleanup of its own: stopping the arm on Ctrl-C is the driver's job.
@@ -92,7 +94,8 @@ def test_ctrl_c_stops_the_arm(server, tmp_path, h):
     script = tmp_path / "loop.py"
     script.write_text(_LOOP)
     proc = subprocess.Popen(
-        [sys.executable, str(script), str(server.port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env()
+        [sys.executable, str(script), str(server.port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(),
+        preexec_fn=interruptible,
     )
     try:
         assert proc.stdout.readline().strip() == "connected", proc.stderr.read()
