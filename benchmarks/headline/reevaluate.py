@@ -61,7 +61,7 @@ def main() -> int:
     table = json.loads(args.table.read_text())
     out_dir = args.out_dir or args.headline_dir / f"reeval-stop{args.stop_at_goal:g}"
     out_dir.mkdir(parents=True, exist_ok=True)
-    jobs = []  # (row, phase, command, result path)
+    jobs = []  # (row, command, result path)
     for row in table["runs"]:
         run_dir = args.headline_dir / "online" / f"{row['method']}-{row['task']}-seed{row['seed']}"
         cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
@@ -70,10 +70,10 @@ def main() -> int:
             policies = {"offline": cfg["offline"]["path"], **policies}
         for phase, policy in policies.items():
             res = out_dir / f"{run_dir.name}-{phase}.json"
-            jobs.append((row, phase, eval_command(run_dir, policy, args.stop_at_goal, row["epsilon"], res), res))
+            jobs.append((row, eval_command(run_dir, policy, args.stop_at_goal, row["epsilon"], res), res))
 
     def one(job) -> None:
-        row, phase, cmd, res = job
+        row, cmd, res = job
         if not res.is_file():  # resumable: a finished evaluation is kept
             with open(res.with_suffix(".log"), "w") as log:
                 subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, check=True, cwd=ROOT,
@@ -92,9 +92,10 @@ def main() -> int:
     for row in table["runs"]:
         new_row = {**row, "curve": []}
         for phase in ("offline", "online"):
-            res = out_dir / f"{row['method']}-{row['task']}-seed{row['seed']}-{phase}.json"
+            name = f"{row['method']}-{row['task']}-seed{row['seed']}-{phase}"
+            res = out_dir / f"{name}.json"
             if res.is_file():
-                new["reevaluated"]["fixed_length"][f"{row['method']}-{row['task']}-seed{row['seed']}-{phase}"] = row.get(phase)
+                new["reevaluated"]["fixed_length"][name] = row.get(phase)
                 new_row[phase] = json.loads(res.read_text())["summary"][row["task"]]
         new["runs"].append(new_row)
     args.json.parent.mkdir(parents=True, exist_ok=True)
