@@ -2,10 +2,11 @@
 
     .venv/bin/python benchmarks/headline/goal_filter.py --vqvae runs/models/vqvae/represent/model \\
         --pixelcnn runs/models/vqvae/afford/model --policy runs/headline/offline/val-seed0/offline/model \\
-        --eps 2.044 [--scenes 16] [--k 64] [--keep 8] [--temperature 1] [--json F]
+        --eps 2.044 [--goal-frame home|at_object] [--scenes 16] [--k 64] [--keep 8] [--temperature 1] [--json F]
 
 Per held-out scene, `--k` goals from the PixelCNN given the first frame, and the scripted experts'
-outcomes of every task the scene affords (the reachable outcomes, as goal_quality.py). Each goal
+outcomes of every task the scene affords (the reachable outcomes, as goal_quality.py; `--goal-frame
+at_object` takes them with the hand where the task left it, as evaluation's goal images). Each goal
 is scored by criteria the learner has without the simulator:
 
 - `value`: the offline critic's V(z_0, z_g) = min_i Q_i(z_0, mu(z_0, z_g), z_g), its estimate of
@@ -45,6 +46,8 @@ def main() -> int:
     ap.add_argument("--eps", type=float, required=True, help="the reward's eps on this VQ-VAE")
     ap.add_argument("--scenes", type=int, default=16, help="consecutive held-out scenes from seed 1,000,000")
     ap.add_argument("--experts", type=int, default=3, help="expert runs per task and scene")
+    ap.add_argument("--goal-frame", choices=["home", "at_object"], default="home",
+                    help="the outcome frame of an expert run: its hand back home, or left at the object (evaluation's goals)")
     ap.add_argument("--k", type=int, default=64, help="goals sampled per scene")
     ap.add_argument("--keep", type=int, default=8, help="goals kept per scene by each filter")
     ap.add_argument("--temperature", type=float, default=1.0, help="PixelCNN sampling temperature")
@@ -67,7 +70,8 @@ def main() -> int:
     policy = AWACPolicy.from_pretrained(str(args.policy)).eval()
     env = gym.make(GYM_ENV_ID, image_size=vqvae.config.image_size, max_episode_steps=200)
     try:
-        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + args.scenes)), args.experts)
+        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + args.scenes)), args.experts,
+                                          goal_frame=args.goal_frame)
     finally:
         env.close()
     scenes = [s for s in scenes if s.outcomes]
@@ -103,7 +107,8 @@ def main() -> int:
             r["rho"].append(float("nan"))
 
     table = []
-    print(f"{len(scenes)} held-out scenes, {args.k} goals each (T = {args.temperature:g}), {args.keep} kept per filter")
+    print(f"{len(scenes)} held-out scenes, {args.k} goals each (T = {args.temperature:g}), {args.keep} kept per filter; "
+          f"outcomes: the experts' {args.goal_frame} frames")
     print("| goals | precision at eps | median nearest outcome / eps | Spearman(score, nearest) |\n|---|---|---|---|")
     for name, r in rows.items():
         d = torch.cat(r["nearest"])

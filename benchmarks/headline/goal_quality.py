@@ -2,12 +2,13 @@
 
     .venv/bin/python benchmarks/headline/goal_quality.py --vqvae runs/models/vqvae/represent/model \\
         --pixelcnn global800=runs/models/pixelcnn/afford/model spatial800=runs/models/pixelcnn_spatial/afford/model \\
-        --temperatures 1,0.5,0.25 --eps 2.044 [--scenes 16] [--experts 3] [--json F]
+        --temperatures 1,0.5,0.25 --eps 2.044 [--goal-frame home|at_object] [--scenes 16] [--experts 3] [--json F]
 
 The scripted experts' final frames of every task possible in `--scenes` held-out scenes are the
 reachable outcomes (val_lerobot/eval/affordance.py, as `val-eval-affordance` collects them, once
-for all models). Per model: the test NLL of those outcomes given the scene's first frame; per
-model and temperature: precision and coverage at eps, and the median distance of the goals to
+for all models; `--goal-frame at_object`: with the hand where the task left it, as evaluation's goal
+images). Per model: the test NLL of those outcomes given the scene's first frame; per model and
+temperature: precision and coverage at eps, and the median distance of the goals to
 their scene's nearest outcome, in eps. The references are the first frame itself ("change
 nothing") and codes drawn from their marginal over these outcomes (val-eval-affordance fits it on
 training-scene frames instead, so this one is a little kinder). A grid of decoded goals per model and temperature
@@ -33,6 +34,8 @@ def main() -> int:
     ap.add_argument("--eps", type=float, required=True, help="the reward's eps on this VQ-VAE (a run's online/DONE.json)")
     ap.add_argument("--scenes", type=int, default=16, help="consecutive held-out scenes from seed 1,000,000")
     ap.add_argument("--experts", type=int, default=3, help="expert runs per task and scene")
+    ap.add_argument("--goal-frame", choices=["home", "at_object"], default="home",
+                    help="the outcome frame of an expert run: its hand back home, or left at the object (evaluation's goals)")
     ap.add_argument("--k", type=int, default=32, help="goals per scene")
     ap.add_argument("--json", type=Path, default=Path("outputs/goal_quality.json"))
     args = ap.parse_args()
@@ -52,7 +55,8 @@ def main() -> int:
     vqvae = load_vqvae(str(args.vqvae)).eval()
     env = gym.make(GYM_ENV_ID, image_size=vqvae.config.image_size, max_episode_steps=200)
     try:
-        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + args.scenes)), args.experts)
+        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + args.scenes)), args.experts,
+                                          goal_frame=args.goal_frame)
     finally:
         env.close()
     scenes = [s for s in scenes if s.outcomes]

@@ -7,7 +7,7 @@ Per run directory (a VQ-VAE run with an online phase): every practice episode of
 dataset is re-encoded, and the goal's distance in eps units is taken from the first frame, the last
 frame and the closest frame along the episode (medians over the episodes), with how many episodes
 came within eps of their goal at some frame and, where the scene state has the handle drawer, how
-many opened it past the success line at some frame and at the last. Each goal's nearest
+many opened it past the success line at some frame, at the last, and at the frame closest to the goal. Each goal's nearest
 prior frame is measured too, against the same for prior frames (their nearest frame in another
 episode), which says whether the goals are outliers in the latent. eps is the run's own (its
 online/DONE.json).
@@ -63,7 +63,7 @@ def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
     root = run / "online" / "experience"
     df = _frames(root)
     opening = drawer_opening_column(root)
-    first, last, closest, goals, open_any, open_end = [], [], [], [], 0, 0
+    first, last, closest, goals, open_any, open_end, open_closest = [], [], [], [], 0, 0, 0
     with torch.no_grad():
         for _, ep in df.groupby("episode_index"):
             ep = ep.sort_values("frame_index")
@@ -78,11 +78,12 @@ def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
                 o = np.stack(ep[K.OBS_ENV_STATE].to_numpy())[:, opening]
                 open_any += bool(o.max() >= DRAWER_OPEN)
                 open_end += bool(o[-1] >= DRAWER_OPEN)
+                open_closest += bool(o[int(d.argmin())] >= DRAWER_OPEN)
     out = {"episodes": len(first), "first": float(np.median(first)), "last": float(np.median(last)),
            "closest": float(np.median(closest)), "closest_min": float(min(closest)),
            "came_within_eps": int(sum(c <= 1.0 for c in closest)), "goals": torch.stack(goals)}
     if opening is not None:  # the drawer past the success line at some frame / at the last frame
-        out.update(drawer_open_any=open_any, drawer_open_end=open_end)
+        out.update(drawer_open_any=open_any, drawer_open_end=open_end, drawer_open_closest=open_closest)
     return out
 
 
@@ -105,14 +106,16 @@ def main() -> int:
     print(f"prior frames: nearest frame of another episode, median {out['prior_nearest_other_episode']:.2f} eps "
           f"(eps {eps0:.3f}, the first run's)")
     print("| run | goal / eps from the first frame | from the last frame | closest along the episode (min) "
-          "| episodes within eps at some frame | drawer open at some frame / at the end | goal's nearest prior frame / eps |")
+          "| episodes within eps at some frame | drawer open at some frame / at the end / at the frame closest to the goal "
+          "| goal's nearest prior frame / eps |")
     print("|---|---|---|---|---|---|---|")
     for run in args.runs:
         eps = json.loads((run / "online" / "DONE.json").read_text())["epsilon"]
         r = practice_distances(run, space, eps)
         r["goal_nearest_prior"] = float((nearest(r.pop("goals"), z) / eps).median())
         out["runs"][str(run)] = r
-        drawer = f"{r['drawer_open_any']} / {r['drawer_open_end']}" if "drawer_open_any" in r else "-"
+        drawer = (f"{r['drawer_open_any']} / {r['drawer_open_end']} / {r['drawer_open_closest']}"
+                  if "drawer_open_any" in r else "-")
         print(f"| `{run.name}` | {r['first']:.2f} | {r['last']:.2f} | {r['closest']:.2f} ({r['closest_min']:.2f}) "
               f"| {r['came_within_eps']} of {r['episodes']} | {drawer} | {r['goal_nearest_prior']:.2f} |")
     if args.json:

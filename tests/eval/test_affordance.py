@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 
+from val_lerobot.errors import UserError
 from val_lerobot.eval.affordance import (
     SceneOutcomes,
     affordance_grid,
@@ -135,6 +136,30 @@ def test_expert_outcomes_of_a_heldout_scene():
     for frames in scene.outcomes.values():
         assert frames.shape[1:] == (48, 48, 3) and frames.dtype == np.uint8
         assert not np.array_equal(frames[0], scene.initial_image)  # the task changed the scene
+
+
+def test_expert_outcomes_with_the_hand_at_the_object_are_the_evaluation_goal_frames():
+    import gymnasium as gym
+
+    import val_lerobot.sim  # noqa: F401  registers the env
+    from val_lerobot.constants import GYM_ENV_ID
+    from val_lerobot.eval.goals import make_goals
+    from val_lerobot.sim.splits import HELDOUT_SEEDS
+
+    env = gym.make(GYM_ENV_ID, max_episode_steps=200)
+    try:
+        seed = HELDOUT_SEEDS.start + 3
+        (home,) = collect_scene_outcomes(env, [seed])
+        (at_object,) = collect_scene_outcomes(env, [seed], goal_frame="at_object")
+        goals = {g.task: g.image for g in make_goals(env, [seed], 1, goal_frame="at_object")}
+        with pytest.raises(UserError, match="goal_frame='parked'; expected one of: at_object, home"):
+            collect_scene_outcomes(env, [seed], goal_frame="parked")
+    finally:
+        env.close()
+    assert set(at_object.outcomes) == set(home.outcomes) == set(goals)
+    for task, frames in at_object.outcomes.items():
+        assert np.array_equal(frames[0], goals[task])  # the same expert run as val-eval's first goal
+        assert not np.array_equal(frames[0], home.outcomes[task][0])  # the hand is elsewhere
 
 
 def test_one_command_writes_the_report_and_grids(tmp_path, capsys):

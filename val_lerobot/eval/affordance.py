@@ -29,6 +29,8 @@ from torch import Tensor
 from tqdm.auto import tqdm
 
 from val_lerobot.constants import ENV_OBS_IMAGE
+from val_lerobot.errors import UserError
+from val_lerobot.eval.goals import GOAL_FRAMES, GoalFrame
 
 log = logging.getLogger(__name__)
 
@@ -52,9 +54,18 @@ def to_tensor(images: np.ndarray) -> Tensor:
     return torch.from_numpy(np.ascontiguousarray(images)).movedim(-1, -3).float() / 255.0
 
 
-def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 1, seed: int = 0) -> list[SceneOutcomes]:
-    """Run every possible task's expert in each scene; keep the final frames of successes."""
-    from val_lerobot.sim.experts import expert_goal
+def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 1, seed: int = 0,
+                           goal_frame: GoalFrame = "home") -> list[SceneOutcomes]:
+    """Run every possible task's expert in each scene; keep the final frames of successes.
+
+    `goal_frame` (val_lerobot.eval.goals): "home", the expert's own ending with the hand back at the
+    reset pose (the default, that of the measurements in docs/benchmarks.md before 2026-12-18), or
+    "at_object", the hand left where the task put it: the frames evaluation's goal images are.
+    """
+    from val_lerobot.sim.experts import run_expert
+
+    if goal_frame not in GOAL_FRAMES:
+        raise UserError(f"goal_frame={goal_frame!r}; expected one of: {', '.join(GOAL_FRAMES)}")
 
     scenes = []
     for s in tqdm(scene_seeds, desc="expert outcomes", leave=False):
@@ -63,9 +74,9 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
         for task in info["tasks"]:
             frames = []
             for k in range(experts_per_task):
-                image, _, ok = expert_goal(env, task, int(s), seed + k)
-                if ok:
-                    frames.append(image)
+                run = run_expert(env, task, int(s), seed + k, park=None if goal_frame == "home" else False)
+                if run.success:
+                    frames.append(np.asarray(run.episode.final_observation[ENV_OBS_IMAGE]))
             if frames:
                 scene.outcomes[task] = np.stack(frames)
             else:

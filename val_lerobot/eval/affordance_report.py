@@ -23,6 +23,7 @@ import torch
 
 from val_lerobot.errors import UserError
 from val_lerobot.eval import affordance as A
+from val_lerobot.eval.goals import GoalFrame
 
 log = logging.getLogger(__name__)
 
@@ -56,6 +57,10 @@ class AffordanceEvalConfig:
     """PixelCNN sampling temperature."""
     experts_per_task: int = 1
     """Expert runs (seeds) per task and scene; each success is one reachable outcome."""
+    goal_frame: GoalFrame = "home"
+    """Which frame of an expert run is the outcome: 'home' (the hand back at the reset pose; on this
+    latent often within eps of the first frame) or 'at_object' (the hand where the task left it: the
+    frames `val-eval`'s goal images are)."""
     show: int = 4
     """Samples per model shown in the affordance grid."""
     seed: int = 0
@@ -94,10 +99,10 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
     try:
         heldout = A.collect_scene_outcomes(
             env, list(range(cfg.first_heldout_seed, cfg.first_heldout_seed + cfg.heldout_scenes)),
-            cfg.experts_per_task, cfg.seed)
+            cfg.experts_per_task, cfg.seed, cfg.goal_frame)
         train = A.collect_scene_outcomes(
             env, list(range(cfg.first_train_seed, cfg.first_train_seed + cfg.train_scenes)),
-            cfg.experts_per_task, cfg.seed)
+            cfg.experts_per_task, cfg.seed, cfg.goal_frame)
     finally:
         env.close()
     heldout = [s for s in heldout if s.outcomes]
