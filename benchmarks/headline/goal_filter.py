@@ -19,7 +19,9 @@ For each criterion the `--keep` best of the `--k` goals per scene are kept; the 
 precision at eps (fraction within eps of a reachable outcome), the median distance to the nearest
 outcome in eps, and the Spearman correlation of the criterion with that distance over all goals
 (negative: a higher score means a nearer outcome). `projected` replaces every goal by E(D(z_g)).
-`oracle` keeps the goals nearest an outcome (the best any filter could do).
+`oracle` keeps the goals nearest an outcome (the best any filter could do); `the first frame itself`
+is the reference every useful goal must beat; the last row is no filter but the goals' distance from
+the scene's first frame (in its "median" column).
 """
 
 from __future__ import annotations
@@ -101,6 +103,9 @@ def main() -> int:
                 r["rho"].append(spearman(score, nearest) if name != "random" else float("nan"))
             r = rows.setdefault("projected", {"nearest": [], "rho": []})
             r["nearest"].append(A.nearest_outcome(proj, outcomes) / args.eps)
+            r["rho"].append(float("nan"))
+            r = rows.setdefault("the first frame itself (change nothing)", {"nearest": [], "rho": []})
+            r["nearest"].append(A.nearest_outcome(z0[i : i + 1], outcomes) / args.eps)
             r["rho"].append(float("nan"))
             r = rows.setdefault("distance from the first frame / eps", {"nearest": [], "rho": []})
             r["nearest"].append((g - z0[i]).norm(dim=1) / args.eps)
