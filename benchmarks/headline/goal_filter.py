@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from goal_quality import heldout_outcomes
 
 
 def spearman(x: torch.Tensor, y: torch.Tensor) -> float:
@@ -56,10 +57,6 @@ def main() -> int:
     ap.add_argument("--json", type=Path, default=Path("outputs/goal_filter.json"))
     args = ap.parse_args()
 
-    import gymnasium as gym
-
-    import val_lerobot.sim  # noqa: F401  registers the env id
-    from val_lerobot.constants import GYM_ENV_ID
     from val_lerobot.eval import affordance as A
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
     from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
@@ -70,13 +67,7 @@ def main() -> int:
     vqvae = load_vqvae(str(args.vqvae)).eval()
     pixelcnn = PixelCNNPolicy.from_pretrained(str(args.pixelcnn)).eval()
     policy = AWACPolicy.from_pretrained(str(args.policy)).eval()
-    env = gym.make(GYM_ENV_ID, image_size=vqvae.config.image_size, max_episode_steps=200)
-    try:
-        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + args.scenes)), args.experts,
-                                          goal_frame=args.goal_frame)
-    finally:
-        env.close()
-    scenes = [s for s in scenes if s.outcomes]
+    scenes = heldout_outcomes(vqvae.config.image_size, args.scenes, args.experts, args.goal_frame)
 
     rows: dict[str, dict[str, list]] = {}
     with torch.no_grad():

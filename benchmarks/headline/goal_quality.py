@@ -26,6 +26,26 @@ import numpy as np
 import torch
 
 
+def heldout_outcomes(image_size: int, num_scenes: int, experts: int, goal_frame: str) -> list:
+    """SceneOutcomes of the first `num_scenes` held-out scenes that some expert succeeded in."""
+    import gymnasium as gym
+
+    import val_lerobot.sim  # noqa: F401  registers the env id
+    from val_lerobot.constants import GYM_ENV_ID
+    from val_lerobot.eval import affordance as A
+
+    env = gym.make(GYM_ENV_ID, image_size=image_size, max_episode_steps=200)
+    try:
+        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + num_scenes)), experts,
+                                          goal_frame=goal_frame)
+    finally:
+        env.close()
+    scenes = [s for s in scenes if s.outcomes]
+    if not scenes:
+        raise SystemExit("no held-out scene had a successful expert run: nothing to measure against")
+    return scenes
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vqvae", type=Path, required=True, help="the VQ-VAE model folder the PixelCNNs were trained on")
@@ -40,10 +60,6 @@ def main() -> int:
     ap.add_argument("--json", type=Path, default=Path("outputs/goal_quality.json"))
     args = ap.parse_args()
 
-    import gymnasium as gym
-
-    import val_lerobot.sim  # noqa: F401  registers the env id
-    from val_lerobot.constants import GYM_ENV_ID
     from val_lerobot.eval import affordance as A
     from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
     from val_lerobot.policies.vqvae.modeling_vqvae import load_vqvae
@@ -53,15 +69,7 @@ def main() -> int:
     models = dict(spec.split("=", 1) for spec in args.pixelcnn)
     temperatures = [float(t) for t in args.temperatures.split(",")]
     vqvae = load_vqvae(str(args.vqvae)).eval()
-    env = gym.make(GYM_ENV_ID, image_size=vqvae.config.image_size, max_episode_steps=200)
-    try:
-        scenes = A.collect_scene_outcomes(env, list(range(1_000_000, 1_000_000 + args.scenes)), args.experts,
-                                          goal_frame=args.goal_frame)
-    finally:
-        env.close()
-    scenes = [s for s in scenes if s.outcomes]
-    if not scenes:
-        raise SystemExit("no held-out scene had a successful expert run: nothing to measure against")
+    scenes = heldout_outcomes(vqvae.config.image_size, args.scenes, args.experts, args.goal_frame)
     c0 = torch.cat([vqvae.encode_indices(A.to_tensor(s.initial_image[None])).expand(
         sum(len(f) for f in s.outcomes.values()), -1, -1) for s in scenes])
     ct = torch.cat([vqvae.encode_indices(A.to_tensor(np.concatenate(list(s.outcomes.values())))) for s in scenes])
