@@ -58,9 +58,9 @@ class AffordanceEvalConfig:
     experts_per_task: int = 1
     """Expert runs (seeds) per task and scene; each success is one reachable outcome."""
     goal_frame: GoalFrame = "home"
-    """Which frame of an expert run is the outcome: 'home' (the hand back at the reset pose; on this
-    latent often within eps of the first frame) or 'at_object' (the hand where the task left it: the
-    frames `val-eval`'s goal images are)."""
+    """Which frame of an expert run is the outcome: 'home' (the hand back at the reset pose; on the
+    headline's VQ-VAE often within eps of the first frame) or 'at_object' (the hand where the task
+    left it: the frames `val-eval`'s goal images are)."""
     show: int = 4
     """Samples per model shown in the affordance grid."""
     seed: int = 0
