@@ -92,15 +92,15 @@ def main() -> int:
                 r = rows.setdefault(name, {"nearest": [], "rho": []})
                 r["nearest"].append(nearest[top])
                 r["rho"].append(spearman(score, nearest) if name != "random" else float("nan"))
-            r = rows.setdefault("projected", {"nearest": [], "rho": []})
-            r["nearest"].append(A.nearest_outcome(proj, outcomes) / args.eps)
-            r["rho"].append(float("nan"))
-            r = rows.setdefault("the first frame itself (change nothing)", {"nearest": [], "rho": []})
-            r["nearest"].append(A.nearest_outcome(z0[i : i + 1], outcomes) / args.eps)
-            r["rho"].append(float("nan"))
-            r = rows.setdefault("distance from the first frame / eps", {"nearest": [], "rho": []})
-            r["nearest"].append((g - z0[i]).norm(dim=1) / args.eps)
-            r["rho"].append(float("nan"))
+            references = {  # rows with no score to rank by: every goal's distance, no Spearman
+                "projected": A.nearest_outcome(proj, outcomes) / args.eps,
+                "the first frame itself (change nothing)": A.nearest_outcome(z0[i : i + 1], outcomes) / args.eps,
+                "distance from the first frame / eps": (g - z0[i]).norm(dim=1) / args.eps,
+            }
+            for name, d in references.items():
+                r = rows.setdefault(name, {"nearest": [], "rho": []})
+                r["nearest"].append(d)
+                r["rho"].append(float("nan"))
 
     table = []
     print(f"{len(scenes)} held-out scenes, {args.k} goals each (T = {args.temperature:g}), {args.keep} kept per filter; "

@@ -7,9 +7,9 @@ Per run directory (a VQ-VAE run with an online phase): every practice episode of
 dataset is re-encoded, and the goal's distance in eps units is taken from the first frame, the last
 frame and the closest frame along the episode (medians over the episodes), with how many episodes
 came within eps of their goal at some frame and, where the scene state has the handle drawer, how
-many opened it past the success line at some frame, at the last, and at the frame closest to the goal. Each goal's nearest
-prior frame is measured too, against the same for prior frames (their nearest frame in another
-episode), which says whether the goals are outliers in the latent. eps is the run's own (its
+many had it open past the success line at some frame, at the last, and at the frame closest to the
+goal. Each goal's nearest prior frame is measured too, against the same for prior frames (their
+nearest frame in another episode), which says whether the goals are outliers in the latent. eps is the run's own (its
 online/DONE.json).
 """
 

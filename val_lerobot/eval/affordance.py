@@ -29,8 +29,7 @@ from torch import Tensor
 from tqdm.auto import tqdm
 
 from val_lerobot.constants import ENV_OBS_IMAGE
-from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import GOAL_FRAMES, GoalFrame
+from val_lerobot.eval.goals import GoalFrame, expert_park
 
 log = logging.getLogger(__name__)
 
@@ -64,8 +63,7 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
     """
     from val_lerobot.sim.experts import run_expert
 
-    if goal_frame not in GOAL_FRAMES:
-        raise UserError(f"goal_frame={goal_frame!r}; expected one of: {', '.join(GOAL_FRAMES)}")
+    park = expert_park(goal_frame)
 
     scenes = []
     for s in tqdm(scene_seeds, desc="expert outcomes", leave=False):
@@ -74,7 +72,7 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
         for task in info["tasks"]:
             frames = []
             for k in range(experts_per_task):
-                run = run_expert(env, task, int(s), seed + k, park=None if goal_frame == "home" else False)
+                run = run_expert(env, task, int(s), seed + k, park=park)
                 if run.success:
                     frames.append(np.asarray(run.episode.final_observation[ENV_OBS_IMAGE]))
             if frames:

@@ -57,6 +57,14 @@ def afforded_tasks(env, scene_seeds) -> set[str]:
     return set().union(*(scene_tasks(env, s) for s in scene_seeds))
 
 
+def expert_park(goal_frame: GoalFrame) -> bool | None:
+    """run_expert's `park` for a goal frame: None (the expert's own ending, hand home) or False (the hand
+    left at the object); UserError for a name not in GOAL_FRAMES."""
+    if goal_frame not in GOAL_FRAMES:
+        raise UserError(f"goal_frame={goal_frame!r}; expected one of: {', '.join(GOAL_FRAMES)}")
+    return None if goal_frame == "home" else False
+
+
 def make_goals(
     env,
     scene_seeds: list[int],
@@ -75,8 +83,7 @@ def make_goals(
     """
     from val_lerobot.sim.experts import run_expert
 
-    if goal_frame not in GOAL_FRAMES:
-        raise UserError(f"goal_frame={goal_frame!r}; expected one of: {', '.join(GOAL_FRAMES)}")
+    park = expert_park(goal_frame)
 
     affordances = {s: scene_tasks(env, s) for s in scene_seeds}
     wanted = sorted({t for ts in affordances.values() for t in ts} if not tasks else set(tasks))
@@ -99,7 +106,7 @@ def make_goals(
                 goals = [g for g in goals if g.task != task]
                 bar.update(per_task - made)
                 break
-            run = run_expert(env, task, scene, expert_seed, park=None if goal_frame == "home" else False)
+            run = run_expert(env, task, scene, expert_seed, park=park)
             if not run.success:
                 continue
             final = run.episode.final_observation
