@@ -20,10 +20,11 @@ def test_smoke_recipe_end_to_end(tmp_path):
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
     # with another temperature and half of each batch from the online episodes for practice, acting
     # with an average of the policy's weights, a smaller policy learning rate and less exploration noise;
-    # the PixelCNN conditioned per position.
+    # the PixelCNN conditioned per position and validated on the last prior episode.
     args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
             "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4",
-            "online.exploration_scale=0.5", "afford.conditioning=spatial")
+            "online.exploration_scale=0.5", "afford.conditioning=spatial",
+            "afford.val_episodes=1")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
@@ -42,6 +43,12 @@ def test_smoke_recipe_end_to_end(tmp_path):
     rows = [json.loads(line) for line in (run_dir / "online" / "metrics.jsonl").read_text().splitlines()]
     rows = [r for r in rows if "goal_distance_eps" in r]
     assert len(rows) == done["episodes"] and all(r["goal_distance_eps"] > 0 for r in rows)
+
+    # The PixelCNN's NLL on the held-out episode is logged at its checkpoint and reported at the end.
+    afford = json.loads((run_dir / "afford" / "DONE.json").read_text())
+    assert afford["final"]["val_nll_bits_per_code"] > 0
+    rows = [json.loads(line) for line in (run_dir / "afford" / "metrics.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows if "val_nll_bits_per_code" in r] == [2]
 
     # Models load back as the plugin types LeRobot knows.
     for phase, kind in (("represent", "val_vqvae"), ("afford", "val_pixelcnn"), ("offline", "val_awac")):

@@ -101,6 +101,16 @@ class AffordConfig(TrainConfig):
     conditioning: Literal["global", "spatial"] = "global"
     """How z_0 enters every PixelCNN layer: 'global' = a Linear(720, 2C) bias at every position (the
     paper); 'spatial' = a 1x1 conv of z_0's code grid, a bias per position (docs/paper_deviations.md)."""
+    val_episodes: int = 0
+    """The last N prior episodes are held out of the PixelCNN's training (the other phases still use them),
+    and the NLL of their (z_0, z_t) pairs in bits per code is logged at every checkpoint and at the end:
+    val_nll_bits_per_code in afford/metrics.jsonl and DONE.json. It shows how well the model generalises
+    to scenes it did not see (each prior episode is its own scene). 0: train on every episode."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.val_episodes < 0:
+            raise ArgsError(f"afford.val_episodes must be >= 0 (0: no held-out episodes), got {self.val_episodes}")
 
 
 @dataclass

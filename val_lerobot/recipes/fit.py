@@ -36,11 +36,15 @@ def fit(
     log_every: int = 100,
     desc: str = "train",
     progress: bool = True,
+    validate: Callable[[], dict[str, float]] | None = None,
 ) -> dict[str, float]:
     """Train `policy` (a PreTrainedPolicy whose forward returns (loss, dict)) for `steps` steps.
 
     Writes `<out_dir>/checkpoint/` every `checkpoint_every` steps, `<out_dir>/metrics.jsonl` every
-    `log_every` steps, and returns the mean loss terms of the last logging window.
+    `log_every` steps, and returns the mean loss terms of the last logging window. `validate`, if given,
+    is called in eval mode without gradients at every checkpoint; its terms are logged to metrics.jsonl
+    and the last ones are returned with the loss terms. It leaves the training state untouched (the
+    global RNG is restored after it), so a resumed run still ends with the same weights.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -84,7 +88,21 @@ def fit(
             sums, count, t0 = {}, 0, time.perf_counter()
         if done % checkpoint_every == 0 or done == steps:
             checkpoint(ckpt_dir, policy, done, optimizer.state_dict(), generators)
+            if validate is not None:
+                val = _validate(policy, validate)
+                record(metrics_path, {"step": done, **val}, phase=out_dir.name, step=done)
+                log.info("%s: step %d, %s", desc, done, ", ".join(f"{k} {v:.4g}" for k, v in val.items()))
+                last = {**last, **val}
     bar.close()
     if last and not all(math.isfinite(v) for v in last.values()):
         raise UserError(f"{desc}: non-finite loss terms {last}")
     return last
+
+
+def _validate(policy, validate: Callable[[], dict[str, float]]) -> dict[str, float]:
+    policy.eval()
+    try:
+        with torch.no_grad(), torch.random.fork_rng(devices=[]):
+            return {k: float(v) for k, v in validate().items()}
+    finally:
+        policy.train()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 from typing import Any
 
 import torch
@@ -15,13 +16,47 @@ from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_
 log = logging.getLogger(__name__)
 
 
-def _code_pair_batches(latents, batch_size: int):
-    """sample_batch for fit(): codes of (x_0, x_t) pairs, x_t uniform over the prior frames."""
+VAL_PAIRS = 2048
+"""Held-out (x_0, x_t) pairs the validation NLL averages over (fewer if the held-out episodes have fewer frames)."""
+
+
+def _code_pair_batches(latents, rows: torch.Tensor, batch_size: int):
+    """sample_batch for fit(): codes of (x_0, x_t) pairs, x_t uniform over the prior frames `rows`."""
 
     def sample(gen: torch.Generator) -> dict:
-        return latents.pixelcnn_pairs(torch.randint(len(latents), (batch_size,), generator=gen))
+        return latents.pixelcnn_pairs(rows[torch.randint(len(rows), (batch_size,), generator=gen)])
 
     return sample
+
+
+def split_episodes(latents, val_episodes: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """(training rows, validation rows): the frames of all but the last `val_episodes` episodes, and up
+    to VAL_PAIRS frames of those last episodes drawn once with `seed` (all of them if fewer)."""
+    episodes = torch.unique(latents.episode_index)
+    if val_episodes >= len(episodes):
+        raise UserError(f"afford.val_episodes={val_episodes} holds out every episode of the prior data "
+                        f"({len(episodes)}); expected fewer, so that some are left to train on")
+    rows = torch.arange(len(latents))
+    if val_episodes == 0:
+        return rows, rows[:0]
+    held = torch.isin(latents.episode_index, episodes[len(episodes) - val_episodes:])
+    val = rows[held]
+    if len(val) > VAL_PAIRS:
+        val = val[torch.randperm(len(val), generator=torch.Generator().manual_seed(seed))[:VAL_PAIRS]]
+    return rows[~held], val
+
+
+def _validation_nll(policy, latents, rows: torch.Tensor, chunk: int = 256):
+    """validate for fit(): the mean NLL of the codes of frames `rows` given their episode's first frame."""
+
+    def validate() -> dict[str, float]:
+        total = 0.0
+        for part in rows.split(chunk):
+            loss, _ = policy.forward(latents.pixelcnn_pairs(part))
+            total += float(loss) * len(part)
+        return {"val_nll_bits_per_code": total / len(rows) / math.log(2)}
+
+    return validate
 
 
 def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
@@ -44,15 +79,20 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
                        channels=c.channels, num_layers=c.num_layers, conditioning=c.conditioning)
     )
     latents = prior_latents(run, art)
+    train_rows, val_rows = split_episodes(latents, c.val_episodes, run.cfg.seed)
+    if c.val_episodes:
+        log.info("afford: %d of %d prior frames train; %d frames of the last %d episodes validate",
+                 len(train_rows), len(latents), len(val_rows), c.val_episodes)
     last = fit(
         policy,
-        _code_pair_batches(latents, c.batch_size),
+        _code_pair_batches(latents, train_rows, c.batch_size),
         steps=c.steps,
         lr=c.lr,
         out_dir=out,
         seed=run.cfg.seed + 1,
         checkpoint_every=run.cfg.checkpoint_every,
         desc="afford (pixelcnn)",
+        validate=_validation_nll(policy, latents, val_rows) if c.val_episodes else None,
     )
     policy.eval()
     policy.save_pretrained(out / "model")
