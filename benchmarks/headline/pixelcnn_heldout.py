@@ -17,23 +17,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import subprocess
 import time
 from pathlib import Path
 
 import torch
-
-
-def pair_nll_bits(policy, latents, rows: torch.Tensor, chunk: int = 256) -> float:
-    """Mean cross-entropy of the codes of frames `rows` given their episode's first frame, in bits per code."""
-    total = 0.0
-    with torch.no_grad():
-        for i in range(0, len(rows), chunk):
-            part = rows[i:i + chunk]
-            loss, _ = policy.forward(latents.pixelcnn_pairs(part))
-            total += float(loss) * len(part)
-    return total / len(rows) / math.log(2)
 
 
 def main() -> int:
@@ -50,6 +38,7 @@ def main() -> int:
     from val_lerobot.datasets.latent_cache import build_latent_cache
     from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
     from val_lerobot.policies.vqvae.modeling_vqvae import load_vqvae
+    from val_lerobot.recipes.phases.afford import pair_nll_bits
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()

@@ -46,17 +46,19 @@ def split_episodes(latents, val_episodes: int, seed: int) -> tuple[torch.Tensor,
     return rows[~held], val
 
 
-def _validation_nll(policy, latents, rows: torch.Tensor, chunk: int = 256):
-    """validate for fit(): the mean NLL of the codes of frames `rows` given their episode's first frame."""
-
-    def validate() -> dict[str, float]:
-        total = 0.0
+def pair_nll_bits(policy, latents, rows: torch.Tensor, chunk: int = 256) -> float:
+    """The PixelCNN's mean NLL of the codes of frames `rows` given their episode's first frame, in bits per code."""
+    total = 0.0
+    with torch.no_grad():
         for part in rows.split(chunk):
             loss, _ = policy.forward(latents.pixelcnn_pairs(part))
             total += float(loss) * len(part)
-        return {"val_nll_bits_per_code": total / len(rows) / math.log(2)}
+    return total / len(rows) / math.log(2)
 
-    return validate
+
+def _validation_nll(policy, latents, rows: torch.Tensor):
+    """validate for fit(): pair_nll_bits of the held-out frames `rows`."""
+    return lambda: {"val_nll_bits_per_code": pair_nll_bits(policy, latents, rows)}
 
 
 def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
