@@ -74,8 +74,9 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path):
 
 def test_parallel_rollout_workers_resume_exactly(tmp_path):
     """online.workers=2: rounds of two episodes from two env processes; a kill mid-practice and a
-    rerun end equal to an uninterrupted run (episodes are seeded by index, not by process)."""
-    extra = ["online.workers=2", "skip=evaluate"]
+    rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
+    dropped from the buffer, so the resumed run must rebuild it by the same rule."""
+    extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.epsilon=0.01"]
     ref, killed = tmp_path / "ref", tmp_path / "killed"
 
     def cmd(d):
@@ -104,3 +105,4 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     assert all((a[k] == b[k]).all() for k in a)
     rows = [json.loads(line) for line in (ref / "online" / "metrics.jsonl").read_text().splitlines()]
     assert len(rows) == 6 and rows[-1]["env_steps"] == 36  # 6 episodes of 6 steps, in rounds of 2
+    assert not all(r["goal_reached_on_the_way"] for r in rows)  # some episodes were left out of the buffer

@@ -123,6 +123,16 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "offline.policy_avg_tau must be in [0, 1)" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
+    r = val_train("recipe=smoke", "online.missed_goals=forget")
+    assert r.returncode == 2 and "online.missed_goals" in r.stderr and "hindsight" in r.stderr
+
+
+def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path):
+    # three steps of VQ-VAE training map the smoke's neighbouring frames to the same codes: median step 0
+    r = val_train("recipe=smoke", "seed=3", f"run_dir={tmp_path / 'run'}", "offline.epsilon_scale=0.5", "threads=1")
+    assert r.returncode == 2 and "it is 0 in these vqvae latents" in r.stderr
+    assert "offline.epsilon_scale=0 offline.epsilon=E" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "run" / "offline" / "DONE.json").exists()
 
 
 def test_help_lists_recipes_and_keys():

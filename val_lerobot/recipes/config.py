@@ -209,6 +209,12 @@ class OnlineConfig:
     stop_at_goal: float = 0.0
     """> 0: a practice episode ends at its first frame within this x eps of its goal's latent (the agent's
     own judgement, as evaluate.stop_at_goal); 0: every episode runs episode_steps (the paper's)."""
+    missed_goals: Literal["keep", "hindsight", "drop"] = "keep"
+    """What the replay buffer does with a practice episode none of whose frames came within eps of its goal:
+    keep (the paper's): stored with its goal, which the "keep" relabelling then pairs with the actions that
+    missed it; hindsight: stored without it, so its "keep" rows take future goals as prior data's do; drop:
+    not stored (it is still written to the online dataset). Episodes that reached their goal are stored as
+    with keep in every mode."""
 
     def __post_init__(self) -> None:
         if not self.stop_at_goal >= 0:

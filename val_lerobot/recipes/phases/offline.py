@@ -56,6 +56,11 @@ def reward_epsilon(run: Run, art: Artifacts) -> float:
     if "epsilon" not in art.extra:
         frames = prior_frames(run, art)
         step = consecutive_distance(prior_z(run, art), torch.from_numpy(frames.episode_index))
+        if not step > 0:
+            raise UserError(f"offline.epsilon_scale={c.epsilon_scale:g} scales the median latent distance between "
+                            f"consecutive prior frames, but it is {step:g} in these {run.cfg.represent.model} latents "
+                            "(the representation maps neighbouring frames to the same latent: train it longer), so "
+                            "eps would be 0; set the threshold itself, offline.epsilon_scale=0 offline.epsilon=E")
         art.extra["epsilon"] = c.epsilon_scale * step
         log.info("reward eps = %.3f (offline.epsilon_scale %.2f x the median step of %.3f between consecutive "
                  "prior frames in %s latents)", art.extra["epsilon"], c.epsilon_scale, step, run.cfg.represent.model)

@@ -191,7 +191,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             updater.load_state_dict(state.optimizer)
             episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
             writer = DatasetWriter.open(data_root)
-            _replay_saved_episodes(writer, data_root, episodes_done, space, buffer, c.workers)
+            _replay_saved_episodes(writer, data_root, episodes_done, space, buffer, epsilon, c.missed_goals, c.workers)
             log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
         else:
             offline_state = offline_optimizer_state(run, policy)
@@ -230,7 +230,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                         break  # the round overshot the budget: its later episodes are dropped
                     actions = torch.zeros(len(z), 4)
                     actions[:-1] = torch.from_numpy(ep.actions)
-                    buffer.add_episode(z, actions, None, task.goal)
+                    reached = store_episode(buffer, z, actions, task.goal, epsilon, c.missed_goals)
                     env_steps += ep.num_steps
                     owed += ep.num_steps * c.updates_per_env_step
                     if writer.num_episodes == episodes_done:  # else: written before a kill, identical (same seeds)
@@ -240,7 +240,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                     distance = float(torch.linalg.vector_norm(z[-1] - task.goal)) / epsilon  # in eps units
                     rows.append({"episode": episodes_done, "env_steps": env_steps, "scene": task.scene,
                                  "latent_goal_reached": distance <= 1.0, "goal_distance_eps": distance,
-                                 "stopped": ep.stopped})
+                                 "goal_reached_on_the_way": reached, "stopped": ep.stopped})
                 stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
                 owed -= int(owed)
                 for i, row in enumerate(rows):  # the round's update statistics go with its last episode
@@ -316,8 +316,25 @@ def _practice(run: Run, env, policy, space, workers: int) -> Practice:
     return Practice(env, policy, space, workers, run.cfg.data.image_size, str(rep_path), rep_type)
 
 
-def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentReplayBuffer, workers: int = 1) -> None:
-    """Refill the buffer from the online dataset's first `keep` episodes (the checkpointed ones)."""
+def store_episode(buffer: LatentReplayBuffer, z: torch.Tensor, actions: torch.Tensor, goal: torch.Tensor,
+                  epsilon: float, missed_goals: str = "keep") -> bool:
+    """Add a practice episode (latents z (T, D), actions (T, A), its goal (D,)) to the replay buffer as
+    online.missed_goals says; returns whether a frame after the first came within `epsilon` of the goal
+    (a transition earned the sparse reward's 0)."""
+    reached = bool(torch.linalg.vector_norm(z[1:] - goal, dim=1).min() <= epsilon)
+    if reached or missed_goals == "keep":
+        buffer.add_episode(z, actions, None, goal)
+    elif missed_goals == "hindsight":
+        buffer.add_episode(z, actions, None, None)
+    elif missed_goals != "drop":
+        raise ValueError(f"missed_goals must be keep, hindsight or drop, got {missed_goals!r}")
+    return reached
+
+
+def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentReplayBuffer, epsilon: float,
+                           missed_goals: str = "keep", workers: int = 1) -> None:
+    """Refill the buffer from the online dataset's first `keep` episodes (the checkpointed ones), each
+    stored as practice stored it (`store_episode`)."""
     from val_lerobot.datasets.frames import load_frames
 
     if writer.num_episodes > keep + max(1, workers):
@@ -332,7 +349,7 @@ def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentR
         rows = np.flatnonzero(table.episode_index == e)
         z = encode_episode(space, table.images[rows])
         goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]])
-        buffer.add_episode(z, torch.from_numpy(table.vectors[K.ACTION][rows]), None, goal)
+        store_episode(buffer, z, torch.from_numpy(table.vectors[K.ACTION][rows]), goal, epsilon, missed_goals)
 
 
 def _episode_columns(ep, features: dict, space, goal: torch.Tensor) -> dict[str, np.ndarray]:
