@@ -4,9 +4,10 @@
 
 Per run directory: the practice settings that differ between runs (from its config.yaml), the
 learning-curve points (successes of the practised scenes' first goals, online/curve.jsonl), how
-many practice episodes ended within eps of their affordance goal (online/metrics.jsonl), how far
+many practice episodes ended within eps of their affordance goal (online/metrics.jsonl), what
+practice did with missed goals (online.missed_goals), how far
 practice moved the policy's weights (||pi_online - pi_offline|| / ||pi_offline||), and the evaluate
-phase's successes of the offline and the online policy on the practised scenes.
+phase's successes of the offline and the online policy on the practised scenes; then the totals.
 """
 
 from __future__ import annotations
@@ -54,8 +55,10 @@ def summarize(run: Path, task: str) -> dict:
             "beta_online": on.get("beta") or offline_beta, "relabel": [off["keep"], off["future"], off["affordance"]],
             "updates_per_env_step": on["updates_per_env_step"], "online_fraction": on.get("online_fraction", 0.0),
             "policy_lr": on.get("policy_lr") or offline_cfg.get("policy_lr", 3e-4),
-            "exploration_scale": on.get("exploration_scale", 1.0),
+            "exploration_scale": on.get("exploration_scale", 1.0), "missed_goals": on.get("missed_goals", "keep"),
             "goals_reached": [sum(bool(e["latent_goal_reached"]) for e in episodes), len(episodes)],
+            "goals_reached_on_the_way": [sum(bool(e["goal_reached_on_the_way"]) for e in episodes), len(episodes)]
+            if all("goal_reached_on_the_way" in e for e in episodes) else None,
             "weight_change": change,
             "adam": "kept" if "optimizer goes on from the offline phase" in log else "fresh",
             "env_steps": json.loads((run / "online" / "DONE.json").read_text())["env_steps"],
@@ -69,7 +72,8 @@ def row(r: dict) -> str:
     before, after = r["offline"], r["online"]
     return (f"| `{Path(r['run']).name}` | {r['seed']} | {r['scenes']} | {r['beta_online']:g} "
             f"| {'/'.join(f'{x:g}' for x in r['relabel'])} | {r['updates_per_env_step']:g} | {r['adam']} "
-            f"| {r['online_fraction']:g} | {r['policy_lr']:g} | {r['exploration_scale']:g} | {r['env_steps']} "
+            f"| {r['online_fraction']:g} | {r['policy_lr']:g} | {r['exploration_scale']:g} | {r['missed_goals']} "
+            f"| {r['env_steps']} "
             f"| {r['goals_reached'][0]}/{r['goals_reached'][1]} "
             f"| {'-' if r['weight_change'] is None else format(r['weight_change'], '.3f')} "
             f"| {points} (of {r['curve'][0]['episodes']}) "
@@ -91,11 +95,17 @@ def main() -> int:
     if args.json:
         args.json.write_text(json.dumps({"task": args.task, "runs": rows}, indent=2) + "\n")
     print("| run | seed | scenes | beta online | keep/future/affordance | updates per env step | Adam | online share "
-          "| policy lr | exploration | env steps | practice goals reached | weight change | learning curve "
-          "| offline -> online |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| policy lr | exploration | missed goals | env steps | practice goals reached | weight change "
+          "| learning curve | offline -> online |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(row(r))
+    scored = [r for r in rows if r["offline"] is not None]
+    if len(scored) > 1:
+        before, after = (sum(r[k]["successes"] for r in scored) for k in ("offline", "online"))
+        n = sum(r["online"]["episodes"] for r in scored)
+        print(f"\nAll {len(scored)} runs: {before}/{n} ({100 * before / n:.0f}%) offline -> "
+              f"{after}/{n} ({100 * after / n:.0f}%) online")
     return 0
 
 
