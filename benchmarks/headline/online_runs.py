@@ -106,6 +106,12 @@ def main() -> int:
         n = sum(r["online"]["episodes"] for r in scored)
         print(f"\nAll {len(scored)} runs: {before}/{n} ({100 * before / n:.0f}%) offline -> "
               f"{after}/{n} ({100 * after / n:.0f}%) online")
+        first = [r["curve"][0] for r in scored if r["curve"]]
+        rest = [p for r in scored for p in r["curve"][1:]]
+        if rest:  # every learning-curve point after the first: less tied to where practice happened to stop
+            print(f"Learning curves: {sum(p['successes'] for p in first)}/{sum(p['episodes'] for p in first)} "
+                  f"before practice, {sum(p['successes'] for p in rest)}/{sum(p['episodes'] for p in rest)} "
+                  f"over the {len(rest)} points during and after it")
     return 0
 
 
