@@ -146,6 +146,9 @@ def learner_text(a: dict) -> str:
         parts.append(f"practice actions mu + {float(a['exploration_scale']):g} x sigma x noise (paper: samples of pi)")
     if a.get("relabel") not in (None, "None"):
         parts.append(f"relabelled goals keep/future/affordance {a['relabel'].replace(',', '/')} (paper 0.2/0.4/0.4)")
+    if a.get("missed_goals", "keep") != "keep":
+        parts.append(f"practice episodes that missed their goal stored by online.missed_goals={a['missed_goals']} "
+                     "(paper: with the goal)")
     if float(a.get("policy_avg_tau", 0)):
         parts.append(f"acting with the policy's weight average, rate {a['policy_avg_tau']}")
     return "; ".join(parts)

@@ -224,6 +224,9 @@ def main() -> int:
                          "x eps of the goal (evaluate.stop_at_goal; 0: fixed-length episodes, the paper's)")
     ap.add_argument("--practice-stop-at-goal", type=float, default=0.0,
                     help="practice episodes end within this x eps of their goal (online.stop_at_goal; 0: the paper's)")
+    ap.add_argument("--missed-goals", choices=("keep", "hindsight", "drop"), default="keep",
+                    help="what the replay buffer does with a practice episode that missed its goal "
+                         "(online.missed_goals; keep: the paper's)")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="run only these methods' offline and online runs (a part of the table; the JSON and the "
@@ -308,6 +311,8 @@ def main() -> int:
             per_run.append(f"evaluate.stop_at_goal={args.stop_at_goal}")
         if args.practice_stop_at_goal:
             per_run.append(f"online.stop_at_goal={args.practice_stop_at_goal}")
+        if args.missed_goals != "keep":
+            per_run.append(f"online.missed_goals={args.missed_goals}")
         if method == "scratch":
             cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
         else:
