@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import yaml
@@ -91,7 +92,10 @@ def main() -> int:
     ap.add_argument("--task", default="open_drawer")
     ap.add_argument("--json", type=Path, default=None, help="also write every run's figures here")
     args = ap.parse_args()
-    rows = [summarize(run, args.task) for run in args.runs]
+    unfinished = [run for run in args.runs if not (run / "evaluate" / "results.json").is_file()]
+    for run in unfinished:
+        print(f"skipped {run}: it has no evaluate/results.json yet", file=sys.stderr)
+    rows = [summarize(run, args.task) for run in args.runs if run not in unfinished]
     if args.json:
         args.json.write_text(json.dumps({"task": args.task, "runs": rows}, indent=2) + "\n")
     print("| run | seed | scenes | beta online | keep/future/affordance | updates per env step | Adam | online share "
