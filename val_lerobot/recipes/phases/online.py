@@ -31,7 +31,7 @@ from val_lerobot.rl.goal_pool import GoalPool
 from val_lerobot.rl.practice import Practice, PracticeTask, encode_episode, episode_seed
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
-from val_lerobot.rl.reward import RewardConfig
+from val_lerobot.rl.reward import RewardConfig, latent_reward
 from val_lerobot.rl.update import AWACUpdater, run_updates
 
 log = logging.getLogger(__name__)
@@ -321,7 +321,7 @@ def store_episode(buffer: LatentReplayBuffer, z: torch.Tensor, actions: torch.Te
     """Add a practice episode (latents z (T, D), actions (T, A), its goal (D,)) to the replay buffer as
     online.missed_goals says; returns whether a frame after the first came within `epsilon` of the goal
     (a transition earned the sparse reward's 0)."""
-    reached = bool(torch.linalg.vector_norm(z[1:] - goal, dim=1).min() <= epsilon)
+    reached = bool((latent_reward(z[1:], goal, epsilon) == 0).any())
     if reached or missed_goals == "keep":
         buffer.add_episode(z, actions, None, goal)
     elif missed_goals == "hindsight":
