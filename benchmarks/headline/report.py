@@ -146,6 +146,8 @@ def learner_text(a: dict) -> str:
         parts.append(f"practice actions mu + {float(a['exploration_scale']):g} x sigma x noise (paper: samples of pi)")
     if a.get("relabel") not in (None, "None"):
         parts.append(f"relabelled goals keep/future/affordance {a['relabel'].replace(',', '/')} (paper 0.2/0.4/0.4)")
+    if float(a.get("updates_per_env_step", 1)) != 1:
+        parts.append(f"{float(a['updates_per_env_step']):g} practice updates per env step (paper: 1)")
     if a.get("missed_goals", "keep") != "keep":
         parts.append(f"practice episodes that missed their goal stored by online.missed_goals={a['missed_goals']} "
                      "(paper: with the goal)")
@@ -159,9 +161,17 @@ def models_text(res: dict) -> str:
     m = res.get("models")
     if not m:
         return ""
-    steps = ", ".join(f"{name} {m[key]['steps']:,} updates" for key, name in
+    steps = ", ".join(f"{name} {m[key]['steps']:,} updates{arch_text(m[key])}" for key, name in
                       (("vqvae", "VQ-VAE"), ("pixelcnn", "PixelCNN"), ("cvae", "CVAE")) if key in m)
     return f"prior {m['prior']['episodes']:,} play trajectories ({m['prior']['frames']:,} frames); {steps}; "
+
+
+def arch_text(model: dict) -> str:
+    """A PixelCNN's size when the JSON records it (since 2026-12-18; older: the paper's 144 x 15, global)."""
+    if "channels" not in model:
+        return ""
+    return (f" ({model['channels']} channels x {model['num_layers']} layers, {model['conditioning']} conditioning, "
+            f"batch {model['batch_size']})")
 
 
 def stop_text(res: dict) -> str:

@@ -69,6 +69,13 @@ def run(cmd: list[str], log: Path) -> float:
     return time.perf_counter() - t
 
 
+def pixelcnn_keys(args) -> list[str]:
+    """The afford.* keys of the PixelCNN this table trains (its size, conditioning, batch and rate)."""
+    return [f"afford.channels={args.pixelcnn_channels}", f"afford.num_layers={args.pixelcnn_layers}",
+            f"afford.conditioning={args.pixelcnn_conditioning}", f"afford.batch_size={args.pixelcnn_batch}",
+            f"afford.lr={args.pixelcnn_lr}"]
+
+
 def model_paths(base: Path) -> tuple[Path, Path, Path, Path]:
     """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
     vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models)."""
@@ -105,7 +112,10 @@ def model_sizes(paths: tuple[Path, ...]) -> dict:
     for name, path, phase in zip(("vqvae", "pixelcnn", "cvae"), models, ("represent", "afford", "represent")):
         config = path.resolve().parents[1] / "config.yaml"
         if path.exists() and config.is_file():
-            sizes[name] = {"steps": yaml.safe_load(config.read_text())[phase]["steps"], "path": str(path)}
+            cfg = yaml.safe_load(config.read_text())[phase]
+            sizes[name] = {"steps": cfg["steps"], "path": str(path)}
+            if name == "pixelcnn":
+                sizes[name].update({k: cfg[k] for k in ("channels", "num_layers", "conditioning", "batch_size") if k in cfg})
     return sizes
 
 
@@ -174,7 +184,7 @@ def train_models(base: Path, args, train: list[str], logs: Path) -> dict[str, fl
     data = f"data.root={base / 'val/prior'}"
     jobs = {
         "vqvae_and_pixelcnn": [*common, f"run_dir={base / 'vqvae'}", data, f"represent.steps={args.vqvae_steps}",
-                               f"afford.steps={args.pixelcnn_steps}"],
+                               f"afford.steps={args.pixelcnn_steps}", *pixelcnn_keys(args)],
         "ccvae": [*common, f"run_dir={base / 'ccrig'}", data, "represent.model=ccvae", "afford.model=ccvae",
                   f"represent.steps={args.ccvae_steps}"],
     }
@@ -197,7 +207,13 @@ def main() -> int:
     ap.add_argument("--eval-episodes", type=int, default=50, help="evaluation episodes per task (before and after)")
     ap.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
     ap.add_argument("--vqvae-steps", type=int, default=5000, help="VQ-VAE updates of batch 128 (when not reusing)")
-    ap.add_argument("--pixelcnn-steps", type=int, default=2500, help="PixelCNN updates of batch 32 (when not reusing)")
+    ap.add_argument("--pixelcnn-steps", type=int, default=2500, help="PixelCNN updates of --pixelcnn-batch pairs (when not reusing)")
+    ap.add_argument("--pixelcnn-channels", type=int, default=144, help="PixelCNN channels (paper: 144)")
+    ap.add_argument("--pixelcnn-layers", type=int, default=15, help="PixelCNN gated layers (paper: 15)")
+    ap.add_argument("--pixelcnn-conditioning", choices=("global", "spatial"), default="global",
+                    help="how the first frame enters the PixelCNN (afford.conditioning; global: the paper's)")
+    ap.add_argument("--pixelcnn-batch", type=int, default=32, help="PixelCNN pairs per update (paper: 32)")
+    ap.add_argument("--pixelcnn-lr", type=float, default=3e-4, help="PixelCNN Adam learning rate (paper: 3e-4)")
     ap.add_argument("--ccvae-steps", type=int, default=4000, help="CVAE updates of batch 128 (when not reusing)")
     ap.add_argument("--epsilon-scale", type=float, default=1.0,
                     help="reward eps = this x the median latent step between consecutive prior frames, per method")
@@ -224,6 +240,8 @@ def main() -> int:
                          "x eps of the goal (evaluate.stop_at_goal; 0: fixed-length episodes, the paper's)")
     ap.add_argument("--practice-stop-at-goal", type=float, default=0.0,
                     help="practice episodes end within this x eps of their goal (online.stop_at_goal; 0: the paper's)")
+    ap.add_argument("--updates-per-env-step", type=float, default=1.0,
+                    help="practice updates per env step (online.updates_per_env_step; 1: the paper's)")
     ap.add_argument("--missed-goals", choices=("keep", "hindsight", "drop"), default="keep",
                     help="what the replay buffer does with a practice episode that missed its goal "
                          "(online.missed_goals; keep: the paper's)")
@@ -249,6 +267,8 @@ def main() -> int:
         raise SystemExit(f"--methods {args.methods!r}: expected a comma-separated subset of {', '.join(METHODS)}")
     if args.stop_at_goal < 0 or args.practice_stop_at_goal < 0:
         raise SystemExit("--stop-at-goal and --practice-stop-at-goal: expected >= 0 (x eps; 0: fixed-length episodes)")
+    if not args.updates_per_env_step > 0:
+        raise SystemExit(f"--updates-per-env-step {args.updates_per_env_step}: expected > 0")
     if args.exploration_scale < 0:
         raise SystemExit(f"--exploration-scale {args.exploration_scale}: expected >= 0 (1: sample the policy; 0: its mean)")
     fractions = parse_relabel(args.relabel)
@@ -311,6 +331,8 @@ def main() -> int:
             per_run.append(f"evaluate.stop_at_goal={args.stop_at_goal}")
         if args.practice_stop_at_goal:
             per_run.append(f"online.stop_at_goal={args.practice_stop_at_goal}")
+        if args.updates_per_env_step != 1.0:
+            per_run.append(f"online.updates_per_env_step={args.updates_per_env_step}")
         if args.missed_goals != "keep":
             per_run.append(f"online.missed_goals={args.missed_goals}")
         if method == "scratch":
