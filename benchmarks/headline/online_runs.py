@@ -1,6 +1,6 @@
 """A Markdown table of val-train runs with an online phase: settings, learning curve, before -> after.
 
-    .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F]
+    .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F] [--paired A B]
 
 Per run directory: the practice settings that differ between runs (from its config.yaml), the
 learning-curve points (successes of the practised scenes' first goals, online/curve.jsonl), how
@@ -63,6 +63,7 @@ def summarize(run: Path, task: str) -> dict:
             "weight_change": change,
             "adam": "kept" if "optimizer goes on from the offline phase" in log else "fresh",
             "env_steps": json.loads((run / "online" / "DONE.json").read_text())["env_steps"],
+            "online_seconds": json.loads((run / "online" / "DONE.json").read_text()).get("seconds"),
             "curve": [{"env_steps": p["env_steps"], **p["summary"][task]} for p in curve],
             "offline": results["offline"]["practised"]["summary"][task] if "offline" in results else None,
             "online": results["online"]["practised"]["summary"][task]}
@@ -91,6 +92,8 @@ def main() -> int:
     ap.add_argument("runs", nargs="+", type=Path)
     ap.add_argument("--task", default="open_drawer")
     ap.add_argument("--json", type=Path, default=None, help="also write every run's figures here")
+    ap.add_argument("--paired", nargs=2, type=Path, metavar=("A", "B"), default=None,
+                    help="also compare the runs of folder B with the same-named runs of folder A (after practice)")
     args = ap.parse_args()
     unfinished = [run for run in args.runs if not (run / "evaluate" / "results.json").is_file()]
     for run in unfinished:
@@ -116,7 +119,28 @@ def main() -> int:
             print(f"Learning curves: {sum(p['successes'] for p in first)}/{sum(p['episodes'] for p in first)} "
                   f"before practice, {sum(p['successes'] for p in rest)}/{sum(p['episodes'] for p in rest)} "
                   f"over the {len(rest)} points during and after it")
+    if args.paired:
+        print()
+        print(paired(*args.paired, [r for r in rows if r["offline"] is not None]))
     return 0
+
+
+def paired(a: Path, b: Path, rows: list[dict]) -> str:
+    """Successes after practice of B's runs minus those of A's same-named runs: each pair, mean, sd and t."""
+    by = {(Path(r["run"]).parent.resolve(), Path(r["run"]).name): r for r in rows}
+    names = sorted(n for d, n in by if d == a.resolve() and (b.resolve(), n) in by)
+    if len(names) < 2:
+        return f"--paired: fewer than 2 run names are in both {a} and {b} among the runs given"
+    diffs = [by[b.resolve(), n]["online"]["successes"] - by[a.resolve(), n]["online"]["successes"] for n in names]
+    mean = sum(diffs) / len(diffs)
+    sd = (sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1)) ** 0.5
+    t = mean / (sd / len(diffs) ** 0.5) if sd > 0 else float("inf") if mean else 0.0
+    lines = [f"Paired, after practice, {b} minus {a} ({len(names)} runs):", "",
+             f"| run | {a.name} | {b.name} | difference |", "|---|---|---|---|"]
+    for n, d in zip(names, diffs):
+        lines.append(f"| `{n}` | {_count(by[a.resolve(), n]['online'])} | {_count(by[b.resolve(), n]['online'])} | {d:+d} |")
+    lines += ["", f"Mean difference {mean:+.1f} successes per run, sd {sd:.1f}, t = {t:.2f} over {len(names)} pairs."]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
