@@ -114,6 +114,8 @@ def test_watchdog_alone_stops_a_held_velocity(server, make_robot, h):
     start = h.server_ee(server)
     robot.send_action({"dx": 0.4, "dy": 0.0, "dz": 0.0, "gripper": -1.0})  # 0.1 m/s, then silence
     assert h.wait_until(lambda: robot.streamer.watchdog_trips == 1, 1.0)
+    # The trip is counted before its zero-velocity command reaches the server: wait for the server to get it.
+    assert h.wait_until(lambda: not np.any(np.asarray(server.velocity_commands()[-1].velocity)), 1.0)
     assert _stationary(server, h)
     assert h.server_ee(server)[0] - start[0] == pytest.approx(0.1 * 0.4, rel=0.25)
     assert robot.streamer.fault is None  # a watchdog stop is not a fault: the next action moves again
