@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 from pathlib import Path
 
@@ -50,6 +51,7 @@ def summarize(run: Path, task: str) -> dict:
     log = (run / "run.log").read_text() if (run / "run.log").is_file() else ""
     offline_cfg = json.loads((Path(off["path"]) / "config.json").read_text()) if off.get("path") else {}
     episodes = practice_episodes(run)
+    online_done = json.loads((run / "online" / "DONE.json").read_text())
     change = weight_change(Path(off["path"]) / "model.safetensors", run / "online" / "model" / "model.safetensors") \
         if off.get("path") else None
     return {"run": str(run), "seed": cfg["seed"], "scenes": on["scene_seeds"], "offline_path": off.get("path"),
@@ -62,8 +64,7 @@ def summarize(run: Path, task: str) -> dict:
             if all("goal_reached_on_the_way" in e for e in episodes) else None,
             "weight_change": change,
             "adam": "kept" if "optimizer goes on from the offline phase" in log else "fresh",
-            "env_steps": json.loads((run / "online" / "DONE.json").read_text())["env_steps"],
-            "online_seconds": json.loads((run / "online" / "DONE.json").read_text()).get("seconds"),
+            "env_steps": online_done["env_steps"], "online_seconds": online_done.get("seconds"),
             "curve": [{"env_steps": p["env_steps"], **p["summary"][task]} for p in curve],
             "offline": results["offline"]["practised"]["summary"][task] if "offline" in results else None,
             "online": results["online"]["practised"]["summary"][task]}
@@ -127,21 +128,20 @@ def main() -> int:
 
 def paired(a: Path, b: Path, rows: list[dict]) -> str:
     """Successes after practice of B's runs minus those of A's same-named runs: each pair, mean, sd and t."""
-    by = {(Path(r["run"]).parent.resolve(), Path(r["run"]).name): r for r in rows}
-    names = sorted(n for d, n in by if d == a.resolve() and (b.resolve(), n) in by)
+    a_dir, b_dir = a.resolve(), b.resolve()
+    after = {(Path(r["run"]).parent.resolve(), Path(r["run"]).name): r["online"] for r in rows}
+    names = sorted(n for d, n in after if d == a_dir and (b_dir, n) in after)
     if len(names) < 2:
         return f"--paired: fewer than 2 run names are in both {a} and {b} among the runs given"
-    diffs = [by[b.resolve(), n]["online"]["successes"] - by[a.resolve(), n]["online"]["successes"] for n in names]
-    mean = sum(diffs) / len(diffs)
-    sd = (sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1)) ** 0.5
+    diffs = [after[b_dir, n]["successes"] - after[a_dir, n]["successes"] for n in names]
+    mean, sd = statistics.mean(diffs), statistics.stdev(diffs)
     t = mean / (sd / len(diffs) ** 0.5) if sd > 0 else float("inf") if mean else 0.0
     lines = [f"Paired, after practice, {b} minus {a} ({len(names)} runs):", "",
              f"| run | {a.name} | {b.name} | difference |", "|---|---|---|---|"]
     for n, d in zip(names, diffs):
-        lines.append(f"| `{n}` | {_count(by[a.resolve(), n]['online'])} | {_count(by[b.resolve(), n]['online'])} | {d:+d} |")
+        lines.append(f"| `{n}` | {_count(after[a_dir, n])} | {_count(after[b_dir, n])} | {d:+d} |")
     lines += ["", f"Mean difference {mean:+.1f} successes per run, sd {sd:.1f}, t = {t:.2f} over {len(names)} pairs."]
     return "\n".join(lines)
-
 
 if __name__ == "__main__":
     raise SystemExit(main())
