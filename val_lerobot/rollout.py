@@ -109,15 +109,20 @@ def rollout(
     max_steps: int,
     scene_seed: int,
     on_step: OnStep | None = None,
+    hand_offset: np.ndarray | None = None,
 ) -> Episode:
-    """Reset `env` into scene `scene_seed`, run `policy` for at most `max_steps` control steps.
+    """Reset `env` into scene `scene_seed` (the hand `hand_offset` m from home, if given: a sim option),
+    run `policy` for at most `max_steps` control steps.
 
     The episode ends at `max_steps`, when the env terminates or truncates, when `on_step`
     returns True, or when the policy returns None instead of an action (not before its first).
     """
     if max_steps < 1:
         raise UserError(f"max_steps must be >= 1, got {max_steps}")
-    obs, info = env.reset(options={"scene_seed": int(scene_seed)})
+    options: dict[str, Any] = {"scene_seed": int(scene_seed)}
+    if hand_offset is not None:
+        options["hand_offset"] = hand_offset
+    obs, info = env.reset(options=options)
     policy.reset(obs, info)
     observations = [_copy_obs(obs)]
     actions: list[np.ndarray] = []

@@ -78,3 +78,22 @@ def test_wilson_interval():
     lo, hi = wilson_interval(45, 50)
     assert lo < 0.9 < hi and hi < 1.0
     assert wilson_interval(50, 50)[1] == 1.0
+
+
+def test_start_noise_gives_each_goal_its_own_start_and_every_policy_the_same_one(env, drawer_goals):
+    starts = []
+
+    def record(goal, ep, ok):
+        starts.append(np.asarray(ep.states[0][:3]))
+
+    for _ in range(2):
+        run_goals(env, lambda g: DoNothing(), drawer_goals, episode_steps=2, on_episode=record, start_noise=0.03)
+    first, second = np.stack(starts[:3]), np.stack(starts[3:])
+    np.testing.assert_array_equal(first, second)  # the same goal starts at the same place each evaluation
+    assert min(np.linalg.norm(first[i] - first[j]) for i in range(3) for j in range(i)) > 1e-3  # and goals differ
+    from val_lerobot.sim.scene import EE_HOME
+
+    assert np.abs(first - EE_HOME).max() <= 0.03 + 2e-3 and np.abs(first - EE_HOME).max() > 2e-3
+    starts.clear()
+    run_goals(env, lambda g: DoNothing(), drawer_goals, episode_steps=2, on_episode=record)
+    np.testing.assert_allclose(np.stack(starts), np.repeat(EE_HOME[None], 3, 0), atol=2e-3)  # default: home

@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import yaml
 
 from val_lerobot import constants as K
@@ -20,11 +21,12 @@ def test_smoke_recipe_end_to_end(tmp_path):
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
     # with another temperature and half of each batch from the online episodes for practice, acting
     # with an average of the policy's weights, a smaller policy learning rate and less exploration noise;
-    # the PixelCNN conditioned per position and validated on the last prior episode.
+    # the PixelCNN conditioned per position and validated on the last prior episode; every online and
+    # evaluation episode starts the hand at its own offset from home.
     args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
             "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4",
             "online.exploration_scale=0.5", "afford.conditioning=spatial",
-            "afford.val_episodes=1")
+            "afford.val_episodes=1", "sim.start_noise=0.03")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
@@ -39,6 +41,13 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert online.meta.total_episodes == done["episodes"] >= 2
     assert K.GOAL_IMAGE in online.meta.features and K.GOAL_LATENT in online.meta.features
     assert done["env_steps"] >= 12
+    from val_lerobot.sim.scene import EE_HOME
+
+    frames = online.hf_dataset.with_format("numpy")
+    first = np.stack(frames[K.OBS_STATE])[np.asarray(frames["frame_index"]) == 0][:, :3]
+    assert len(first) == done["episodes"] and np.all(np.abs(first - EE_HOME).max(1) > 2e-3)  # not at home
+    assert np.abs(first - EE_HOME).max() <= 0.03 + 2e-3
+    assert json.loads((run_dir / "evaluate" / "results.json").read_text())["start_noise"] == 0.03
     # Each practice episode's metrics row says how far from its goal it ended, in eps units.
     rows = [json.loads(line) for line in (run_dir / "online" / "metrics.jsonl").read_text().splitlines()]
     rows = [r for r in rows if "goal_distance_eps" in r]
@@ -123,6 +132,10 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "offline.policy_avg_tau must be in [0, 1)" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
+    r = val_train("recipe=smoke", "sim.start_noise=0.5")
+    assert r.returncode == 2 and "sim.start_noise must be within 0..0.1 m" in r.stderr
+    r = val_train("recipe=smoke", "env=real", "sim.start_noise=0.02")
+    assert r.returncode == 2 and "a real robot starts where its reset puts it" in r.stderr
     r = val_train("recipe=smoke", "online.missed_goals=forget")
     assert r.returncode == 2 and "online.missed_goals" in r.stderr and "hindsight" in r.stderr
 

@@ -232,3 +232,42 @@ def test_arm_joints_follow_and_stay_clear_of_their_limits(blind_env):
     moved.qpos[qadr] += dq
     mujoco.mj_kinematics(m, moved)
     np.testing.assert_allclose(moved.site_xpos[sid] - base.site_xpos[sid], jacp[:, dadr] @ dq, atol=2e-5)
+
+
+def test_a_hand_offset_starts_the_hand_there_and_the_default_start_is_unchanged():
+    env = gym.make(GYM_ENV_ID, scene_seed=5, image_size=32, max_episode_steps=10)
+    try:
+        home, _ = env.reset()
+        again, _ = env.reset(options={"hand_offset": np.zeros(3)})  # a zero offset is the home start itself
+        np.testing.assert_array_equal(home[ENV_OBS_IMAGE], again[ENV_OBS_IMAGE])
+        np.testing.assert_array_equal(home[ENV_OBS_STATE], again[ENV_OBS_STATE])
+        offset = np.array([0.03, -0.025, -0.02])
+        obs, _ = env.reset(options={"hand_offset": offset})
+        np.testing.assert_allclose(obs[ENV_OBS_STATE][:3], EE_HOME + offset, atol=2e-3)
+        assert obs[ENV_OBS_STATE][3] == pytest.approx(1.0, abs=0.02)  # still open
+        assert np.abs(obs[ENV_OBS_IMAGE].astype(int) - home[ENV_OBS_IMAGE].astype(int)).sum() > 0
+        np.testing.assert_allclose(obs[ENV_OBS_ENV_STATE], home[ENV_OBS_ENV_STATE], atol=1e-3)  # the scene is not touched
+        # the hand rests there: a zero action leaves it, as at home
+        moved, *_ = env.step(np.zeros(4, np.float32))
+        np.testing.assert_allclose(moved[ENV_OBS_STATE][:3], obs[ENV_OBS_STATE][:3], atol=1e-3)
+        # and it is where a plain reset puts it next time: the offset is per reset
+        home2, _ = env.reset()
+        np.testing.assert_array_equal(home2[ENV_OBS_STATE], home[ENV_OBS_STATE])
+        for bad in ([0.2, 0, 0], [0.01, 0.01], [np.nan, 0, 0]):
+            with pytest.raises(ValueError, match="hand_offset must be 3 finite offsets"):
+                env.reset(options={"hand_offset": bad})
+    finally:
+        env.close()
+
+
+def test_start_offsets_are_seeded_per_episode_and_bounded():
+    from val_lerobot.sim.starts import hand_offset
+
+    assert hand_offset(0.0, 7) is None
+    a = np.stack([hand_offset(0.03, s) for s in range(2000)])
+    assert np.abs(a).max() <= 0.03 and a.shape == (2000, 3)
+    # uniform on [-0.03, 0.03] per axis: mean 0 (sd of the mean 0.0004), sd 0.03 / sqrt(3) = 0.0173
+    np.testing.assert_allclose(a.mean(0), 0, atol=0.002)
+    np.testing.assert_allclose(a.std(0), 0.03 / np.sqrt(3), rtol=0.05)
+    np.testing.assert_array_equal(hand_offset(0.03, 1_000_002, 4), hand_offset(0.03, 1_000_002, 4))
+    assert not np.allclose(hand_offset(0.03, 1_000_002, 4), hand_offset(0.03, 1_000_002, 5))

@@ -56,10 +56,17 @@ class PolicyEvalConfig:
     latent (success is still judged on that frame's state); 0: every episode runs episode_steps (the paper's)."""
     goal_epsilon: float | None = None
     """eps for stop_at_goal; default: the one saved with the policy (its config's goal_epsilon)."""
+    start_noise: float = 0.0
+    """sim: each episode starts the hand at its own uniform offset within +-start_noise m per axis of home
+    (sim/starts.py; a run's sim.start_noise); 0: always at home."""
 
     def __post_init__(self) -> None:
         if not self.stop_at_goal >= 0:
             raise UserError(f"stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
+        from val_lerobot.sim.starts import MAX_HAND_OFFSET
+
+        if not 0 <= self.start_noise <= MAX_HAND_OFFSET:
+            raise UserError(f"start_noise must be within 0..{MAX_HAND_OFFSET} m, got {self.start_noise}")
         if self.goal_epsilon is not None and not self.goal_epsilon > 0:
             raise UserError(f"goal_epsilon must be > 0 (a latent distance), got {self.goal_epsilon}")
         if not self.policy:
@@ -70,6 +77,9 @@ class PolicyEvalConfig:
             raise UserError(f"episodes_per_task must be >= 1, got {self.episodes_per_task}")
         self.robot.setdefault("type", "val_sawyer")
         if self.env == "real":
+            if self.start_noise > 0:
+                raise UserError("start_noise moves the simulated hand at reset; with env=real the robot starts "
+                                "where its reset puts it: drop start_noise")
             if self.goal_images is None:
                 raise UserError("env=real evaluates on goal images captured on the robot: give goal_images=<dataset "
                                 "recorded with `val-record ... goal_image=true`>")
@@ -149,12 +159,12 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
         try:
             goals = make_goals(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed,
                                goal_frame=cfg.goal_frame)
-            results = run_goals(env, make_agent, goals, cfg.episode_steps)
+            results = run_goals(env, make_agent, goals, cfg.episode_steps, start_noise=cfg.start_noise)
         finally:
             env.close()
     report = {"policy": cfg.policy, space.name: str(encoder_path), "env": cfg.env,
               "judged_by": "operator" if cfg.env == "real" else "simulator predicates",
-              "stop_at_goal": cfg.stop_at_goal, "stop_within": stop_within,
+              "stop_at_goal": cfg.stop_at_goal, "stop_within": stop_within, "start_noise": cfg.start_noise,
               "scene_seeds": cfg.scene_seeds if cfg.env == "sim" else [],
               "summary": summarize(results), "episodes": results_table(results)}
     cfg.out.parent.mkdir(parents=True, exist_ok=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import zlib
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
@@ -11,6 +12,7 @@ from tqdm.auto import tqdm
 
 from val_lerobot.eval.goals import Goal
 from val_lerobot.rollout import Episode, Policy, rollout
+from val_lerobot.sim.starts import hand_offset
 
 
 @dataclass
@@ -47,13 +49,17 @@ def predicate_judge(goal: Goal, episode: Episode, index: int) -> bool:
 
 def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], episode_steps: int,
               desc: str = "evaluate", judge: Judge = predicate_judge,
-              on_episode: Callable[[Goal, Episode, bool], None] | None = None) -> list[EpisodeResult]:
+              on_episode: Callable[[Goal, Episode, bool], None] | None = None,
+              start_noise: float = 0.0) -> list[EpisodeResult]:
     """One episode per goal: the agent sees the goal image only; success is decided by `judge`,
     outside the learner (the sim's predicates by default; the operator on a real robot).
-    `on_episode(goal, episode, success)` sees each finished episode (e.g. to keep some for a video)."""
+    `on_episode(goal, episode, success)` sees each finished episode (e.g. to keep some for a video).
+    start_noise > 0 (sim): each goal's episode starts the hand at its own offset from home
+    (sim/starts.py), the same one for every policy evaluated on that goal."""
     results = []
     for i, g in enumerate(tqdm(goals, desc=desc, leave=False)):
-        ep = rollout(env, make_agent(g), episode_steps, g.scene_seed)
+        ep = rollout(env, make_agent(g), episode_steps, g.scene_seed,
+                     hand_offset=hand_offset(start_noise, g.scene_seed, g.expert_seed, zlib.crc32(g.task.encode())))
         ok = bool(judge(g, ep, i))
         results.append(EpisodeResult(g.task, g.scene_seed, ok, ep.num_steps, ep.stopped))
         if on_episode is not None:

@@ -289,6 +289,22 @@ class RealConfig:
 
 
 @dataclass
+class SimConfig:
+    """env=sim: the practised and evaluated scenes' initial states p_new(s_0)."""
+
+    start_noise: float = 0.0
+    """Each online and evaluation episode starts the hand at a uniform offset within +-start_noise m
+    per axis of its home pose, drawn from the episode's own seed (sim/starts.py); 0: always at home,
+    so a deterministic policy repeats one trajectory per scene (at most MAX_HAND_OFFSET = 0.1)."""
+
+    def __post_init__(self) -> None:
+        from val_lerobot.sim.starts import MAX_HAND_OFFSET
+
+        if not 0 <= self.start_noise <= MAX_HAND_OFFSET:
+            raise ArgsError(f"sim.start_noise must be within 0..{MAX_HAND_OFFSET} m, got {self.start_noise}")
+
+
+@dataclass
 class RecipeConfig:
     """A whole `val-train` run: prior data -> representation -> affordances -> offline -> online -> eval."""
 
@@ -313,6 +329,8 @@ class RecipeConfig:
     robot.host=10.0.0.2 robot.cameras='{front: {type: opencv, index_or_path: 0}}' (val_sawyer)."""
     real: RealConfig = field(default_factory=RealConfig)
     """env=real: resets and scene label."""
+    sim: SimConfig = field(default_factory=SimConfig)
+    """env=sim: where each online and evaluation episode starts."""
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     """Metrics to TensorBoard / W&B (besides the jsonl files)."""
     data: DataConfig = field(default_factory=DataConfig)
@@ -337,6 +355,9 @@ class RecipeConfig:
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         self.robot.setdefault("type", "val_sawyer")
+        if self.env == "real" and self.sim.start_noise > 0:
+            raise ArgsError("sim.start_noise moves the simulated hand at reset; a real robot starts where its "
+                            "reset puts it: drop sim.start_noise with env=real")
         if self.afford.model == "none" and "online" not in self.skip and self.online.goal_source != "expert":
             raise ArgsError("afford.model=none leaves online practice without goals to practise: use "
                             "afford.model=pixelcnn (or ccvae with represent.model=ccvae), or skip=online")

@@ -30,6 +30,8 @@ class PracticeTask:
     steps: int
     stop_within: float | None = None
     """End the episode at the first frame this close to the goal's latent (None: run all `steps`)."""
+    hand_offset: np.ndarray | None = None
+    """sim: start the hand this far (m) from its home pose (sim/starts.py); None: at home."""
 
 
 def practise(env, policy, space, task: PracticeTask) -> tuple[Episode, Tensor]:
@@ -37,7 +39,7 @@ def practise(env, policy, space, task: PracticeTask) -> tuple[Episode, Tensor]:
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(task.seed)
         agent = GoalReachingAgent(policy, space, task.goal, deterministic=False, stop_within=task.stop_within)
-        ep = rollout(env, agent, task.steps, task.scene)
+        ep = rollout(env, agent, task.steps, task.scene, hand_offset=task.hand_offset)
     return ep, encode_episode(space, ep.images)
 
 

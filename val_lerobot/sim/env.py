@@ -45,6 +45,7 @@ from val_lerobot.sim.scene import (
     home_arm_qpos,
     sample_scene,
 )
+from val_lerobot.sim.starts import MAX_HAND_OFFSET
 from val_lerobot.sim.state import ENV_STATE_DIM, IDX
 from val_lerobot.sim.tasks import possible_tasks
 
@@ -63,6 +64,24 @@ assert IDX["object_qz"] == _I_OBJ + 6
 
 assert SUBSTEPS % MOCAP_INCREMENTS == 0
 assert abs(SUBSTEPS * TIMESTEP - 1.0 / CONTROL_HZ) < 1e-9
+
+
+START_SETTLE_STEPS = 2
+"""Control periods of physics that an offset start (reset's `hand_offset`) gets for the hand to arrive."""
+
+
+def start_position(hand_offset) -> np.ndarray:
+    """Where the hand starts: EE_HOME itself (None or a zero offset), or EE_HOME + `hand_offset` (3 floats, m,
+    each within MAX_HAND_OFFSET, the result inside the workspace); ValueError otherwise."""
+    if hand_offset is None:
+        return EE_HOME
+    offset = np.asarray(hand_offset, dtype=np.float64)
+    if offset.shape != (3,) or not np.isfinite(offset).all() or np.abs(offset).max() > MAX_HAND_OFFSET:
+        raise ValueError(f"hand_offset must be 3 finite offsets (x, y, z) of at most {MAX_HAND_OFFSET} m from "
+                         f"the home position {EE_HOME.tolist()}, got {hand_offset!r}")
+    if not offset.any():
+        return EE_HOME
+    return np.clip(EE_HOME + offset, WORKSPACE_LOW, WORKSPACE_HIGH)
 
 
 @dataclass
@@ -120,7 +139,8 @@ class SawyerAffordanceEnv(gym.Env):
 
     Args:
         scene_seed: the scene (layout, colours, object) to build; `reset(options={"scene_seed": s})`
-            switches scenes.
+            switches scenes, and `reset(options={"hand_offset": (dx, dy, dz)})` starts the hand that
+            far (m) from its home position (sim/starts.py draws such offsets).
         image_size: side of the square camera image (pixels).
         max_episode_steps: truncation horizon (control steps).
         render: render a camera image per step; if False the image is all zeros (faster, for
@@ -212,21 +232,24 @@ class SawyerAffordanceEnv(gym.Env):
     # --- gymnasium API ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        scene_seed = (options or {}).get("scene_seed", self.scene.seed)
+        options = options or {}
+        scene_seed = options.get("scene_seed", self.scene.seed)
         if int(scene_seed) != self.scene.seed:
             self._load_scene(int(scene_seed))
+        start = start_position(options.get("hand_offset"))
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         d.qpos[self._arm_qadr] = self._home
         if self._hd_q >= 0:
             d.qpos[self._hd_q] = self.scene.handle_drawer_opening
-        d.mocap_pos[self._mocap] = EE_HOME
+        d.mocap_pos[self._mocap] = start
         d.mocap_quat[self._mocap] = (1.0, 0.0, 0.0, 0.0)
         d.ctrl[self._finger_act] = arm.FINGER_TRAVEL
         mujoco.mj_forward(m, d)
-        mujoco.mj_step(m, d, nstep=SUBSTEPS)  # let contacts settle
+        # Let contacts settle (and the weld pull the hand from the home pose to an offset start).
+        mujoco.mj_step(m, d, nstep=SUBSTEPS if start is EE_HOME else START_SETTLE_STEPS * SUBSTEPS)
         mujoco.mj_kinematics(m, d)
-        self._target = EE_HOME.copy()
+        self._target = start.copy()
         self._steps = 0
         self._pressed = False
         obs = self._observe()

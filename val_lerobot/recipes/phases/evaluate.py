@@ -106,10 +106,11 @@ def goal_agent(policy, space, goal, stop_within: float | None = None) -> GoalRea
     return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within)
 
 
-def success_on(env, policy, space, goals: list, episode_steps: int, desc: str, stop_within: float | None = None) -> dict:
+def success_on(env, policy, space, goals: list, episode_steps: int, desc: str, stop_within: float | None = None,
+               start_noise: float = 0.0) -> dict:
     """Deterministic success of `policy` on `goals`, per task (summarize's format)."""
     return summarize(run_goals(env, lambda g: goal_agent(policy, space, g, stop_within), goals, episode_steps,
-                               desc=desc))
+                               desc=desc, start_noise=start_noise))
 
 
 def stop_distance(run: Run, art: Artifacts) -> float | None:
@@ -181,6 +182,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
             groups, goals = sim_goals(run, env, out)
         results: dict[str, Any] = {"scenes": groups, "episodes_per_task": e.episodes_per_task, "policies": {},
                                    "stop_at_goal": e.stop_at_goal, "stop_within": stop_within,
+                                   "start_noise": run.cfg.sim.start_noise,
                                    "judged_by": "operator" if real else "simulator predicates"}
         for phase, model_dir in checkpoints.items():
             policy = load_pretrained(model_dir, "val_awac")
@@ -193,7 +195,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
             for group, gs in goals.items():
                 keep = _keeper(kept, f"{phase}/{group}")
                 res = run_goals(env, make_agent, gs, e.episode_steps, desc=f"evaluate {phase} / {group}", judge=judge,
-                                on_episode=keep)
+                                on_episode=keep, start_noise=run.cfg.sim.start_noise)
                 per_group[group] = {"summary": summarize(res), "episodes": results_table(res)}
                 log.info("evaluate %s / %s: %s", phase, group,
                          {t: round(v["success_rate"], 3) for t, v in per_group[group]["summary"].items()})

@@ -33,6 +33,7 @@ from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
 from val_lerobot.rl.reward import RewardConfig, latent_reward
 from val_lerobot.rl.update import AWACUpdater, run_updates
+from val_lerobot.sim.starts import hand_offset
 
 log = logging.getLogger(__name__)
 
@@ -222,8 +223,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                 for j in range(practice.workers):
                     scene = scenes[(episodes_done + j) % len(scenes)]
                     k = int(torch.randint(c.goal_pool, (1,), generator=generator))
-                    tasks.append(PracticeTask(scene, pools[scene][k], episode_seed(run.cfg.seed, episodes_done + j),
-                                              c.episode_steps, stop_within))
+                    seed = episode_seed(run.cfg.seed, episodes_done + j)
+                    tasks.append(PracticeTask(scene, pools[scene][k], seed, c.episode_steps, stop_within,
+                                              hand_offset(run.cfg.sim.start_noise, seed)))
                 round_start, rows = env_steps, []
                 for task, (ep, z) in zip(tasks, practice.round(tasks)):
                     if env_steps >= c.env_steps:
@@ -295,7 +297,8 @@ class LearningCurve:
         was_training = self.policy.training
         self.policy.eval()
         summary = success_on(self.env, self.policy, self.space, self.goals, self.run.cfg.evaluate.episode_steps,
-                             desc=f"learning curve @ {env_steps} steps", stop_within=self.stop_within)
+                             desc=f"learning curve @ {env_steps} steps", stop_within=self.stop_within,
+                             start_noise=self.run.cfg.sim.start_noise)
         self.policy.train(was_training)
         record(self.path, {"env_steps": env_steps, "summary": summary}, phase="online_success", step=env_steps)
         log.info("online @ %d env steps: success %s", env_steps,
