@@ -59,6 +59,7 @@ def summarize(run: Path, task: str) -> dict:
             "updates_per_env_step": on["updates_per_env_step"], "online_fraction": on.get("online_fraction", 0.0),
             "policy_lr": on.get("policy_lr") or offline_cfg.get("policy_lr", 3e-4),
             "exploration_scale": on.get("exploration_scale", 1.0), "missed_goals": on.get("missed_goals", "keep"),
+            "start_noise": cfg.get("sim", {}).get("start_noise", 0.0),
             "goals_reached": [sum(bool(e["latent_goal_reached"]) for e in episodes), len(episodes)],
             "goals_reached_on_the_way": [sum(bool(e["goal_reached_on_the_way"]) for e in episodes), len(episodes)]
             if all("goal_reached_on_the_way" in e for e in episodes) else None,
@@ -76,6 +77,7 @@ def row(r: dict) -> str:
     return (f"| `{Path(r['run']).name}` | {r['seed']} | {r['scenes']} | {r['beta_online']:g} "
             f"| {'/'.join(f'{x:g}' for x in r['relabel'])} | {r['updates_per_env_step']:g} | {r['adam']} "
             f"| {r['online_fraction']:g} | {r['policy_lr']:g} | {r['exploration_scale']:g} | {r['missed_goals']} "
+            f"| {r['start_noise']:g} "
             f"| {r['env_steps']} "
             f"| {r['goals_reached'][0]}/{r['goals_reached'][1]} "
             f"| {'-' if r['weight_change'] is None else format(r['weight_change'], '.3f')} "
@@ -103,9 +105,9 @@ def main() -> int:
     if args.json:
         args.json.write_text(json.dumps({"task": args.task, "runs": rows}, indent=2) + "\n")
     print("| run | seed | scenes | beta online | keep/future/affordance | updates per env step | Adam | online share "
-          "| policy lr | exploration | missed goals | env steps | practice goals reached | weight change "
+          "| policy lr | exploration | missed goals | start noise (m) | env steps | practice goals reached | weight change "
           "| learning curve | offline -> online |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(row(r))
     scored = [r for r in rows if r["offline"] is not None]

@@ -148,6 +148,8 @@ def learner_text(a: dict) -> str:
         parts.append(f"relabelled goals keep/future/affordance {a['relabel'].replace(',', '/')} (paper 0.2/0.4/0.4)")
     if float(a.get("updates_per_env_step", 1)) != 1:
         parts.append(f"{float(a['updates_per_env_step']):g} practice updates per env step (paper: 1)")
+    if float(a.get("start_noise", 0)):
+        parts.append(f"each episode's hand starts within +-{float(a['start_noise']):g} m of home (sim.start_noise)")
     if a.get("missed_goals", "keep") != "keep":
         parts.append(f"practice episodes that missed their goal stored by online.missed_goals={a['missed_goals']} "
                      "(paper: with the goal)")

@@ -242,6 +242,9 @@ def main() -> int:
                     help="practice episodes end within this x eps of their goal (online.stop_at_goal; 0: the paper's)")
     ap.add_argument("--updates-per-env-step", type=float, default=1.0,
                     help="practice updates per env step (online.updates_per_env_step; 1: the paper's)")
+    ap.add_argument("--start-noise", type=float, default=0.0,
+                    help="each practice and evaluation episode starts the hand at its own offset within +-this m per "
+                         "axis of home (sim.start_noise; 0: always at home)")
     ap.add_argument("--missed-goals", choices=("keep", "hindsight", "drop"), default="keep",
                     help="what the replay buffer does with a practice episode that missed its goal "
                          "(online.missed_goals; keep: the paper's)")
@@ -269,6 +272,8 @@ def main() -> int:
         raise SystemExit("--stop-at-goal and --practice-stop-at-goal: expected >= 0 (x eps; 0: fixed-length episodes)")
     if not args.updates_per_env_step > 0:
         raise SystemExit(f"--updates-per-env-step {args.updates_per_env_step}: expected > 0")
+    if not 0 <= args.start_noise <= 0.1:
+        raise SystemExit(f"--start-noise {args.start_noise}: expected 0..0.1 (m)")
     if args.exploration_scale < 0:
         raise SystemExit(f"--exploration-scale {args.exploration_scale}: expected >= 0 (1: sample the policy; 0: its mean)")
     fractions = parse_relabel(args.relabel)
@@ -333,6 +338,8 @@ def main() -> int:
             per_run.append(f"online.stop_at_goal={args.practice_stop_at_goal}")
         if args.updates_per_env_step != 1.0:
             per_run.append(f"online.updates_per_env_step={args.updates_per_env_step}")
+        if args.start_noise:
+            per_run.append(f"sim.start_noise={args.start_noise}")
         if args.missed_goals != "keep":
             per_run.append(f"online.missed_goals={args.missed_goals}")
         if method == "scratch":
