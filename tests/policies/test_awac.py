@@ -462,3 +462,29 @@ def test_exploration_scale_scales_the_sampled_noise_and_zero_acts_with_the_mean(
     assert torch.equal(policy.eval().select_action(b), mu.clamp(-1, 1))
     with pytest.raises(ValueError, match="exploration_scale must be >= 0"):
         small_config(exploration_scale=-0.5)
+
+
+def test_input_noise_reaches_only_the_policy_loss_with_its_scale():
+    torch.manual_seed(0)
+    clean = AWACPolicy(small_config(target_action="mean", q_max=None, beta=1e6))
+    noisy = AWACPolicy(small_config(target_action="mean", q_max=None, beta=1e6, input_noise=0.5))
+    noisy.load_state_dict(clean.state_dict())
+    b = batch()
+    _, ref = clean.loss_terms(b)
+    torch.manual_seed(1)
+    _, first = noisy.loss_terms(b)
+    torch.manual_seed(2)
+    _, second = noisy.loss_terms(b)
+    # the critics read clean latents: the same critic loss; the policy reads fresh noise on each call
+    torch.testing.assert_close(first["loss_q"], ref["loss_q"])
+    assert first["loss_pi"] != ref["loss_pi"] and first["loss_pi"] != second["loss_pi"]
+    # the loss is the one of pi at (z + n, z_g + n'), with n ~ N(0, 0.5^2) per dimension
+    torch.manual_seed(1)
+    n = 0.5 * torch.randn_like(b[OBS_LATENT]), 0.5 * torch.randn_like(b[GOAL_LATENT])
+    mu, log_std = clean.pi(torch.cat([b[OBS_LATENT] + n[0], b[GOAL_LATENT] + n[1]], -1))
+    expected = -torch.distributions.Normal(mu, log_std.exp()).log_prob(b[ACTION]).sum(-1).mean()
+    torch.testing.assert_close(first["loss_pi"], expected.detach())
+    # acting reads the clean latents
+    noisy.eval()
+    obs = {OBS_LATENT: b[OBS_LATENT], GOAL_LATENT: b[GOAL_LATENT]}
+    torch.testing.assert_close(noisy.select_action(obs, deterministic=True), clean.eval().select_action(obs, deterministic=True))

@@ -142,6 +142,10 @@ class OfflineConfig:
     beta: float = 0.3
     """AWAC temperature of the advantage weights softmax(A / beta) (paper: 0.3); larger is closer to
     goal-conditioned behaviour cloning (docs/benchmarks.md, "What fails")."""
+    input_noise: float = 0.0
+    """> 0: the policy's loss reads noisy latents, z + n and z_g + n' with n of expected norm this x eps
+    (per dimension input_noise x eps / sqrt(latent_dim), policy.input_noise), offline and online; a
+    smoothness regulariser; 0: off (the paper's)."""
     policy_avg_tau: float = 0.0
     """> 0: act with an average of the policy's weights, moved this far towards the trained ones after
     every update, offline and online (1e-3: the last ~1,000 updates; policy.policy_avg_tau); 0: the
@@ -155,6 +159,8 @@ class OfflineConfig:
             raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
         if not self.beta > 0:
             raise ArgsError(f"offline.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
+        if not self.input_noise >= 0:
+            raise ArgsError(f"offline.input_noise must be >= 0 (x eps; 0: clean latents), got {self.input_noise}")
         if not 0.0 <= self.policy_avg_tau < 1.0:
             raise ArgsError(f"offline.policy_avg_tau must be in [0, 1) (0: no weight average; 1e-3: ~1,000 updates), "
                             f"got {self.policy_avg_tau}")

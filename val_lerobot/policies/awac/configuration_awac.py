@@ -114,6 +114,10 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     """L2 weight decay of the policy (Adam's coupled `weight_decay`, as the authors' code)."""
     q_weight_decay: float = 0.0
     """L2 weight decay of the critics."""
+    input_noise: float = 0.0
+    """> 0: in training losses the policy reads z + n and z_g + n', n, n' ~ N(0, input_noise^2) per
+    latent dimension, drawn afresh for every row of every batch (the critics and acting read the clean
+    latents): a smoothness regulariser of pi over the latent; 0: off (the paper's)."""
     policy_avg_tau: float = 0.0
     """> 0: keep an average of the policy's weights, pi_avg <- pi_avg + rate (pi - pi_avg) once per
     update, and act with it in `select_action` (1e-3 averages over ~1,000 updates); 0: act with the

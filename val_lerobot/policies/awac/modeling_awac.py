@@ -281,7 +281,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             q = self.q.from_features(s_features, a)  # (2, B)
             loss_q = critic_loss(q, y)
             # --- actor: weighted log-likelihood of the data actions -----------------------------
-            mu, log_std = self.pi(s)
+            mu, log_std = self.pi(self.noisy_state(z, z_g) if c.input_noise > 0 else s)
             with torch.no_grad():
                 a_pi = mu if c.value_action == "mean" else sample_gaussian(mu, log_std)
                 v = self.q.from_features(s_features, a_pi).min(dim=0).values  # V(s) = min_i Q_i(s, mu(s))
@@ -305,6 +305,11 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         s[:, :D].copy_(z)
         s[:, D:].copy_(z_g)
         return s
+
+    def noisy_state(self, z: Tensor, z_g: Tensor) -> Tensor:
+        """state(z, z_g) with N(0, config.input_noise^2) added to every latent dimension of both."""
+        sigma = self.config.input_noise
+        return self.state(z + sigma * torch.randn_like(z), z_g + sigma * torch.randn_like(z_g))
 
     @torch.no_grad()
     def update(self) -> None:

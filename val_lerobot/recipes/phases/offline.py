@@ -167,6 +167,10 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     epsilon = reward_epsilon(run, art)
     policy = make_awac(run, z.shape[1])
     policy.config.goal_epsilon = float(epsilon)
+    policy.config.input_noise = c.input_noise * float(epsilon) / z.shape[1] ** 0.5
+    if c.input_noise > 0:
+        log.info("offline: the policy trains on latents with N(0, %.4f^2) noise per dimension (%g x eps in norm)",
+                 policy.config.input_noise, c.input_noise)
     sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                 generator=generator, n_step=c.n_step, discount=policy.config.discount)
     updater = AWACUpdater(policy)
