@@ -71,7 +71,7 @@ def main() -> None:
     finally:
         env.close()
 
-    print(f"\n| policy | scene | " + " | ".join(f"start noise {n:g} m" for n in noises) + " |")
+    print("\n| policy | scene | " + " | ".join(f"start noise {n:g} m" for n in noises) + " |")
     print("|---|---|" + "---|" * len(noises))
     for r in rows:
         print(f"| {r['policy']} | {r['scene']} | " + " | ".join(str(v) for v in r["successes"].values()) + " |")
