@@ -76,9 +76,10 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     """online.workers=2: rounds of two episodes from two env processes; a kill mid-practice and a
     rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
-    hand at its own offset from home, drawn in the worker that runs it."""
+    hand at its own offset from home, drawn in the worker that runs it; prior rows clone the offline
+    policy's actions, so the resumed run must anchor to the offline weights, not the checkpoint's."""
     extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.epsilon=0.01",
-             "sim.start_noise=0.02"]
+             "sim.start_noise=0.02", "online.prior_actions=offline_policy"]
     ref, killed = tmp_path / "ref", tmp_path / "killed"
 
     def cmd(d):
@@ -87,6 +88,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     r = subprocess.run(cmd(ref), capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "2 rollout worker processes" in r.stderr
+    assert "clones the offline policy's own actions on prior-data rows" in r.stderr
     metrics = killed / "online" / "metrics.jsonl"
     proc = subprocess.Popen(cmd(killed), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:

@@ -134,6 +134,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "offline.policy_avg_tau must be in [0, 1)" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
+    r = val_train("recipe=smoke", "online.prior_actions=teacher")
+    assert r.returncode == 2 and "online.prior_actions" in r.stderr and "offline_policy" in r.stderr
     r = val_train("recipe=smoke", "offline.input_noise=-0.1")
     assert r.returncode == 2 and "offline.input_noise must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "sim.start_noise=0.5")

@@ -209,6 +209,11 @@ class OnlineConfig:
     policy_lr: float | None = None
     """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
     policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""
+    prior_actions: Literal["data", "offline_policy"] = "data"
+    """What the policy's loss clones on the prior data's rows of a practice batch: their recorded actions
+    (`data`, the paper's), or the offline policy's mean action at that (z, z_g) (`offline_policy`: practice
+    stops fitting the prior data's actions and holds the offline policy there; the critics still learn
+    from the recorded actions)."""
     exploration_scale: float = 1.0
     """Practice actions are mu + this x sigma x noise, sigma the policy's learned standard deviation:
     1 samples the policy (the paper's), smaller practises closer to the mean action that evaluation uses."""

@@ -131,6 +131,7 @@ class TransitionSampler:
         and with n_step > 1 DISCOUNT (B,)."""
         buf, gen, out, rows = self.buffer, self.generator, self._out, self.rows
         idx = self._transitions()
+        self.last_slots = idx  # which stored transitions the batch's rows are (for callers' own per-row data)
         torch.index_select(buf.z, 0, idx, out=out[OBS_LATENT])
         torch.index_select(buf.z, 0, buf.next_slots(idx), out=out[NEXT_OBS_LATENT])
         torch.index_select(buf.action, 0, idx, out=out[ACTION])

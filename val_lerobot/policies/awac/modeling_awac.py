@@ -36,6 +36,11 @@ from val_lerobot.policies.common.precision import bf16_autocast, use_bf16
 LOG_2PI = math.log(2.0 * math.pi)
 
 
+POLICY_TARGET_ACTION = "action.policy_target"
+"""Optional batch key (B, A): the actions the policy's loss clones instead of ACTION (the critics
+always learn from ACTION); online.prior_actions=offline_policy puts the offline policy's mean there."""
+
+
 def float32_region():
     """Turn CPU autocast off: small output heads and all loss arithmetic stay in float32."""
     return torch.autocast("cpu", enabled=False)
@@ -287,7 +292,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
                 v = self.q.from_features(s_features, a_pi).min(dim=0).values  # V(s) = min_i Q_i(s, mu(s))
                 advantage = q.min(dim=0).values - v  # A = min_i Q_i(s, a) - V(s)
                 w = advantage_weights(advantage, c.beta, c.advantage_clip)
-            log_pi = gaussian_log_prob(a, mu, log_std)
+            log_pi = gaussian_log_prob(batch[POLICY_TARGET_ACTION] if POLICY_TARGET_ACTION in batch else a, mu, log_std)
             loss_pi = policy_loss(log_pi, w)
         stats = {
             "loss_q": loss_q.detach(), "loss_pi": loss_pi.detach(), "q_mean": q.detach().mean(),

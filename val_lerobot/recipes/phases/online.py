@@ -181,6 +181,11 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                     generator=generator, n_step=off.n_step, discount=policy.config.discount,
                                     recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
+        if c.prior_actions == "offline_policy":  # taken before a resume loads practice's weights
+            from val_lerobot.rl.anchor import AnchoredBatches
+
+            sampler = AnchoredBatches(sampler, policy, buffer.next_episode_id)
+            log.info("online: the policy clones the offline policy's own actions on prior-data rows")
 
         data_root = out / "experience"
         features = online_features(run, env, space.latent_dim)
