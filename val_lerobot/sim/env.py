@@ -247,7 +247,7 @@ class SawyerAffordanceEnv(gym.Env):
         d.ctrl[self._finger_act] = arm.FINGER_TRAVEL
         mujoco.mj_forward(m, d)
         # Let contacts settle (and the weld pull the hand from the home pose to an offset start).
-        mujoco.mj_step(m, d, nstep=SUBSTEPS if start is EE_HOME else START_SETTLE_STEPS * SUBSTEPS)
+        mujoco.mj_step(m, d, nstep=SUBSTEPS if np.array_equal(start, EE_HOME) else START_SETTLE_STEPS * SUBSTEPS)
         mujoco.mj_kinematics(m, d)
         self._target = start.copy()
         self._steps = 0
