@@ -7,6 +7,8 @@ Sizes (VAL Table IV): batch 1024, z and z_g 720-d each (1440-d input), action 4,
 
 - val_awac bf16 / fp32: `AWACUpdater.step` on a fixed batch (autocast on / off);
 - val_awac bf16 + sampling: the same, each batch drawn and relabelled from a 100k-frame buffer;
+- val_awac fp32, no critics: `policy.critic=False`, goal-conditioned behaviour cloning (the beta -> inf
+  limit) with the critics skipped;
 - d3rlpy AWAC: `AWAC.impl.update` on a prebuilt `TorchMiniBatch` (no numpy conversion), at the
   same sizes, in a separate venv (`.venv-bench`, d3rlpy installed there only), driven over a pipe.
 
@@ -257,11 +259,14 @@ def main() -> None:
 
     batch = fixed_batch()
     ours = {"val_awac bf16": (make_ours(True), None), "val_awac fp32": (make_ours(False), None),
-            "val_awac bf16 + sampling": (make_ours(True), buffer_sampler())}
+            "val_awac bf16 + sampling": (make_ours(True), buffer_sampler()),
+            "val_awac fp32, no critics": (make_ours(False, critic=False), None)}
     # Counted on the fp32 updater: the arithmetic is the same under bf16, but FlopCounterMode misses
     # some of the backward matmuls that autocast dispatches (measured: 8.2 vs 9.8 GFLOP).
     updater_fp32 = ours["val_awac fp32"][0]
-    res["flops_per_update"] = {"val_awac": count_flops(lambda: updater_fp32.step(batch))}
+    bc = ours["val_awac fp32, no critics"][0]
+    res["flops_per_update"] = {"val_awac": count_flops(lambda: updater_fp32.step(batch)),
+                               "val_awac, no critics": count_flops(lambda: bc.step(batch))}
     client = None if args.no_d3rlpy else D3rlpyClient(args.bench_python, args.threads)
     if client is not None:
         res["d3rlpy_env"] = client.info
@@ -288,7 +293,7 @@ def main() -> None:
     speed = {}
     for name, v in times.items():
         ups = statistics.median(v)
-        flops = res["flops_per_update"]["d3rlpy" if name.startswith("d3rlpy") else "val_awac"]
+        flops = res["flops_per_update"][flops_key(name)]
         precision = "bf16" if "bf16" in name else "fp32"
         speed[name] = {"updates_per_s": ups, "all_rounds": v, "gflops_per_s": ups * flops / 1e9,
                        "fraction_of_peak": ups * flops / 1e9 / res["peak_gflops"][precision],
@@ -302,6 +307,13 @@ def main() -> None:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(res, indent=2))
     print(markdown(res))
+
+
+def flops_key(variant: str) -> str:
+    """The entry of res["flops_per_update"] that counts `variant`'s arithmetic."""
+    if variant.startswith("d3rlpy"):
+        return "d3rlpy"
+    return "val_awac, no critics" if "no critics" in variant else "val_awac"
 
 
 def add_speedups(res: dict) -> None:
@@ -324,7 +336,7 @@ def markdown(res: dict) -> str:
              "vs d3rlpy (ratio of medians; median of per-round ratios) |",
              "|---|---|---|---|---|---|---|---|"]
     for name, s in res["speed"].items():
-        flops = res["flops_per_update"]["d3rlpy" if name.startswith("d3rlpy") else "val_awac"] / 1e9
+        flops = res["flops_per_update"].get(flops_key(name), res["flops_per_update"]["val_awac"]) / 1e9
         vs = res.get("speedup_vs_d3rlpy", {}).get(name)
         vs_round = res.get("speedup_vs_d3rlpy_per_round_median", {}).get(name)
         lines.append(f"| {name} | {s['updates_per_s']:.1f} | {', '.join(f'{x:.1f}' for x in s['all_rounds'])} | "

@@ -488,3 +488,33 @@ def test_input_noise_reaches_only_the_policy_loss_with_its_scale():
     noisy.eval()
     obs = {OBS_LATENT: b[OBS_LATENT], GOAL_LATENT: b[GOAL_LATENT]}
     torch.testing.assert_close(noisy.select_action(obs, deterministic=True), clean.eval().select_action(obs, deterministic=True))
+
+
+def test_without_critics_the_policy_loss_is_cloning_and_the_critics_stay_put(tmp_path):
+    torch.manual_seed(0)
+    awac = AWACPolicy(small_config(beta=1e6))
+    bc = AWACPolicy(small_config(critic=False))
+    bc.load_state_dict(awac.state_dict())
+    b = batch()
+    loss, stats = bc.loss_terms(b)
+    assert set(stats) == {"loss_pi", "log_pi_mean", "log_std_mean"}
+    # the loss is -E[log pi(a | s)]: AWAC's policy loss with every weight 1 (beta -> inf)
+    mu, log_std = awac.pi(torch.cat([b[OBS_LATENT], b[GOAL_LATENT]], -1))
+    expected = -torch.distributions.Normal(mu, log_std.exp()).log_prob(b[ACTION]).sum(-1).mean()
+    torch.testing.assert_close(loss, expected)
+    _, ref = awac.loss_terms(b)
+    torch.testing.assert_close(loss, ref["loss_pi"], rtol=1e-4, atol=1e-4)
+    # and so are its gradients on the policy; no critic, online or target, changes in an update
+    before = {k: v.clone() for k, v in bc.state_dict().items()}
+    opt = bc.config.get_optimizer_preset().build(bc.get_optim_params())
+    loss.backward()
+    assert all(p.grad is None for p in bc.q.parameters())
+    opt.step()
+    bc.update()
+    after = bc.state_dict()
+    for k in before:
+        moved = not torch.equal(before[k], after[k])
+        assert moved == k.startswith("pi."), f"{k}: moved={moved}"
+    # the setting travels with the checkpoint
+    bc.save_pretrained(tmp_path)
+    assert AWACPolicy.from_pretrained(tmp_path).config.critic is False

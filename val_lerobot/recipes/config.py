@@ -142,6 +142,10 @@ class OfflineConfig:
     beta: float = 0.3
     """AWAC temperature of the advantage weights softmax(A / beta) (paper: 0.3); larger is closer to
     goal-conditioned behaviour cloning (docs/benchmarks.md, "What fails")."""
+    critic: bool = True
+    """Train AWAC's twin critics (the paper). false: goal-conditioned behaviour cloning without them,
+    every advantage weight 1 as with beta -> inf, about 3x less compute per update, offline and online
+    (policy.critic; offline.beta and online.beta then have nothing to weight by)."""
     input_noise: float = 0.0
     """> 0: the policy's loss reads noisy latents, z + n and z_g + n' with n of expected norm this x eps
     (per dimension input_noise x eps / sqrt(latent_dim), policy.input_noise), offline and online; a
@@ -375,6 +379,10 @@ class RecipeConfig:
         if self.offline.trunk == "conv" and self.represent.model != "vqvae":
             raise ArgsError(f"offline.trunk=conv reads the VQ-VAE's code grid; represent.model={self.represent.model} "
                             "gives a flat latent: use offline.trunk=mlp")
+        if not self.offline.critic and self.offline.path is None and self.online.beta is not None:
+            raise ArgsError(f"online.beta={self.online.beta} weights practice by AWAC's advantages, but offline.critic=false "
+                            "trains no critics: leave online.beta unset (practice by behaviour cloning) or drop "
+                            "offline.critic=false")
         if self.env == "real" and not isinstance(self.robot.get("type"), str):
             raise ArgsError("env=real needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
         if self.env == "real" and self.data.root is None and self.data.repo_id is None and "collect" not in self.skip:

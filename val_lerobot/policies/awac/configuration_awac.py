@@ -95,6 +95,12 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     target_action: str = "sample"
     """a' in the target: "sample" (a' ~ pi(s'), the authors' code) or "mean" (mu_pi(s'))."""
 
+    critic: bool = True
+    """Train the twin critics and weight the policy's loss by their advantages (AWAC). False:
+    goal-conditioned behaviour cloning, the beta -> inf limit of AWAC: every weight is 1, and the
+    critics are kept in the checkpoint but never updated nor evaluated (about 3x less compute per
+    update at the paper's sizes; docs/rl.md, "Behaviour cloning without critics")."""
+
     # --- actor ----------------------------------------------------------------------------------
     beta: float = 0.3
     """Temperature of the advantage weights softmax(A / beta) (paper: 0.3)."""

@@ -267,6 +267,8 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         """The AWAC update's loss L_Q + L_pi, and detached statistics (tensors, for cheap logging)."""
         c = self.config
         z, z_next, z_g, a, r, d = self._transition(batch)
+        if not c.critic:
+            return self._cloning_loss(batch, z, z_g, a)
         s = self.state(z, z_g)  # (B, 2D)
         s_next = self.state(z_next, z_g)  # (B, 2D)
         # --- Bellman target, no gradient ----------------------------------------------------------
@@ -301,6 +303,16 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         }
         return loss_q + loss_pi, stats
 
+    def _cloning_loss(self, batch: Mapping[str, Tensor], z: Tensor, z_g: Tensor, a: Tensor) -> tuple[Tensor, dict]:
+        """config.critic=False: L_pi with every weight 1, -E[log pi(a | s)]; no critic is evaluated."""
+        c = self.config
+        with self.autocast():
+            mu, log_std = self.pi(self.noisy_state(z, z_g) if c.input_noise > 0 else self.state(z, z_g))
+            log_pi = gaussian_log_prob(batch[POLICY_TARGET_ACTION] if POLICY_TARGET_ACTION in batch else a, mu, log_std)
+            loss_pi = -log_pi.mean()
+        return loss_pi, {"loss_pi": loss_pi.detach(), "log_pi_mean": log_pi.detach().mean(),
+                         "log_std_mean": log_std.detach().mean()}
+
     def state(self, z: Tensor, z_g: Tensor) -> Tensor:
         """s = [z, z_g] (B, 2D), written once in the compute dtype (bf16 under config.bf16), so that
         autocast does not cast the widest tensors of the update again at every layer that reads them."""
@@ -320,7 +332,8 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
     def update(self) -> None:
         """Polyak step of the target critics, Qbar <- Qbar + tau (Q - Qbar), and of the policy average
         (config.policy_avg_tau) when there is one."""
-        torch._foreach_lerp_(list(self.q_target.parameters()), list(self.q.parameters()), self.config.tau)
+        if self.config.critic:
+            torch._foreach_lerp_(list(self.q_target.parameters()), list(self.q.parameters()), self.config.tau)
         if self.pi_avg is not None:
             torch._foreach_lerp_(list(self.pi_avg.parameters()), list(self.pi.parameters()), self.config.policy_avg_tau)
 

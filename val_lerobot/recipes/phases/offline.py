@@ -145,7 +145,7 @@ def make_awac(run: Run, latent_dim: int):
     # CCRIG's policy acts on CVAE latents: it names no VQ-VAE to encode images with.
     vqvae_dir = (run.done("represent") or {}).get("model") if run.cfg.represent.model == "vqvae" else None
     cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
-                     beta=c.beta, policy_avg_tau=c.policy_avg_tau, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
+                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
     return AWACPolicy(cfg)
 
 
@@ -168,6 +168,8 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     policy = make_awac(run, z.shape[1])
     policy.config.goal_epsilon = float(epsilon)
     policy.config.input_noise = c.input_noise * float(epsilon) / z.shape[1] ** 0.5
+    if not c.critic:
+        log.info("offline: behaviour cloning without critics (offline.critic=false): every advantage weight is 1")
     if c.input_noise > 0:
         log.info("offline: the policy trains on latents with N(0, %.4f^2) noise per dimension (%g x eps in norm)",
                  policy.config.input_noise, c.input_noise)

@@ -159,6 +159,10 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
     policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
     if c.beta is not None:
+        if not policy.config.critic:
+            raise UserError(f"online.beta={c.beta} weights practice by AWAC's advantages, but the offline policy was "
+                            "trained without critics (offline.critic=false): leave online.beta unset to practise "
+                            "by behaviour cloning, or train the offline policy with offline.critic=true")
         log.info("online: AWAC temperature %g (the offline policy's: %g)", c.beta, policy.config.beta)
         policy.config.beta = c.beta
     if c.policy_lr is not None:
