@@ -77,10 +77,10 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
     hand at its own offset from home, drawn in the worker that runs it; prior rows clone the offline
-    policy's actions, so the resumed run must anchor to the offline weights, not the checkpoint's. The
-    learner is behaviour cloning without critics (offline.critic=false), so the critics never move."""
+    policy's actions, so the resumed run must anchor to the offline weights, not the checkpoint's. Practice
+    is behaviour cloning without critics (online.critic=false), so the critics stay the offline phase's."""
     extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.epsilon=0.01",
-             "sim.start_noise=0.02", "online.prior_actions=offline_policy", "offline.critic=false"]
+             "sim.start_noise=0.02", "online.prior_actions=offline_policy", "online.critic=false"]
     ref, killed = tmp_path / "ref", tmp_path / "killed"
 
     def cmd(d):
@@ -90,7 +90,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     assert "2 rollout worker processes" in r.stderr
     assert "clones the offline policy's own actions on prior-data rows" in r.stderr
-    assert "behaviour cloning without critics" in r.stderr
+    assert "practice by behaviour cloning without critics" in r.stderr
     metrics = killed / "online" / "metrics.jsonl"
     proc = subprocess.Popen(cmd(killed), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
@@ -109,8 +109,10 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     a, b = weights(ref / "online"), weights(killed / "online")
     assert all((a[k] == b[k]).all() for k in a)
-    critics = [k for k in a if k.startswith("q.")]
-    assert critics and all((a[k] == a["q_target." + k.removeprefix("q.")]).all() for k in critics)
+    offline = weights(ref / "offline")
+    critics = [k for k in a if k.startswith(("q.", "q_target."))]
+    assert critics and all((a[k] == offline[k]).all() for k in critics)
+    assert not all((a[k] == offline[k]).all() for k in a if k.startswith("pi."))
     rows = [json.loads(line) for line in (ref / "online" / "metrics.jsonl").read_text().splitlines()]
     assert len(rows) == 6 and rows[-1]["env_steps"] == 36  # 6 episodes of 6 steps, in rounds of 2
     assert not all(r["goal_reached_on_the_way"] for r in rows)  # some episodes were left out of the buffer

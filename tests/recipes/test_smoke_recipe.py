@@ -144,6 +144,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "a real robot starts where its reset puts it" in r.stderr
     r = val_train("recipe=smoke", "offline.critic=false", "online.beta=3")
     assert r.returncode == 2 and "offline.critic=false trains no critics" in r.stderr
+    r = val_train("recipe=smoke", "online.critic=false", "online.beta=3")
+    assert r.returncode == 2 and "online.critic=false trains no critics" in r.stderr
     r = val_train("recipe=smoke", "online.missed_goals=forget")
     assert r.returncode == 2 and "online.missed_goals" in r.stderr and "hindsight" in r.stderr
 

@@ -210,6 +210,10 @@ class OnlineConfig:
     beta: float | None = None
     """AWAC temperature during practice; default: keep the offline policy's (offline.beta, or the one
     saved with offline.path). E.g. offline.beta=1e6 (behaviour cloning) then online.beta=3."""
+    critic: bool | None = None
+    """Train the critics during practice; default: as the offline policy did (offline.critic, or the
+    setting saved with offline.path). false practises by behaviour cloning without them (about 3x less
+    compute per update; a policy cloned with offline.beta=1e6 loses nothing by it)."""
     policy_lr: float | None = None
     """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
     policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""
@@ -243,6 +247,9 @@ class OnlineConfig:
                             f"got {self.exploration_scale}")
         if self.expert_goals_per_task < 1:
             raise ArgsError(f"online.expert_goals_per_task must be >= 1, got {self.expert_goals_per_task}")
+        if self.critic is False and self.beta is not None:
+            raise ArgsError(f"online.beta={self.beta} weights practice by AWAC's advantages, but online.critic=false "
+                            "trains no critics: drop one of the two")
         if self.policy_lr is not None and not self.policy_lr > 0:
             raise ArgsError(f"online.policy_lr must be > 0 (Adam's learning rate; paper: 3e-4), got {self.policy_lr}")
 
@@ -379,7 +386,8 @@ class RecipeConfig:
         if self.offline.trunk == "conv" and self.represent.model != "vqvae":
             raise ArgsError(f"offline.trunk=conv reads the VQ-VAE's code grid; represent.model={self.represent.model} "
                             "gives a flat latent: use offline.trunk=mlp")
-        if not self.offline.critic and self.offline.path is None and self.online.beta is not None:
+        if (not self.offline.critic and self.offline.path is None and self.online.critic is None
+                and self.online.beta is not None):
             raise ArgsError(f"online.beta={self.online.beta} weights practice by AWAC's advantages, but offline.critic=false "
                             "trains no critics: leave online.beta unset (practice by behaviour cloning) or drop "
                             "offline.critic=false")

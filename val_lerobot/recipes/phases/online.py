@@ -158,11 +158,16 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     else:
         buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
     policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
+    if c.critic is not None and c.critic != policy.config.critic:
+        log.info("online: practice %s (online.critic=%s)", "trains the critics" if c.critic else
+                 "by behaviour cloning without critics", str(c.critic).lower())
+        policy.config.critic = c.critic
     if c.beta is not None:
         if not policy.config.critic:
             raise UserError(f"online.beta={c.beta} weights practice by AWAC's advantages, but the offline policy was "
                             "trained without critics (offline.critic=false): leave online.beta unset to practise "
-                            "by behaviour cloning, or train the offline policy with offline.critic=true")
+                            "by behaviour cloning, or give online.critic=true (critics trained from scratch "
+                            "in practice)")
         log.info("online: AWAC temperature %g (the offline policy's: %g)", c.beta, policy.config.beta)
         policy.config.beta = c.beta
     if c.policy_lr is not None:
