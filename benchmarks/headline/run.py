@@ -248,6 +248,9 @@ def main() -> int:
     ap.add_argument("--missed-goals", choices=("keep", "hindsight", "drop"), default="keep",
                     help="what the replay buffer does with a practice episode that missed its goal "
                          "(online.missed_goals; keep: the paper's)")
+    ap.add_argument("--no-critic", action="store_true",
+                    help="offline.critic=false for every method: behaviour cloning without critics (what a large "
+                         "--offline-beta gives, about 3.6x the updates/s); not with --online-beta")
     ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="run only these methods' offline and online runs (a part of the table; the JSON and the "
@@ -276,6 +279,8 @@ def main() -> int:
         raise SystemExit(f"--start-noise {args.start_noise}: expected 0..0.1 (m)")
     if args.exploration_scale < 0:
         raise SystemExit(f"--exploration-scale {args.exploration_scale}: expected >= 0 (1: sample the policy; 0: its mean)")
+    if args.no_critic and args.online_beta is not None:
+        raise SystemExit("--no-critic trains no critics, and --online-beta weights practice by them: drop one")
     fractions = parse_relabel(args.relabel)
     relabel = [] if fractions is None else [f"offline.{k}={v}" for k, v in zip(("keep", "future", "affordance"), fractions)]
     train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
@@ -298,8 +303,9 @@ def main() -> int:
     ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
     betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta is not None else [])]
     averaging = [f"offline.policy_avg_tau={args.policy_avg_tau}"] if args.policy_avg_tau else []
+    learner = ["offline.critic=false"] if args.no_critic else []
     common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0], *averaging,
-              *relabel]
+              *learner, *relabel]
 
     # 2. offline AWAC once per seed and method. Resolved: a variant of the table may link another table's
     # offline/ folder, and a run dir's config.yaml names the path it was made under.
@@ -327,7 +333,7 @@ def main() -> int:
                    f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
                    f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
                    f"evaluate.goal_frame={args.goal_frame}",
-                   f"offline.batch_size={args.batch_size}", *betas, *averaging, *relabel]
+                   f"offline.batch_size={args.batch_size}", *betas, *averaging, *learner, *relabel]
         if args.online_fraction:
             per_run.append(f"online.online_fraction={args.online_fraction}")
         if args.exploration_scale != 1.0:

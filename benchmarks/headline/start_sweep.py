@@ -22,10 +22,24 @@ import time
 from pathlib import Path
 
 
+class MeanEnsemble:
+    """Policies acting as one: the mean of their actions (deterministic: of their means). Its goal
+    threshold is the first member's."""
+
+    def __init__(self, members):
+        self.members, self.config = members, members[0].config
+
+    def select_action(self, batch, deterministic: bool = True):
+        import torch
+
+        return torch.stack([m.select_action(batch, deterministic=deterministic) for m in self.members]).mean(0)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--vqvae", required=True, help="the VQ-VAE the policies act on")
-    ap.add_argument("--policy", action="append", required=True, metavar="NAME=PATH", help="a val_awac checkpoint")
+    ap.add_argument("--policy", action="append", required=True, metavar="NAME=PATH[+PATH...]",
+                    help="a val_awac checkpoint; several joined by + act as one ensemble (the mean of their actions)")
     ap.add_argument("--scenes", required=True, help="comma-separated held-out scene seeds")
     ap.add_argument("--task", default="open_drawer")
     ap.add_argument("--noises", default="0,0.01,0.03", help="start noises (m) to evaluate at")
@@ -50,7 +64,8 @@ def main() -> None:
     policies = {}
     for item in args.policy:
         name, _, path = item.partition("=")
-        policies[name] = load_pretrained(path, "val_awac").eval()
+        members = [load_pretrained(p, "val_awac").eval() for p in path.split("+")]
+        policies[name] = members[0] if len(members) == 1 else MeanEnsemble(members)
     scenes = [int(s) for s in args.scenes.split(",")]
     noises = [float(n) for n in args.noises.split(",")]
     env = make_sim_env(48)
