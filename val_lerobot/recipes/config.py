@@ -144,7 +144,7 @@ class OfflineConfig:
     goal-conditioned behaviour cloning (docs/benchmarks.md, "What fails")."""
     critic: bool = True
     """Train AWAC's twin critics (the paper). false: goal-conditioned behaviour cloning without them,
-    every advantage weight 1 as with beta -> inf, about 3x less compute per update, offline and online
+    every advantage weight 1 as with beta -> inf, about 3.6x fewer FLOPs per update, offline and online
     (policy.critic; offline.beta and online.beta then have nothing to weight by)."""
     input_noise: float = 0.0
     """> 0: the policy's loss reads noisy latents, z + n and z_g + n' with n of expected norm this x eps
@@ -212,8 +212,8 @@ class OnlineConfig:
     saved with offline.path). E.g. offline.beta=1e6 (behaviour cloning) then online.beta=3."""
     critic: bool | None = None
     """Train the critics during practice; default: as the offline policy did (offline.critic, or the
-    setting saved with offline.path). false practises by behaviour cloning without them (about 3x less
-    compute per update; a policy cloned with offline.beta=1e6 loses nothing by it)."""
+    setting saved with offline.path). false practises by behaviour cloning without them (about 3.6x fewer FLOPs
+    per update; a policy cloned with offline.beta=1e6 loses nothing by it)."""
     policy_lr: float | None = None
     """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
     policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""

@@ -98,7 +98,7 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     critic: bool = True
     """Train the twin critics and weight the policy's loss by their advantages (AWAC). False:
     goal-conditioned behaviour cloning, the beta -> inf limit of AWAC: every weight is 1, and the
-    critics are kept in the checkpoint but never updated nor evaluated (about 3x less compute per
+    critics are kept in the checkpoint but never updated nor evaluated (about 3.6x fewer FLOPs per
     update at the paper's sizes; docs/rl.md, "Behaviour cloning without critics")."""
 
     # --- actor ----------------------------------------------------------------------------------
