@@ -288,13 +288,13 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             q = self.q.from_features(s_features, a)  # (2, B)
             loss_q = critic_loss(q, y)
             # --- actor: weighted log-likelihood of the data actions -----------------------------
-            mu, log_std = self.pi(self.noisy_state(z, z_g) if c.input_noise > 0 else s)
+            mu, log_std = self.pi(self.policy_state(z, z_g, s))
             with torch.no_grad():
                 a_pi = mu if c.value_action == "mean" else sample_gaussian(mu, log_std)
                 v = self.q.from_features(s_features, a_pi).min(dim=0).values  # V(s) = min_i Q_i(s, mu(s))
                 advantage = q.min(dim=0).values - v  # A = min_i Q_i(s, a) - V(s)
                 w = advantage_weights(advantage, c.beta, c.advantage_clip)
-            log_pi = gaussian_log_prob(batch[POLICY_TARGET_ACTION] if POLICY_TARGET_ACTION in batch else a, mu, log_std)
+            log_pi = gaussian_log_prob(batch.get(POLICY_TARGET_ACTION, a), mu, log_std)
             loss_pi = policy_loss(log_pi, w)
         stats = {
             "loss_q": loss_q.detach(), "loss_pi": loss_pi.detach(), "q_mean": q.detach().mean(),
@@ -305,10 +305,9 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
 
     def _cloning_loss(self, batch: Mapping[str, Tensor], z: Tensor, z_g: Tensor, a: Tensor) -> tuple[Tensor, dict]:
         """config.critic=False: L_pi with every weight 1, -E[log pi(a | s)]; no critic is evaluated."""
-        c = self.config
         with self.autocast():
-            mu, log_std = self.pi(self.noisy_state(z, z_g) if c.input_noise > 0 else self.state(z, z_g))
-            log_pi = gaussian_log_prob(batch[POLICY_TARGET_ACTION] if POLICY_TARGET_ACTION in batch else a, mu, log_std)
+            mu, log_std = self.pi(self.policy_state(z, z_g))
+            log_pi = gaussian_log_prob(batch.get(POLICY_TARGET_ACTION, a), mu, log_std)
             loss_pi = -log_pi.mean()
         return loss_pi, {"loss_pi": loss_pi.detach(), "log_pi_mean": log_pi.detach().mean(),
                          "log_std_mean": log_std.detach().mean()}
@@ -322,6 +321,13 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         s[:, :D].copy_(z)
         s[:, D:].copy_(z_g)
         return s
+
+    def policy_state(self, z: Tensor, z_g: Tensor, s: Tensor | None = None) -> Tensor:
+        """What the policy's loss reads: noisy_state(z, z_g) under config.input_noise, else s = state(z, z_g)
+        (passed in when the caller has built it already)."""
+        if self.config.input_noise > 0:
+            return self.noisy_state(z, z_g)
+        return self.state(z, z_g) if s is None else s
 
     def noisy_state(self, z: Tensor, z_g: Tensor) -> Tensor:
         """state(z, z_g) with N(0, config.input_noise^2) added to every latent dimension of both."""
