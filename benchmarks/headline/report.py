@@ -138,6 +138,8 @@ def learner_text(a: dict) -> str:
     """The learner's settings that differ from the paper's (older JSONs lack the keys: the paper's)."""
     beta = float(a.get("offline_beta", 0.3))
     parts = [f"offline temperature beta {beta:g}" + (" (goal-conditioned behaviour cloning; paper 0.3)" if beta >= 1e5 else "")]
+    if a.get("no_critic") == "True":
+        parts.append("no critics (offline.critic=false: the policy loss alone, -log pi, as beta -> inf)")
     if a.get("online_beta") not in (None, "None"):
         parts.append(f"online beta {a['online_beta']}")
     if float(a.get("online_fraction", 0)):
@@ -163,9 +165,15 @@ def models_text(res: dict) -> str:
     m = res.get("models")
     if not m:
         return ""
-    steps = ", ".join(f"{name} {m[key]['steps']:,} updates{arch_text(m[key])}" for key, name in
+    steps = ", ".join(f"{name} {m[key]['steps']:,} updates{arch_text(m[key])}{data_text(m[key])}" for key, name in
                       (("vqvae", "VQ-VAE"), ("pixelcnn", "PixelCNN"), ("cvae", "CVAE")) if key in m)
     return f"prior {m['prior']['episodes']:,} play trajectories ({m['prior']['frames']:,} frames); {steps}; "
+
+
+def data_text(model: dict) -> str:
+    """Where a shared model was trained on other data than the policies' prior (recorded since 2026-12-18)."""
+    n = model.get("trained_on_episodes")
+    return f" (trained on {n:,} play trajectories)" if n else ""
 
 
 def arch_text(model: dict) -> str:

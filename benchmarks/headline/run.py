@@ -114,9 +114,24 @@ def model_sizes(paths: tuple[Path, ...]) -> dict:
         if path.exists() and config.is_file():
             cfg = yaml.safe_load(config.read_text())[phase]
             sizes[name] = {"steps": cfg["steps"], "path": str(path)}
+            trained_on = trained_episodes(config, yaml.safe_load(config.read_text()).get("data", {}).get("root"))
+            if trained_on is not None and trained_on != sizes["prior"]["episodes"]:
+                sizes[name]["trained_on_episodes"] = trained_on
             if name == "pixelcnn":
                 sizes[name].update({k: cfg[k] for k in ("channels", "num_layers", "conditioning", "batch_size") if k in cfg})
     return sizes
+
+
+def trained_episodes(config: Path, root: str | None) -> int | None:
+    """Episodes of the dataset a model was trained on (its run's data.root, relative to the repo or the
+    run's folder), or None when the run does not name one that is still there."""
+    if not root:
+        return None
+    for candidate in (Path(root), ROOT / root, config.parent / root):
+        info = candidate / "meta" / "info.json"
+        if info.is_file():
+            return int(json.loads(info.read_text())["total_episodes"])
+    return None
 
 
 def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cvae: Path, skip: set[str]) -> dict:
