@@ -78,9 +78,12 @@ def plot(res: dict, path: Path) -> None:
             curves = [r["curve"] for r in res["runs"] if r["method"] == method and r["task"] == task and r["curve"]]
             if not curves:
                 continue
-            steps = sorted({p["env_steps"] for c in curves for p in c})
-            ys = [[100 * next((p["summary"].get(task, {}).get("success_rate", np.nan) for p in c if p["env_steps"] == s),
-                              np.nan) for s in steps] for c in curves]
+            # The k-th point of every seed's curve, at the seeds' mean step count: episodes that end at the
+            # agent's own stop put each seed's points at slightly different env steps.
+            n = max(len(c) for c in curves)
+            steps = [np.mean([c[k]["env_steps"] for c in curves if k < len(c)]) for k in range(n)]
+            ys = [[100 * c[k]["summary"].get(task, {}).get("success_rate", np.nan) if k < len(c) else np.nan
+                   for k in range(n)] for c in curves]
             ax.plot(steps, np.nanmean(np.array(ys, dtype=float), axis=0), marker="o", label=LABELS[method])
         ax.set(title=task, xlabel="online env steps", ylabel="success (%)", ylim=(-5, 105))
         ax.legend(fontsize=8)
