@@ -112,9 +112,10 @@ def model_sizes(paths: tuple[Path, ...]) -> dict:
     for name, path, phase in zip(("vqvae", "pixelcnn", "cvae"), models, ("represent", "afford", "represent")):
         config = path.resolve().parents[1] / "config.yaml"
         if path.exists() and config.is_file():
-            cfg = yaml.safe_load(config.read_text())[phase]
+            run_cfg = yaml.safe_load(config.read_text())
+            cfg = run_cfg[phase]
             sizes[name] = {"steps": cfg["steps"], "path": str(path)}
-            trained_on = trained_episodes(config, yaml.safe_load(config.read_text()).get("data", {}).get("root"))
+            trained_on = trained_episodes(config, run_cfg.get("data", {}).get("root"))
             if trained_on is not None and trained_on != sizes["prior"]["episodes"]:
                 sizes[name]["trained_on_episodes"] = trained_on
             if name == "pixelcnn":
