@@ -20,15 +20,19 @@ from pathlib import Path
 import numpy as np
 
 
+def jsonl(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
 def intervals(curve_path: Path, task: str) -> list[tuple[float, int, int]]:
     """(reached share, success at the start, success at the end) per curve interval with episodes."""
     metrics = curve_path.with_name("metrics.jsonl")
     if not metrics.is_file():
         return []
-    curve = [json.loads(line) for line in curve_path.read_text().splitlines() if line.strip()]
+    curve = jsonl(curve_path)
     if not curve or task not in curve[0]["summary"]:
         return []
-    episodes = [json.loads(line) for line in metrics.read_text().splitlines() if line.strip()]
+    episodes = jsonl(metrics)
     steps = [p["env_steps"] for p in curve]
     wins = [p["summary"][task]["successes"] for p in curve]
     out = []
@@ -45,11 +49,12 @@ def main() -> int:
     ap.add_argument("pattern", help="a glob (recursive **) of online/curve.jsonl files")
     ap.add_argument("--task", default="open_drawer")
     args = ap.parse_args()
-    runs = [r for r in (intervals(Path(p), args.task) for p in sorted(glob.glob(args.pattern, recursive=True))) if r]
+    runs = [np.array(r, dtype=float) for r in (intervals(Path(p), args.task)
+                                              for p in sorted(glob.glob(args.pattern, recursive=True))) if r]
     if not runs:
         raise SystemExit(f"no online run with a {args.task} learning curve matches {args.pattern}")
-    pooled = np.array([row for r in runs for row in r], dtype=float)
-    within = np.concatenate([np.array(r, dtype=float) - np.array(r, dtype=float).mean(axis=0) for r in runs if len(r) > 1])
+    pooled = np.concatenate(runs)
+    within = np.concatenate([r - r.mean(axis=0) for r in runs if len(r) > 1])
     print(f"{len(runs)} runs, {len(pooled)} intervals")
     for name, a in (("pooled", pooled), ("within runs", within)):
         start, end = (np.corrcoef(a[:, 0], a[:, j])[0, 1] for j in (1, 2))
