@@ -91,3 +91,73 @@ def test_a_second_process_in_a_run_dir_in_use_is_refused(tmp_path):
     holder.unlock()  # released: the same command goes on
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
+
+
+def _finished(tmp_path, phases: dict[str, bool], **offline) -> RecipeConfig:
+    """A run dir whose `phases` are finished (True: with a checkpoint left, as training phases leave one)."""
+    from val_lerobot.recipes.config import OfflineConfig
+
+    cfg = RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(**offline))
+    run = Run(cfg)
+    run.prepare()
+    run.unlock()
+    for phase, with_checkpoint in phases.items():
+        run.mark_done(phase, {"model": str(tmp_path / "run" / phase / "model"), "trained": True})
+        if with_checkpoint:
+            (run.phase_dir(phase) / "checkpoint" / "model").mkdir(parents=True)
+            (run.phase_dir(phase) / "checkpoint" / "state.pt").write_bytes(b"x")
+            (run.phase_dir(phase) / "checkpoint" / "model" / "model.safetensors").write_bytes(b"x")
+    return cfg
+
+
+def test_raising_offline_steps_continues_the_phase_and_sets_later_phases_aside(tmp_path, caplog):
+    _finished(tmp_path, {"represent": True, "afford": True, "offline": True, "online": True, "evaluate": False},
+              steps=50)
+    (tmp_path / "run" / "online" / "experience.txt").write_text("practice made from the 50-step policy")
+    from val_lerobot.recipes.config import OfflineConfig
+
+    longer = RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(steps=80))
+    with caplog.at_level(logging.INFO, logger="val_lerobot"):
+        Run(longer).prepare()
+    run = tmp_path / "run"
+    assert not (run / "offline" / "DONE.json").exists() and (run / "offline" / "checkpoint").is_dir()
+    assert (run / "represent" / "DONE.json").exists() and (run / "afford" / "DONE.json").exists()  # untouched
+    assert not (run / "online").exists() and not (run / "evaluate").exists()
+    [aside] = (run / "superseded").iterdir()
+    assert sorted(p.name for p in aside.iterdir()) == ["evaluate", "online"]
+    assert (aside / "online" / "experience.txt").read_text() == "practice made from the 50-step policy"  # kept
+    assert yaml.safe_load((run / "config.yaml").read_text())["offline"]["steps"] == 80
+    assert "offline.steps 50 -> 80" in caplog.text and "continues from its last checkpoint" in caplog.text
+    Run(longer).prepare()  # the same command again: nothing more to set aside
+    assert len(list((run / "superseded").iterdir())) == 1
+
+
+def test_raising_represent_steps_sets_every_later_phase_aside_even_one_raised_too(tmp_path):
+    _finished(tmp_path, {"represent": True, "afford": True, "offline": True}, steps=50)
+    from dataclasses import replace
+
+    from val_lerobot.recipes.config import OfflineConfig
+
+    represent = RecipeConfig().represent
+    cfg = RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(steps=80),
+                       represent=replace(represent, steps=represent.steps + 10))
+    Run(cfg).prepare()
+    run = tmp_path / "run"
+    assert not (run / "represent" / "DONE.json").exists() and (run / "represent" / "checkpoint").is_dir()
+    [aside] = (run / "superseded").iterdir()
+    assert sorted(p.name for p in aside.iterdir()) == ["afford", "offline"]  # trained on the shorter VQ-VAE
+
+
+def test_steps_may_not_be_lowered_and_a_finished_phase_needs_its_checkpoint(tmp_path):
+    from val_lerobot.recipes.config import OfflineConfig
+
+    _finished(tmp_path, {"offline": False}, steps=50)
+    with pytest.raises(UserError, match=r"\(offline\.steps differ\).*may be raised to continue the run, never lowered"):
+        Run(RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(steps=40))).prepare()
+    with pytest.raises(UserError, match=r"offline\.steps 50 -> 80 asks the finished offline phase to train on, but "
+                                        r".*holds no checkpoint to continue from"):
+        Run(RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(steps=80))).prepare()
+    assert (tmp_path / "run" / "offline" / "DONE.json").exists()  # refused: nothing changed
+    assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["offline"]["steps"] == 50
+    with pytest.raises(UserError, match=r"\(seed differ\)"):  # raising steps excuses no other difference
+        Run(RecipeConfig(run_dir=tmp_path / "run", seed=7, offline=OfflineConfig(steps=80))).prepare()

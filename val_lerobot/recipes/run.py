@@ -21,7 +21,7 @@ import yaml
 
 from val_lerobot.cli.args import to_dict
 from val_lerobot.errors import UserError
-from val_lerobot.recipes.config import RecipeConfig
+from val_lerobot.recipes.config import PHASES, RecipeConfig
 
 log = logging.getLogger(__name__)
 
@@ -104,13 +104,18 @@ class Run:
             added = {k for k in changed if _at(previous, k) is _ABSENT and _at(resolved, k) == _at(defaults, k)}
             # How to run, not what: a resumed run may take another thread count or metrics backend.
             runtime = {k for k in changed if k.split(".")[0] in RUNTIME_KEYS}
+            extended = {k for k in changed if k in EXTENDABLE and _raised(_at(previous, k), _at(resolved, k))}
             changed = sorted(k + (" (new since this run)" if _at(previous, k) is _ABSENT else "")
-                             for k in changed - added - runtime)
+                             for k in changed - added - runtime - extended)
             if changed:
+                shorter = [k for k in changed if k in EXTENDABLE]
                 raise UserError(
                     f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
                     f"{' ...' if len(changed) > 6 else ''} differ); give another run_dir= or delete it"
+                    + (f" ({', '.join(shorter)} may be raised to continue the run, never lowered)" if shorter else "")
                 )
+            if extended:
+                self._extend(previous, resolved, extended)
         if previous != resolved:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(yaml.safe_dump(resolved, sort_keys=False))
@@ -125,12 +130,56 @@ class Run:
             log.info("%s: %s was %s, now %s (how the run runs; threads may change the last bits of floats)",
                      path, k, was, now)
 
+    def _extend(self, previous: dict, resolved: dict, extended: set[str]) -> None:
+        """Continue a run whose training phases were asked for more steps than it ran (e.g. offline.steps
+        5000 -> 6500). The earliest such phase resumes from its last checkpoint: a finished one loses its
+        DONE.json, so the rerun trains on to the new count and ends with the weights of a run given that
+        count from the start. Every later phase was made from the shorter training: its folder moves to
+        <run_dir>/superseded/<time>/, kept, not deleted, and it runs again. Safe to kill at any moment:
+        the rerun of the same command finds what is left to do."""
+        first = min((EXTENDABLE[k] for k in extended), key=PHASES.index)
+        steps = ", ".join(f"{k} {_at(previous, k)} -> {_at(resolved, k)}" for k in sorted(extended))
+        done = self.done(first)
+        if done is not None and done.get("trained") is False:  # a given model (`<phase>.path=`): nothing trained here
+            log.info("%s: %s, but the %s phase took a given model; nothing to continue", self.dir, steps, first)
+            return
+        if done is not None:
+            from val_lerobot.recipes.checkpoint import find_checkpoint
+
+            if find_checkpoint(self.dir / first / "checkpoint") is None:
+                raise UserError(f"{self.dir}: {steps} asks the finished {first} phase to train on, but "
+                                f"{self.dir / first / 'checkpoint'} holds no checkpoint to continue from; "
+                                "give another run_dir=")
+        later = [p for p in PHASES[PHASES.index(first) + 1:] if (self.dir / p).is_dir()]
+        if later:
+            import time
+
+            aside = self.dir / "superseded" / time.strftime("%Y%m%dT%H%M%S", time.gmtime())
+            aside.mkdir(parents=True, exist_ok=True)
+            for p in later:
+                os.replace(self.dir / p, aside / p)
+            log.warning("%s: %s; the %s phase(s) came from the shorter run and will run again (the old "
+                        "ones are in %s)", self.dir, steps, ", ".join(later), aside)
+        if done is not None:
+            (self.dir / first / "DONE.json").unlink()
+            log.info("%s: %s; the %s phase continues from its last checkpoint", self.dir, steps, first)
+
 
 LOCK_FILE = ".lock"
 """Held (flock) by the process working in a run dir."""
 
 RUNTIME_KEYS = ("threads", "tracking")
 """Top-level config keys a rerun of a run may change: the torch thread count and where metrics go."""
+
+EXTENDABLE = {"represent.steps": "represent", "afford.steps": "afford", "offline.steps": "offline"}
+"""Training lengths a rerun may raise to continue a run (Run._extend), and the phase each belongs to.
+online.env_steps is not one: the replay buffer's capacity and the learning curve's forced last point follow
+from it, so a longer practice is a new run (offline.path= to start it from this run's offline policy)."""
+
+
+def _raised(before: Any, after: Any) -> bool:
+    return isinstance(before, int) and isinstance(after, int) and after > before
+
 
 _ABSENT = object()
 """A key one of two configs does not have (unlike a key whose value is None)."""

@@ -1,0 +1,40 @@
+"""Raising offline.steps on a finished run continues it: the offline phase trains on from its last
+checkpoint, the evaluation made from the shorter policy is set aside and runs again, and the run
+ends as one given the longer training from the start."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from safetensors.torch import load_file
+
+ARGS = ["recipe=smoke", "seed=3", "checkpoint_every=2", "threads=1", "skip=online"]
+
+
+def val_train(run_dir: Path, *extra: str) -> subprocess.CompletedProcess:
+    r = subprocess.run([sys.executable, "-m", "val_lerobot.cli.train", *ARGS, f"run_dir={run_dir}", *extra],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r
+
+
+def test_raising_offline_steps_continues_a_finished_run_to_the_longer_runs_result(tmp_path):
+    ref, grown = tmp_path / "ref", tmp_path / "grown"
+    val_train(ref, "offline.steps=8")
+    val_train(grown, "offline.steps=4")
+    short = load_file(grown / "offline" / "model" / "model.safetensors")
+    r = val_train(grown, "offline.steps=8")
+    assert "offline.steps 4 -> 8" in r.stderr and "resuming at update 4" in r.stderr
+    assert r.stderr.count("already done, skipping") == 3  # collect, represent, afford
+
+    a, b = load_file(ref / "offline" / "model" / "model.safetensors"), load_file(grown / "offline" / "model" / "model.safetensors")
+    assert a.keys() == b.keys() and all((a[k] == b[k]).all() for k in a)
+    assert any(not (short[k] == b[k]).all() for k in short)  # it did train on
+    assert json.loads((grown / "offline" / "DONE.json").read_text())["updates"] == 8
+    results = [json.loads((d / "evaluate" / "results.json").read_text())["policies"] for d in (ref, grown)]
+    assert results[0] == results[1]
+    [aside] = (grown / "superseded").iterdir()
+    assert (aside / "evaluate" / "results.json").is_file()  # the 4-update policy's evaluation, kept
