@@ -76,6 +76,17 @@ def test_a_rerun_may_change_the_thread_count_and_says_so(tmp_path, caplog):
         Run(RecipeConfig(run_dir=tmp_path / "run", threads=2, seed=5)).prepare()
 
 
+def test_a_copied_run_dir_goes_on_in_its_new_place(tmp_path, caplog):
+    import shutil
+
+    _started(tmp_path)
+    shutil.copytree(tmp_path / "run", tmp_path / "copy")
+    with caplog.at_level(logging.INFO, logger="val_lerobot"):
+        Run(RecipeConfig(run_dir=tmp_path / "copy")).prepare()
+    assert "run_dir was" in caplog.text and "copied or moved" in caplog.text
+    assert yaml.safe_load((tmp_path / "copy" / "config.yaml").read_text())["run_dir"] == str(tmp_path / "copy")
+
+
 def test_a_second_process_in_a_run_dir_in_use_is_refused(tmp_path):
     import os
     import subprocess

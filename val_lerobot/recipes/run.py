@@ -127,8 +127,7 @@ class Run:
             log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
         for k in sorted(runtime):
             was, now = (v if v is not _ABSENT else "(unset)" for v in (_at(previous, k), _at(resolved, k)))
-            log.info("%s: %s was %s, now %s (how the run runs; threads may change the last bits of floats)",
-                     path, k, was, now)
+            log.info("%s: %s was %s, now %s (%s)", path, k, was, now, RUNTIME_KEYS[k.split(".")[0]])
 
     def _extend(self, previous: dict, resolved: dict, extended: set[str]) -> None:
         """Continue a run whose training phases were asked for more steps than it ran (e.g. offline.steps
@@ -168,8 +167,14 @@ class Run:
 LOCK_FILE = ".lock"
 """Held (flock) by the process working in a run dir."""
 
-RUNTIME_KEYS = ("threads", "tracking")
-"""Top-level config keys a rerun of a run may change: the torch thread count and where metrics go."""
+RUNTIME_KEYS = {
+    "threads": "how the run runs; threads may change the last bits of floats",
+    "tracking": "where metrics go",
+    "run_dir": "the run dir was copied or moved; the model paths its finished phases recorded still name where "
+               "they were made, so keep that folder",
+}
+"""Top-level config keys a rerun of a run may change (how it runs, not what it computes), with the note
+logged when one does."""
 
 EXTENDABLE = {"represent.steps": "represent", "afford.steps": "afford", "offline.steps": "offline"}
 """Training lengths a rerun may raise to continue a run (Run._extend), and the phase each belongs to.
