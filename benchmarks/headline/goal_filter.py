@@ -79,11 +79,13 @@ def main() -> int:
             outcomes = {t: vqvae.encode(A.to_tensor(f)) for t, f in s.outcomes.items()}
             nearest = A.nearest_outcome(g, outcomes) / args.eps
             proj = vqvae.encode(vqvae.decode(g).clamp(0, 1))
-            st = policy.state(z0[i].expand(len(g), -1), g)
-            mu, _ = policy.pi(st)
+            with policy.autocast():  # state() is in the compute dtype (bf16 where native)
+                st = policy.state(z0[i].expand(len(g), -1), g)
+                mu, _ = policy.pi(st)
+                value = policy.q(st, mu).min(dim=0).values.float()
             scores = {
                 "random": -torch.arange(len(g)).float(),
-                "value": policy.q(st, mu).min(dim=0).values.float(),
+                "value": value,
                 "consistency": -(g - proj).norm(dim=1),
                 "oracle": -nearest,
             }

@@ -54,3 +54,23 @@ def test_prior_rows_clone_the_frozen_policy_and_practice_rows_their_actions(tagg
             if name == "anchored":
                 assert policy.pi(states(9))[0].mean() < -0.7  # the practice episode's action is learnt
     assert moved["anchored"] < 0.5 * moved["plain"], moved  # measured: 0.34 against 0.86
+
+
+def test_the_anchor_acts_in_bf16_where_bf16_is_native(tagged, monkeypatch):
+    """state() is written in bf16 under config.bf16 on a bf16 CPU; the anchor must read it under autocast
+    (it once called pi outside it and failed with "mat1 and mat2 must have the same dtype")."""
+    from val_lerobot.policies.common import precision
+
+    monkeypatch.setenv(precision.ENV_VAR, "on")  # as on a CPU with AVX512-BF16 or AMX
+    buffer = LatentReplayBuffer(100, 4, 2)
+    buffer.add_episode(tagged.episode(0, 20), torch.ones(20, 2))
+    policy = AWACPolicy(AWACConfig(device="cpu", latent_dim=4, action_dim=2, policy_hidden=[16], q_hidden=[16],
+                                   bf16=True, beta=1e6))
+    sampler = TransitionSampler(buffer, 32, RelabelConfig(keep=0.0, future=1.0, affordance=0.0, rollout=0.0),
+                                generator=torch.Generator().manual_seed(1))
+    batch = AnchoredBatches(sampler, policy, buffer.next_episode_id).sample()  # every row is prior data
+    with torch.no_grad():
+        mu = policy.select_action({OBS_LATENT: batch[OBS_LATENT], GOAL_LATENT: batch[GOAL_LATENT]}, deterministic=True)
+    assert batch[POLICY_TARGET_ACTION].dtype == torch.float32
+    low, high = policy.config.action_low, policy.config.action_high  # select_action clamps to the action bounds
+    torch.testing.assert_close(batch[POLICY_TARGET_ACTION].clamp(low, high), mu)  # the policy's own mean action

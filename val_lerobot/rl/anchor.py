@@ -35,7 +35,8 @@ class AnchoredBatches:
         prior = self.sampler.buffer.episode[self.sampler.last_slots] < self.first_practice_episode
         target = batch[ACTION].clone()
         if bool(prior.any()):
-            with torch.no_grad():
+            # state() is written in the compute dtype (bf16 where it is native): pi must read it under autocast.
+            with torch.no_grad(), self.anchor.autocast():
                 s = self.anchor.state(batch[OBS_LATENT][prior], batch[GOAL_LATENT][prior])
                 target[prior] = self.anchor.pi(s)[0].float()
         batch[POLICY_TARGET_ACTION] = target
