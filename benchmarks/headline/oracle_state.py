@@ -170,8 +170,7 @@ def held_out_log_pi(policy, batches) -> dict[str, float]:
     for name, net in nets.items():
         values = []
         for b in batches:
-            with policy.autocast():  # state() is in the compute dtype (bf16 where native)
-                mu, log_std = net(policy.state(b[K.OBS_LATENT], b[K.GOAL_LATENT]))
+            mu, log_std = policy.action_distribution(b[K.OBS_LATENT], b[K.GOAL_LATENT], net)
             values.append(gaussian_log_prob(b[K.ACTION], mu, log_std).mean())
         out[name] = float(torch.stack(values).mean())
     return out

@@ -26,7 +26,7 @@ def _started(tmp_path, **online) -> tuple[RecipeConfig, dict]:
     cfg = RecipeConfig(run_dir=tmp_path / "run", online=OnlineConfig(**online))
     run = Run(cfg)
     run.prepare()
-    run.unlock()
+    run.close()
     return cfg, yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
 
 
@@ -99,7 +99,7 @@ def test_a_second_process_in_a_run_dir_in_use_is_refused(tmp_path):
             f"Run(RecipeConfig(run_dir={str(tmp_path / 'run')!r})).prepare()")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode != 0 and f"is in use by another val-train (pid {os.getpid()})" in r.stderr
-    holder.unlock()  # released: the same command goes on
+    holder.close()  # released: the same command goes on
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
 
@@ -111,7 +111,7 @@ def _finished(tmp_path, phases: dict[str, bool], **offline) -> RecipeConfig:
     cfg = RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(**offline))
     run = Run(cfg)
     run.prepare()
-    run.unlock()
+    run.close()
     for phase, with_checkpoint in phases.items():
         run.mark_done(phase, {"model": str(tmp_path / "run" / phase / "model"), "trained": True})
         if with_checkpoint:
@@ -172,3 +172,36 @@ def test_steps_may_not_be_lowered_and_a_finished_phase_needs_its_checkpoint(tmp_
     assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["offline"]["steps"] == 50
     with pytest.raises(UserError, match=r"\(seed differ\)"):  # raising steps excuses no other difference
         Run(RecipeConfig(run_dir=tmp_path / "run", seed=7, offline=OfflineConfig(steps=80))).prepare()
+
+
+def test_run_log_records_a_continued_run_and_stops_at_close(tmp_path, caplog):
+    import shutil
+
+    from val_lerobot.recipes.config import OfflineConfig
+
+    _finished(tmp_path, {"offline": True}, steps=50)
+    shutil.copytree(tmp_path / "run", tmp_path / "other")
+    caplog.set_level(logging.INFO, logger="val_lerobot")  # as the CLI sets it
+    run = Run(RecipeConfig(run_dir=tmp_path / "run", offline=OfflineConfig(steps=80)))
+    run.prepare()
+    run.close()
+    text = (tmp_path / "run" / "run.log").read_text()
+    assert "offline.steps 50 -> 80" in text and "continues from its last checkpoint" in text
+    other = Run(RecipeConfig(run_dir=tmp_path / "other", offline=OfflineConfig(steps=90)))
+    other.prepare()
+    other.close()
+    assert "50 -> 90" in (tmp_path / "other" / "run.log").read_text()
+    assert "50 -> 90" not in (tmp_path / "run" / "run.log").read_text()  # a closed run's log stays closed
+    handlers = [h for h in logging.getLogger("val_lerobot").handlers if isinstance(h, logging.FileHandler)]
+    assert not any(str(tmp_path) in h.baseFilename for h in handlers)
+
+
+def test_a_refused_config_leaves_no_handler_and_no_lock(tmp_path):
+    cfg, _ = _started(tmp_path, env_steps=100)
+    before = list(logging.getLogger("val_lerobot").handlers)
+    with pytest.raises(UserError, match="different configuration"):
+        Run(RecipeConfig(run_dir=tmp_path / "run", online=OnlineConfig(env_steps=200))).prepare()
+    assert logging.getLogger("val_lerobot").handlers == before
+    run = Run(cfg)
+    run.prepare()  # not locked by the refused one
+    run.close()

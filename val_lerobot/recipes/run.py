@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -80,17 +81,36 @@ class Run:
         f.flush()
         self._lock_file = f  # kept open: closing it would release the lock
 
-    def unlock(self) -> None:
-        """Release the run dir (the end of a run; a process's end does it too)."""
+    def close(self) -> None:
+        """The end of a run: stop writing run.log and release the run dir (a process's end does both too)."""
+        handler = getattr(self, "_log_handler", None)
+        if handler is not None:
+            logging.getLogger("val_lerobot").removeHandler(handler)
+            handler.close()
+            self._log_handler = None
         f = getattr(self, "_lock_file", None)
         if f is not None:
             f.close()
             self._lock_file = None
 
     def prepare(self) -> None:
-        """Create the run dir, refuse one in use or made by a different recipe, write the resolved config."""
+        """Create the run dir, refuse one in use or made by a different recipe, write the resolved config.
+        From here until close(), val_lerobot's log also goes to <run_dir>/run.log."""
         self.dir.mkdir(parents=True, exist_ok=True)
         self.lock()
+        # Attached first, so that what prepare itself logs (a continued run, a changed thread count) is in run.log.
+        self._log_handler = logging.FileHandler(self.dir / "run.log")
+        self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        logging.getLogger("val_lerobot").addHandler(self._log_handler)
+        try:
+            self._check_config()
+        except BaseException:
+            self.close()
+            raise
+
+    def _check_config(self) -> None:
+        """Compare the resolved config with the run's config.yaml: refuse a different run, continue a longer
+        one (_extend), and (re)write config.yaml."""
         resolved = to_dict(self.cfg)
         path = self.dir / "config.yaml"
         previous = yaml.safe_load(path.read_text()) if path.is_file() else None
@@ -120,10 +140,7 @@ class Run:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(yaml.safe_dump(resolved, sort_keys=False))
             os.replace(tmp, path)
-        handler = logging.FileHandler(self.dir / "run.log")
-        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
-        logging.getLogger("val_lerobot").addHandler(handler)
-        if added:  # after the handler: the only record that this run's config.yaml was rewritten
+        if added:  # the only record that this run's config.yaml was rewritten
             log.info("%s: settings added since this run started, at their defaults: %s", path, ", ".join(sorted(added)))
         for k in sorted(runtime):
             was, now = (v if v is not _ABSENT else "(unset)" for v in (_at(previous, k), _at(resolved, k)))
@@ -143,7 +160,7 @@ class Run:
             log.info("%s: %s, but the %s phase took a given model; nothing to continue", self.dir, steps, first)
             return
         if done is not None:
-            from val_lerobot.recipes.checkpoint import find_checkpoint
+            from val_lerobot.recipes.checkpoint import find_checkpoint  # here: it imports torch
 
             if find_checkpoint(self.dir / first / "checkpoint") is None:
                 raise UserError(f"{self.dir}: {steps} asks the finished {first} phase to train on, but "
@@ -151,8 +168,6 @@ class Run:
                                 "give another run_dir=")
         later = [p for p in PHASES[PHASES.index(first) + 1:] if (self.dir / p).is_dir()]
         if later:
-            import time
-
             aside = self.dir / "superseded" / time.strftime("%Y%m%dT%H%M%S", time.gmtime())
             aside.mkdir(parents=True, exist_ok=True)
             for p in later:

@@ -84,7 +84,7 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         return _run_phases(cfg, run)
     finally:
         tracking.close_tracker()  # a no-op if it never opened
-        run.unlock()
+        run.close()
 
 
 def _run_phases(cfg: RecipeConfig, run: Run) -> dict[str, dict[str, Any]]:

@@ -35,9 +35,7 @@ class AnchoredBatches:
         prior = self.sampler.buffer.episode[self.sampler.last_slots] < self.first_practice_episode
         target = batch[ACTION].clone()
         if bool(prior.any()):
-            # state() is written in the compute dtype (bf16 where it is native): pi must read it under autocast.
-            with torch.no_grad(), self.anchor.autocast():
-                s = self.anchor.state(batch[OBS_LATENT][prior], batch[GOAL_LATENT][prior])
-                target[prior] = self.anchor.pi(s)[0].float()
+            with torch.no_grad():
+                target[prior] = self.anchor.action_distribution(batch[OBS_LATENT][prior], batch[GOAL_LATENT][prior])[0]
         batch[POLICY_TARGET_ACTION] = target
         return batch

@@ -347,6 +347,14 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         """The network `select_action` uses: the weight average if config.policy_avg_tau > 0, else pi."""
         return self.pi if self.pi_avg is None else self.pi_avg
 
+    def action_distribution(self, z: Tensor, z_g: Tensor, net: GaussianPolicy | None = None) -> tuple[Tensor, Tensor]:
+        """(mu, log_std), each (B, A) in float32, of `net` (default pi) at latents z, z_g (B, D). The way to
+        call a policy network from outside its update: state() is in the compute dtype, which the
+        network reads only under this policy's autocast."""
+        with self.autocast():
+            mu, log_std = (self.pi if net is None else net)(self.state(z, z_g))
+        return mu.float(), log_std.float()
+
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], deterministic: bool | None = None, **kwargs) -> Tensor:
         """(B, A) actions in [action_low, action_high] for the current frame and goal in `batch`.
@@ -360,15 +368,14 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         z_g = self._latent(batch, GOAL_LATENT, GOAL_IMAGE)
         if z.shape[0] != z_g.shape[0]:
             raise UserError(f"the batch holds {z.shape[0]} current frame(s) but {z_g.shape[0]} goal(s)")
-        with self.autocast():
-            mu, log_std = self.acting_policy()(self.state(z, z_g))
+        mu, log_std = self.action_distribution(z, z_g, self.acting_policy())
         if deterministic is None:
             deterministic = not self.training
         if deterministic or c.exploration_scale == 0:
             a = mu
         else:  # sample_gaussian's draw with sigma scaled (at scale 1 bit for bit sample_gaussian's)
             a = mu + torch.randn_like(mu) * log_std.exp() * c.exploration_scale
-        return a.float().clamp(c.action_low, c.action_high)
+        return a.clamp(c.action_low, c.action_high)
 
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
         return self.select_action(batch, **kwargs)[:, None, :]  # (B, 1, A)
