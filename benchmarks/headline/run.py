@@ -17,7 +17,10 @@ whose prior data and trained models are used as they are), it
      headline section of docs/benchmarks.md and the plots from it (benchmarks/headline/report.py).
 
 Every step is a `val-train` run in its own run directory: a killed benchmark resumes where it
-stopped when the same command is run again. `--jobs 2` runs two at a time, one torch thread each.
+stopped when the same command is run again. `--jobs 2` runs two at a time, one torch thread each,
+each run as soon as the runs it needs are done (schedule.py): CCRIG's offline runs start once the
+CVAE is trained, while the VQ-VAE and PixelCNN still train; a practice run once its seed's offline
+policy is there.
 The same command with `--gather-only` starts no run and writes the table from the runs finished so
 far, marked partial (a table that does not fit one session is still reported).
 """
@@ -31,8 +34,10 @@ import shlex
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from schedule import Job, run_jobs, span  # noqa: E402  (benchmarks/headline/schedule.py)
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
@@ -192,21 +197,18 @@ def compute_profile(out: Path, base: Path) -> dict[str, float]:
     return dict(sorted(total.items()))
 
 
-def train_models(base: Path, args, train: list[str], logs: Path) -> dict[str, float]:
-    """Collect the prior data, then train VAL's VQ-VAE + PixelCNN beside CCRIG's CVAE (one thread each)."""
-    common = [*train, "recipe=offline_then_online", "skip=offline,online,evaluate"]
-    stages = {"collect": run([*train, "recipe=offline_then_online", "skip=represent,afford,offline,online,evaluate",
-                              f"run_dir={base / 'val'}", f"data.num_episodes={args.episodes}"], logs / "collect.log")}
-    data = f"data.root={base / 'val/prior'}"
-    jobs = {
-        "vqvae_and_pixelcnn": [*common, f"run_dir={base / 'vqvae'}", data, f"represent.steps={args.vqvae_steps}",
-                               f"afford.steps={args.pixelcnn_steps}", *pixelcnn_keys(args)],
-        "ccvae": [*common, f"run_dir={base / 'ccrig'}", data, "represent.model=ccvae", "afford.model=ccvae",
-                  f"represent.steps={args.ccvae_steps}"],
-    }
-    with ThreadPoolExecutor(2) as pool:
-        seconds = dict(zip(jobs, pool.map(lambda kv: run(kv[1], logs / f"models-{kv[0]}.log"), jobs.items())))
-    return {**stages, **seconds}
+def model_jobs(base: Path, args, train: list[str], logs: Path) -> tuple[float, list[Job]]:
+    """Collect the prior data (now, on every core: its own worker processes), and return its seconds and
+    the jobs that train VAL's VQ-VAE + PixelCNN (one run) and CCRIG's CVAE (another) on it."""
+    collect = run([*train, "recipe=offline_then_online", "skip=represent,afford,offline,online,evaluate",
+                   f"run_dir={base / 'val'}", f"data.num_episodes={args.episodes}"], logs / "collect.log")
+    common = [*train, "recipe=offline_then_online", "skip=offline,online,evaluate", f"data.root={base / 'val/prior'}"]
+    vqvae = [*common, f"run_dir={base / 'vqvae'}", f"represent.steps={args.vqvae_steps}",
+             f"afford.steps={args.pixelcnn_steps}", *pixelcnn_keys(args)]
+    ccvae = [*common, f"run_dir={base / 'ccrig'}", "represent.model=ccvae", "afford.model=ccvae",
+             f"represent.steps={args.ccvae_steps}"]
+    return collect, [Job("models/vqvae_and_pixelcnn", lambda: run(vqvae, logs / "models-vqvae_and_pixelcnn.log")),
+                     Job("models/ccvae", lambda: run(ccvae, logs / "models-ccvae.log"))]
 
 
 def main() -> int:
@@ -304,14 +306,19 @@ def main() -> int:
 
     # 1. prior data and models, once
     base = args.reuse.resolve() if args.reuse else out / "models"
+    jobs: list[Job] = []
     if not args.reuse and not args.gather_only:
-        stages.update(train_models(base, args, train, logs))
+        stages["collect"], jobs = model_jobs(base, args, train, logs)
     prior, vqvae, pixelcnn, cvae = model_paths(base)
     # Offline relabelling without affordance goals needs no PixelCNN: VAL's offline runs can go before it is trained.
     offline_pixelcnn = fractions is None or fractions[2] > 0
     vq_methods, cc_methods = {"val", "scratch"} & set(methods), "ccrig" in methods
-    require([prior, *([vqvae] if vq_methods else []), *([pixelcnn] if "val" in methods and offline_pixelcnn else []),
-             *([cvae] if cc_methods else [])])
+    if not jobs:  # reused models: they must be there already
+        require([prior, *([vqvae] if vq_methods else []), *([pixelcnn] if "val" in methods and offline_pixelcnn else []),
+                 *([cvae] if cc_methods else [])])
+    trains = {j.name for j in jobs}  # the model jobs of this invocation, which later jobs wait for
+    needs_vq = tuple(trains & {"models/vqvae_and_pixelcnn"})
+    needs_cc = tuple(trains & {"models/ccvae"})
     eps = f"offline.epsilon_scale={args.epsilon_scale}"
     val_data = [f"data.root={prior}", f"represent.path={vqvae}"]
     val_models = [*val_data, f"afford.path={pixelcnn}", eps]
@@ -333,12 +340,11 @@ def main() -> int:
                     *models, *common, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
 
     scenes = {t: scene_for(t) for t in tasks}
-    if not args.gather_only:
-        t0 = time.perf_counter()
-        with ThreadPoolExecutor(args.jobs) as pool:
-            list(pool.map(lambda ms: offline_job(*ms), [(m, s) for s in seeds for m in ("val", "ccrig") if m in methods]))
-        stages["offline"] = time.perf_counter() - t0
-        require([pixelcnn] if vq_methods else [], then="the offline runs are done: rerun this command once it is")
+    for s in seeds:
+        for m in ("val", "ccrig"):
+            if m in methods:
+                jobs.append(Job(f"offline/{m}-seed{s}", lambda m=m, s=s: offline_job(m, s),
+                                after=needs_vq if m == "val" else needs_cc))
 
     # 3. online practice per task, seed, method
     def online_job(method: str, seed: int, task: str) -> float:
@@ -372,12 +378,20 @@ def main() -> int:
             cmd = [*train, "recipe=offline_then_online", *models, f"offline.path={trained}", *per_run]
         return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
 
-    jobs = [(m, s, t) for t in tasks for s in seeds for m in METHODS if m in methods]
+    practice = [(m, s, t) for t in tasks for s in seeds for m in METHODS if m in methods]
+    for m, s, t in practice:
+        after = {"val": (f"offline/val-seed{s}", *needs_vq), "ccrig": (f"offline/ccrig-seed{s}",), "scratch": needs_vq}[m]
+        jobs.append(Job(f"online/{m}-{t}-seed{s}", lambda m=m, s=s, t=t: online_job(m, s, t), after=after))
     if not args.gather_only:
-        t0 = time.perf_counter()
-        with ThreadPoolExecutor(args.jobs) as pool:
-            list(pool.map(lambda mst: online_job(*mst), jobs))
-        stages["online_and_eval"] = time.perf_counter() - t0
+        # A reused models folder whose PixelCNN is still training elsewhere: the offline runs go now (they
+        # need no PixelCNN), and VAL's and scratch's practice, which samples its goals, waits for a rerun.
+        waiting = vq_methods and not needs_vq and not pixelcnn.exists()
+        if waiting:
+            jobs = [j for j in jobs if not j.name.startswith(("online/val-", "online/scratch-"))]
+        timings = run_jobs(jobs, args.jobs)
+        stages.update({group: span(timings, group + "/") for group in ("models", "offline", "online")})
+        if waiting:
+            require([pixelcnn], then="the other runs are done: rerun this command once it is")
     if methods != list(METHODS):
         print(f"done: {', '.join(methods)}; rerun without --methods to run the rest and write the table")
         return 0
@@ -389,7 +403,7 @@ def main() -> int:
                      "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
                      "scenes": scenes, "stage_seconds": stages, "compute_seconds": compute_profile(out, base),
                      "runs": [], "missing": []}
-    for method, seed, task in jobs:
+    for method, seed, task in practice:
         run_dir = out / "online" / f"{method}-{task}-seed{seed}"
         if not (run_dir / "evaluate" / "results.json").is_file():  # only with --gather-only
             results["missing"].append(run_dir.name)
