@@ -143,8 +143,10 @@ def learner_text(a: dict) -> str:
     parts = [f"offline temperature beta {beta:g}" + (" (goal-conditioned behaviour cloning; paper 0.3)" if beta >= 1e5 else "")]
     if a.get("no_critic") == "True":
         parts.append("no critics (offline.critic=false: the policy loss alone, -log pi, as beta -> inf)")
+    elif beta >= 1e5:
+        parts.append("twin critics trained beside the cloned policy (their weights, exp(A/beta), are ~1 at this beta)")
     if a.get("online_beta") not in (None, "None"):
-        parts.append(f"online beta {a['online_beta']}")
+        parts.append(f"practice temperature beta {float(a['online_beta']):g} (AWAC's advantage weights from those critics)")
     if float(a.get("online_fraction", 0)):
         parts.append(f"{float(a['online_fraction']):g} of each practice batch from the online episodes (paper: uniform)")
     if float(a.get("exploration_scale", 1)) != 1:
