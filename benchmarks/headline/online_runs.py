@@ -1,6 +1,7 @@
 """A Markdown table of val-train runs with an online phase: settings, learning curve, before -> after.
 
-    .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F] [--paired A B]
+    .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F] [--paired A B] \
+        [--control start-sweep-seed0.json start-sweep-seed1.json ... --control-policy NAME]
 
 Per run directory: the practice settings that differ between runs (from its config.yaml), the
 learning-curve points (successes of the practised scenes' first goals, online/curve.jsonl), how
@@ -8,6 +9,9 @@ many practice episodes ended within eps of their affordance goal (online/metrics
 practice did with missed goals (online.missed_goals), how far
 practice moved the policy's weights (||pi_online - pi_offline|| / ||pi_offline||), and the evaluate
 phase's successes of the offline and the online policy on the practised scenes; then the totals.
+With `--control`, each run is also set beside a control policy's successes in its seed and scene
+(start_sweep.py JSONs, e.g. the offline policy trained on as many updates on the prior alone):
+practice minus control per run, its mean, sd and t.
 """
 
 from __future__ import annotations
@@ -97,6 +101,9 @@ def main() -> int:
     ap.add_argument("--json", type=Path, default=None, help="also write every run's figures here")
     ap.add_argument("--paired", nargs=2, type=Path, metavar=("A", "B"), default=None,
                     help="also compare the runs of folder B with the same-named runs of folder A (after practice)")
+    ap.add_argument("--control", nargs="+", type=Path, default=None, metavar="JSON",
+                    help="start_sweep.py JSONs (one per seed) of a control policy: compare each run's practice with it")
+    ap.add_argument("--control-policy", default=None, help="the policy name in those JSONs (default: their only one)")
     args = ap.parse_args()
     unfinished = [run for run in args.runs if not (run / "evaluate" / "results.json").is_file()]
     for run in unfinished:
@@ -125,7 +132,58 @@ def main() -> int:
     if args.paired:
         print()
         print(paired(*args.paired, [r for r in rows if r["offline"] is not None]))
+    if args.control:
+        print()
+        print(against_control(scored, args.control, args.control_policy))
     return 0
+
+
+def control_successes(paths: list[Path], policy: str | None) -> dict[tuple[int, int], tuple[int, int]]:
+    """(seed, scene) -> (successes, episodes) of the control policy in start_sweep.py JSONs (each at one
+    start noise; the seed from the JSON, or its command's --seed)."""
+    out = {}
+    for path in paths:
+        d = json.loads(path.read_text())
+        seed = d.get("seed")
+        if seed is None:
+            words = d["command"].split()
+            seed = int(words[words.index("--seed") + 1]) if "--seed" in words else 0
+        names = sorted({r["policy"] for r in d["rows"]})
+        name = policy or (names[0] if len(names) == 1 else None)
+        if name not in names:
+            raise SystemExit(f"{path}: policies {names}; name one with --control-policy")
+        for r in d["rows"]:
+            if r["policy"] == name:
+                [successes] = r["successes"].values()
+                out[int(seed), int(r["scene"])] = (successes, r["episodes"])
+    return out
+
+
+def against_control(rows: list[dict], paths: list[Path], policy: str | None) -> str:
+    """Per run: offline, control and practice successes in its seed and scene; practice minus control."""
+    control = control_successes(paths, policy)
+    lines = ["| run | seed | scene | offline | control | after practice | practice - control |", "|---|---|---|---|---|---|---|"]
+    diffs, totals = [], [0, 0, 0, 0]
+    for r in rows:
+        key = (int(r["seed"]), int(r["scenes"][0]))
+        if len(r["scenes"]) != 1 or key not in control:
+            lines.append(f"| `{Path(r['run']).name}` | {key[0]} | {r['scenes']} | {_count(r['offline'])} | - | "
+                         f"{_count(r['online'])} | no control |")
+            continue
+        c, n = control[key]
+        d = r["online"]["successes"] - c
+        diffs.append(d)
+        for i, v in enumerate((r["offline"]["successes"], c, r["online"]["successes"], n)):
+            totals[i] += v
+        lines.append(f"| `{Path(r['run']).name}` | {key[0]} | {key[1]} | {_count(r['offline'])} | {c}/{n} | "
+                     f"{_count(r['online'])} | {d:+d} |")
+    if len(diffs) > 1:
+        mean, sd = statistics.mean(diffs), statistics.stdev(diffs)
+        t = mean / (sd / len(diffs) ** 0.5) if sd > 0 else float("inf") if mean else 0.0
+        lines += [f"| **all {len(diffs)} with a control** | | | {totals[0]}/{totals[3]} | {totals[1]}/{totals[3]} | "
+                  f"{totals[2]}/{totals[3]} | {sum(diffs):+d} |", "",
+                  f"Practice minus control: mean {mean:+.1f} successes per run, sd {sd:.1f}, t = {t:.2f} over {len(diffs)} runs."]
+    return "\n".join(lines)
 
 
 def paired(a: Path, b: Path, rows: list[dict]) -> str:

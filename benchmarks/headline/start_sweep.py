@@ -98,7 +98,8 @@ def main() -> None:
     if args.json:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
         args.json.write_text(json.dumps({"commit": commit, "command": " ".join([sys.executable, *sys.argv]),
-                                         "task": args.task, "noises": noises, "stop_at_goal": args.stop_at_goal,
+                                         "task": args.task, "seed": args.seed, "noises": noises,
+                                         "stop_at_goal": args.stop_at_goal,
                                          "seconds": round(time.perf_counter() - t0, 1), "rows": rows}, indent=2) + "\n")
 
 
