@@ -37,7 +37,8 @@ class MeanEnsemble:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--vqvae", required=True, help="the VQ-VAE the policies act on")
+    ap.add_argument("--vqvae", default=None, help="the VQ-VAE the policies act on")
+    ap.add_argument("--cvae", default=None, help="or the CCRIG CVAE they act on")
     ap.add_argument("--policy", action="append", required=True, metavar="NAME=PATH[+PATH...]",
                     help="a val_awac checkpoint; several joined by + act as one ensemble (the mean of their actions)")
     ap.add_argument("--scenes", required=True, help="comma-separated held-out scene seeds")
@@ -57,10 +58,13 @@ def main() -> None:
     from val_lerobot.recipes.envs import make_sim_env
     from val_lerobot.recipes.phases.common import load_pretrained
     from val_lerobot.recipes.phases.evaluate import goal_agent
-    from val_lerobot.rl.latent_space import VQLatents
+    from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 
     torch.set_num_threads(1)
-    space = VQLatents(load_pretrained(args.vqvae, "val_vqvae"))
+    if (args.vqvae is None) == (args.cvae is None):
+        raise SystemExit("give the latent space the policies act on: --vqvae PATH or --cvae PATH")
+    space = (VQLatents(load_pretrained(args.vqvae, "val_vqvae")) if args.vqvae
+             else CVAELatents(load_pretrained(args.cvae, "val_ccvae")))
     policies = {}
     for item in args.policy:
         name, _, path = item.partition("=")
