@@ -2,13 +2,14 @@
 # Is CCRIG's collapse on the 4k prior bf16 training? The eighth session's CVAE and CCRIG offline commands
 # (run.py's model and offline jobs) with the CVAE trained in fp32 (represent.bf16=false), then the same
 # start_sweep as its bf16 twin (start-sweep-2026-12-19-ccrig-bf16-auto.json: 12/50).
+# threads=2 (a runtime setting): both cores, when it runs alone.
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
 P=$PWD/runs/hl19/models/val/prior; D=$PWD/runs/ccfp32
 date -u +"start %T"
-.venv/bin/val-train threads=1 checkpoint_every=500 recipe=offline_then_online skip=offline,online,evaluate data.root=$P \
+.venv/bin/val-train threads=2 checkpoint_every=500 recipe=offline_then_online skip=offline,online,evaluate data.root=$P \
   run_dir=$D/ccrig represent.model=ccvae afford.model=ccvae represent.steps=2000 represent.bf16=false || exit 1
 date -u +"cvae %T"
-.venv/bin/val-train threads=1 checkpoint_every=500 recipe=offline_only run_dir=$D/offline-ccrig-seed0 seed=0 data.root=$P \
+.venv/bin/val-train threads=2 checkpoint_every=500 recipe=offline_only run_dir=$D/offline-ccrig-seed0 seed=0 data.root=$P \
   represent.model=ccvae represent.path=$D/ccrig/represent/model afford.model=ccvae offline.epsilon_scale=1.0 \
   offline.batch_size=1024 offline.steps=5000 offline.beta=1e6 offline.critic=false offline.keep=0.2 offline.future=0.8 \
   offline.affordance=0.0 skip=online,evaluate || exit 1
