@@ -138,6 +138,12 @@ def main() -> int:
     return 0
 
 
+def mean_sd_t(diffs: list[int]) -> tuple[float, float, float]:
+    """Mean, sample sd and one-sample t of paired differences (at least 2)."""
+    mean, sd = statistics.mean(diffs), statistics.stdev(diffs)
+    return mean, sd, (mean / (sd / len(diffs) ** 0.5) if sd > 0 else float("inf") if mean else 0.0)
+
+
 def control_successes(paths: list[Path], policy: str | None) -> dict[tuple[int, int], tuple[int, int]]:
     """(seed, scene) -> (successes, episodes) of the control policy in start_sweep.py JSONs (each at one
     start noise; the seed from the JSON, or its command's --seed)."""
@@ -178,8 +184,7 @@ def against_control(rows: list[dict], paths: list[Path], policy: str | None) -> 
         lines.append(f"| `{Path(r['run']).name}` | {key[0]} | {key[1]} | {_count(r['offline'])} | {c}/{n} | "
                      f"{_count(r['online'])} | {d:+d} |")
     if len(diffs) > 1:
-        mean, sd = statistics.mean(diffs), statistics.stdev(diffs)
-        t = mean / (sd / len(diffs) ** 0.5) if sd > 0 else float("inf") if mean else 0.0
+        mean, sd, t = mean_sd_t(diffs)
         lines += [f"| **all {len(diffs)} with a control** | | | {totals[0]}/{totals[3]} | {totals[1]}/{totals[3]} | "
                   f"{totals[2]}/{totals[3]} | {sum(diffs):+d} |", "",
                   f"Practice minus control: mean {mean:+.1f} successes per run, sd {sd:.1f}, t = {t:.2f} over {len(diffs)} runs."]
@@ -194,8 +199,7 @@ def paired(a: Path, b: Path, rows: list[dict]) -> str:
     if len(names) < 2:
         return f"--paired: fewer than 2 run names are in both {a} and {b} among the runs given"
     diffs = [after[b_dir, n]["successes"] - after[a_dir, n]["successes"] for n in names]
-    mean, sd = statistics.mean(diffs), statistics.stdev(diffs)
-    t = mean / (sd / len(diffs) ** 0.5) if sd > 0 else float("inf") if mean else 0.0
+    mean, sd, t = mean_sd_t(diffs)
     lines = [f"Paired, after practice, {b} minus {a} ({len(names)} runs):", "",
              f"| run | {a.name} | {b.name} | difference |", "|---|---|---|---|"]
     for n, d in zip(names, diffs):
