@@ -205,10 +205,9 @@ def model_jobs(base: Path, args, train: list[str], logs: Path) -> tuple[float, l
     common = [*train, "recipe=offline_then_online", "skip=offline,online,evaluate", f"data.root={base / 'val/prior'}"]
     vqvae = [*common, f"run_dir={base / 'vqvae'}", f"represent.steps={args.vqvae_steps}",
              f"afford.steps={args.pixelcnn_steps}", *pixelcnn_keys(args)]
-    # The CVAE trains in fp32: trained under bf16 (native on AMX CPUs) on the 4k prior, CCRIG's seed-0 policy
-    # opened the drawer in 12 of 50 episodes, against 28 with the same CVAE trained in fp32 (docs/benchmarks.md, 2026-12-19).
+    # The CVAE trains in fp32, represent.bf16's default for it (recipes/config.py RepresentConfig.bf16).
     ccvae = [*common, f"run_dir={base / 'ccrig'}", "represent.model=ccvae", "afford.model=ccvae",
-             f"represent.steps={args.ccvae_steps}", "represent.bf16=false"]
+             f"represent.steps={args.ccvae_steps}"]
     return collect, [Job("models/vqvae_and_pixelcnn", lambda: run(vqvae, logs / "models-vqvae_and_pixelcnn.log")),
                      Job("models/ccvae", lambda: run(ccvae, logs / "models-ccvae.log"))]
 

@@ -205,3 +205,31 @@ def test_a_refused_config_leaves_no_handler_and_no_lock(tmp_path):
     run = Run(cfg)
     run.prepare()  # not locked by the refused one
     run.close()
+
+
+def test_a_changed_default_is_refused_with_the_overrides_that_keep_the_run_as_it_was(tmp_path):
+    from val_lerobot.recipes.config import RepresentConfig
+
+    assert RepresentConfig().bf16 is True and RepresentConfig(model="ccvae").bf16 is False
+    assert RepresentConfig(model="ccvae", bf16=True).bf16 is True
+    cvae = RecipeConfig(run_dir=tmp_path / "run", represent=RepresentConfig(model="ccvae"))
+    run = Run(cvae)
+    run.prepare()
+    run.close()
+    saved = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    assert saved["represent"]["bf16"] is False
+    saved["represent"]["bf16"] = True  # a CVAE run started when bf16 was every model's default
+    _rewrite(tmp_path, saved)
+    with pytest.raises(UserError, match=r"\(represent\.bf16 differ\).*or add represent\.bf16=true to go on"):
+        Run(cvae).prepare()
+    as_was = RecipeConfig(run_dir=tmp_path / "run", represent=RepresentConfig(model="ccvae", bf16=True))
+    Run(as_was).prepare()
+
+
+def test_no_override_is_offered_for_a_key_this_version_does_not_know(tmp_path):
+    cfg, saved = _started(tmp_path)
+    saved["online"]["retired_key"] = 3
+    _rewrite(tmp_path, saved)
+    with pytest.raises(UserError) as e:
+        Run(cfg).prepare()
+    assert "or add" not in str(e.value)

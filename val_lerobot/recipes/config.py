@@ -78,6 +78,15 @@ class RepresentConfig(TrainConfig):
     """VQ-VAE channels of the first conv (paper: 64; smaller only for smoke tests)."""
     hidden_channels: int = 128
     """VQ-VAE hidden channels (paper: 128; smaller only for smoke tests)."""
+    bf16: bool | None = None
+    """Train under bfloat16 autocast where bf16 is native. Unset: bf16 for the VQ-VAE (2-3x faster, learns
+    as well), fp32 for the CVAE, whose CCRIG policies fall from 28 to 12 of 50 drawer goals when it is
+    trained under bf16 (docs/benchmarks.md, 2026-12-19). Resolved when the config is built."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.bf16 is None:
+            self.bf16 = self.model == "vqvae"
 
 
 @dataclass

@@ -129,10 +129,12 @@ class Run:
                              for k in changed - added - runtime - extended)
             if changed:
                 shorter = [k for k in changed if k in EXTENDABLE]
+                as_was = _as_overrides(previous, resolved, changed)
                 raise UserError(
                     f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
                     f"{' ...' if len(changed) > 6 else ''} differ); give another run_dir= or delete it"
                     + (f" ({', '.join(shorter)} may be raised to continue the run, never lowered)" if shorter else "")
+                    + (f", or add {' '.join(as_was)} to go on with the run as it was" if as_was else "")
                 )
             if extended:
                 self._extend(previous, resolved, extended)
@@ -195,6 +197,24 @@ EXTENDABLE = {"represent.steps": "represent", "afford.steps": "afford", "offline
 """Training lengths a rerun may raise to continue a run (Run._extend), and the phase each belongs to.
 online.env_steps is not one: the replay buffer's capacity and the learning curve's forced last point follow
 from it, so a longer practice is a new run (offline.path= to start it from this run's offline policy)."""
+
+
+def _as_overrides(previous: dict, resolved: dict, changed: list[str]) -> list[str]:
+    """`key=value` overrides that restore the run's values of the changed keys, when each is a key this
+    version knows and a plain scalar the command line can give (e.g. a default changed since the run
+    started); [] otherwise."""
+    out = []
+    for k in changed:
+        v = _at(previous, k)
+        if _at(resolved, k) is _ABSENT:
+            return []
+        if isinstance(v, bool):
+            out.append(f"{k}={str(v).lower()}")
+        elif isinstance(v, (int, float, str)) and not (isinstance(v, str) and (not v or " " in v)):
+            out.append(f"{k}={v}")
+        else:
+            return []
+    return out
 
 
 def _raised(before: Any, after: Any) -> bool:
