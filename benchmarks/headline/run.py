@@ -81,10 +81,11 @@ def pixelcnn_keys(args) -> list[str]:
             f"afford.lr={args.pixelcnn_lr}"]
 
 
-def model_paths(base: Path) -> tuple[Path, Path, Path, Path]:
+def model_paths(base: Path, trained_here: bool = False) -> tuple[Path, Path, Path, Path]:
     """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
-    vqvae/ and ccrig/ train) or bench_affordance.py's (val/ collects and trains both VAL models)."""
-    val = base / "vqvae" if (base / "vqvae").is_dir() else base / "val"
+    vqvae/ and ccrig/ train), always when `trained_here` (its vqvae/ folder may not exist yet), or, for a
+    reused folder without vqvae/, bench_affordance.py's (val/ collects and trains both VAL models)."""
+    val = base / "vqvae" if trained_here or (base / "vqvae").is_dir() else base / "val"
     return base / "val/prior", val / "represent/model", val / "afford/model", base / "ccrig/represent/model"
 
 
@@ -310,7 +311,8 @@ def main() -> int:
     jobs: list[Job] = []
     if not args.reuse and not args.gather_only:
         stages["collect"], jobs = model_jobs(base, args, train, logs)
-    prior, vqvae, pixelcnn, cvae = model_paths(base)
+    # From nothing, the VQ-VAE job has not made vqvae/ yet: the layout is this script's, not guessed from what exists.
+    prior, vqvae, pixelcnn, cvae = model_paths(base, trained_here=bool(jobs))
     # Offline relabelling without affordance goals needs no PixelCNN: VAL's offline runs can go before it is trained.
     offline_pixelcnn = fractions is None or fractions[2] > 0
     vq_methods, cc_methods = {"val", "scratch"} & set(methods), "ccrig" in methods
