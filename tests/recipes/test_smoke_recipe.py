@@ -114,6 +114,10 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     r = val_train("recipe=smoke", f"run_dir={tmp_path / 'no_drawer'}", "evaluate.tasks=[open_drawer]")
     assert r.returncode == 2 and "open_drawer is possible in none of the practised evaluation scenes [1000000]" in r.stderr
     assert "evaluate.scene_seeds" in r.stderr and not (tmp_path / "no_drawer").exists()
+    # A given model that is not there: refused before the run dir pins the wrong path in its config.yaml.
+    r = val_train("recipe=smoke", f"run_dir={tmp_path / 'typo'}", f"represent.path={tmp_path / 'no_such_model'}")
+    assert r.returncode == 2 and f"represent.path={tmp_path / 'no_such_model'}: model not found" in r.stderr
+    assert not (tmp_path / "typo").exists()
     r = val_train("recipe=smoke", "afford.model=none")  # online practice would have no goals
     assert r.returncode == 2 and "afford.model=none leaves online practice without goals" in r.stderr
     r = val_train("recipe=smoke", "offline.beta=0")

@@ -44,6 +44,24 @@ def prior_frames(run: Run, art: Artifacts) -> FrameTable:
     return art.frames
 
 
+MODEL_EXPECTED = "expected a folder written by save_pretrained or a Hub repo id 'namespace/name'"
+
+
+def not_a_model(path: str) -> bool:
+    """A path that is neither an existing folder nor shaped like a Hub repo id."""
+    return not Path(path).exists() and (path.startswith((".", "/", "~")) or path.count("/") != 1)
+
+
+def check_given_models(run: Run) -> None:
+    """Refuse a given model path (`represent.path=`, `afford.path=`, `offline.path=`) that does not exist,
+    before the run dir is written: its config.yaml would pin the wrong path, and the rerun with the
+    right one would be refused as a different run. Phases already done are not checked."""
+    for phase in ("represent", "afford", "offline"):
+        path = getattr(run.cfg, phase).path
+        if path and run.done(phase) is None and not_a_model(path):
+            raise UserError(f"{phase}.path={path}: model not found: {MODEL_EXPECTED}")
+
+
 def load_pretrained(path: str, expected_type: str):
     """A saved plugin model (folder or Hub repo id) of the expected type, or a clear error."""
     from lerobot.configs.policies import PreTrainedConfig
@@ -51,8 +69,8 @@ def load_pretrained(path: str, expected_type: str):
 
     for sub in ("vqvae", "pixelcnn", "ccvae", "awac"):  # each sub-package registers its config type
         importlib.import_module(f"val_lerobot.policies.{sub}")
-    if not Path(path).exists() and (path.startswith((".", "/", "~")) or path.count("/") != 1):
-        raise UserError(f"model {path!r} not found: expected a folder written by save_pretrained or a Hub repo id 'namespace/name'")
+    if not_a_model(path):
+        raise UserError(f"model {path!r} not found: {MODEL_EXPECTED}")
     try:
         cfg = PreTrainedConfig.from_pretrained(path)
     except Exception as e:
