@@ -10,7 +10,7 @@ moves the latent by less than eps, a frame with the hand where the goal has it b
 already counts as reaching the goal: the stop and the reward cannot tell the task done from not done.
 
 For each expert goal (the evaluation's own goal images, `make_goals`'s expert with the hand left at the
-object) this takes the simulator at the goal frame, puts the task's item back as the scene's reset had
+object; `--goal-frame home`: the hand returned home) this takes the simulator at the goal frame, puts the task's item back as the scene's reset had
 it (handle drawer at its initial opening; button drawer closed and button up; object at its reset pose),
 leaves the arm where it is, renders, and reports ||z(goal) - z(undone)|| in units of the reward's eps,
 beside the distance from the goal to the episode's first frame (the hand at home, nothing done).
@@ -53,13 +53,15 @@ def main() -> None:
     ap.add_argument("--tasks", default="open_drawer,press_button,lift_object")
     ap.add_argument("--scenes", type=int, default=4, help="held-out scenes per task (the first that afford it)")
     ap.add_argument("--goals", type=int, default=5, help="expert goals per scene (expert seeds 0..)")
+    ap.add_argument("--goal-frame", default="at_object", choices=("at_object", "home"),
+                    help="the expert's hand left at the object (the evaluation's goals) or returned home")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
 
     import torch
 
     from val_lerobot.constants import ENV_OBS_IMAGE
-    from val_lerobot.eval.goals import scene_tasks
+    from val_lerobot.eval.goals import expert_park, scene_tasks
     from val_lerobot.recipes.envs import make_sim_env
     from val_lerobot.recipes.phases.common import load_pretrained
     from val_lerobot.rl.agent import images_to_tensor
@@ -89,7 +91,7 @@ def main() -> None:
                 env.reset(options={"scene_seed": scene})
                 reset_qpos = env.unwrapped.data.qpos.copy()
                 for expert_seed in range(args.goals):
-                    run = run_expert(env, task, scene, expert_seed, park=False)
+                    run = run_expert(env, task, scene, expert_seed, park=expert_park(args.goal_frame))
                     if not run.success:
                         continue
                     first, goal = run.episode.images[0], run.episode.final_observation[ENV_OBS_IMAGE]
@@ -104,7 +106,7 @@ def main() -> None:
     finally:
         env.close()
 
-    print(f"eps = {eps:.4g} (from {args.policy})\n")
+    print(f"eps = {eps:.4g} (from {args.policy}); goal frame: {args.goal_frame}\n")
     print("| task | goals | goal vs undone at the same hand pose (eps): median, min-max | below 1 eps | goal vs first frame (eps), median |")
     print("|---|---|---|---|---|")
     summary = {}
@@ -123,7 +125,7 @@ def main() -> None:
     if args.json:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
         args.json.write_text(json.dumps({"commit": commit, "command": " ".join([sys.executable, *sys.argv]),
-                                         "eps": eps, "seconds": round(time.perf_counter() - t0, 1),
+                                         "eps": eps, "goal_frame": args.goal_frame, "seconds": round(time.perf_counter() - t0, 1),
                                          "summary": summary, "rows": rows}, indent=2) + "\n")
 
 
