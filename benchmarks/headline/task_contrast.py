@@ -37,7 +37,8 @@ def undo(env, task: str, reset_qpos: np.ndarray) -> None:
     if task == "open_drawer":
         q[u._hd_q] = reset_qpos[u._hd_q]
     elif task == "press_button":
-        q[u._bd_q] = reset_qpos[u._bd_q]
+        if u._bd_q >= 0:  # a scene may have the button without its drawer (then no image shows a press)
+            q[u._bd_q] = reset_qpos[u._bd_q]
         q[u._btn_q] = reset_qpos[u._btn_q]
     elif task == "lift_object":
         q[u._obj_q:u._obj_q + 7] = reset_qpos[u._obj_q:u._obj_q + 7]

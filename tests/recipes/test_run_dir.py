@@ -220,7 +220,7 @@ def test_a_changed_default_is_refused_with_the_overrides_that_keep_the_run_as_it
     assert saved["represent"]["bf16"] is False
     saved["represent"]["bf16"] = True  # a CVAE run started when bf16 was every model's default
     _rewrite(tmp_path, saved)
-    with pytest.raises(UserError, match=r"\(represent\.bf16 differ\).*or add represent\.bf16=true to go on"):
+    with pytest.raises(UserError, match=r"\(represent\.bf16 differ\).*or give represent\.bf16=true to go on"):
         Run(cvae).prepare()
     as_was = RecipeConfig(run_dir=tmp_path / "run", represent=RepresentConfig(model="ccvae", bf16=True))
     Run(as_was).prepare()
@@ -232,4 +232,21 @@ def test_no_override_is_offered_for_a_key_this_version_does_not_know(tmp_path):
     _rewrite(tmp_path, saved)
     with pytest.raises(UserError) as e:
         Run(cfg).prepare()
-    assert "or add" not in str(e.value)
+    assert "or give" not in str(e.value)
+
+
+def test_a_given_models_training_settings_are_no_difference(tmp_path, caplog):
+    """A CCRIG run given its CVAE (represent.path=) and saved when represent.bf16 defaulted to true
+    goes on: the phase trains nothing, so how it would train is unused."""
+    from val_lerobot.recipes.config import RepresentConfig
+
+    given = RecipeConfig(run_dir=tmp_path / "run", represent=RepresentConfig(model="ccvae", path=str(tmp_path)))
+    run = Run(given)
+    run.prepare()
+    run.close()
+    saved = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    saved["represent"]["bf16"] = True
+    _rewrite(tmp_path, saved)
+    with caplog.at_level(logging.INFO, logger="val_lerobot"):
+        Run(given).prepare()
+    assert "represent.bf16 was True, now False (unused: the represent phase took a given model)" in caplog.text

@@ -116,6 +116,7 @@ class Run:
         previous = yaml.safe_load(path.read_text()) if path.is_file() else None
         added: set[str] = set()
         runtime: set[str] = set()
+        unused: set[str] = set()
         if previous is not None and previous != resolved:
             changed = _diff(previous, resolved)
             # Keys this version has and the run's config.yaml lacks, left at their defaults, are
@@ -124,17 +125,19 @@ class Run:
             added = {k for k in changed if _at(previous, k) is _ABSENT and _at(resolved, k) == _at(defaults, k)}
             # How to run, not what: a resumed run may take another thread count or metrics backend.
             runtime = {k for k in changed if k.split(".")[0] in RUNTIME_KEYS}
+            # How a model would be trained, in a phase that was given one: unused (e.g. a default that changed).
+            unused = {k for k in changed if _unused_training_key(previous, resolved, k)}
             extended = {k for k in changed if k in EXTENDABLE and _raised(_at(previous, k), _at(resolved, k))}
-            changed = sorted(k + (" (new since this run)" if _at(previous, k) is _ABSENT else "")
-                             for k in changed - added - runtime - extended)
+            refused = sorted(changed - added - runtime - unused - extended)
+            changed = [k + (" (new since this run)" if _at(previous, k) is _ABSENT else "") for k in refused]
             if changed:
                 shorter = [k for k in changed if k in EXTENDABLE]
-                as_was = _as_overrides(previous, resolved, changed)
+                as_was = _as_overrides(previous, resolved, refused)
                 raise UserError(
                     f"{self.dir} holds a run with a different configuration ({', '.join(changed[:6])}"
                     f"{' ...' if len(changed) > 6 else ''} differ); give another run_dir= or delete it"
                     + (f" ({', '.join(shorter)} may be raised to continue the run, never lowered)" if shorter else "")
-                    + (f", or add {' '.join(as_was)} to go on with the run as it was" if as_was else "")
+                    + (f", or give {' '.join(as_was)} to go on with the run as it was" if as_was else "")
                 )
             if extended:
                 self._extend(previous, resolved, extended)
@@ -147,6 +150,9 @@ class Run:
         for k in sorted(runtime):
             was, now = (v if v is not _ABSENT else "(unset)" for v in (_at(previous, k), _at(resolved, k)))
             log.info("%s: %s was %s, now %s (%s)", path, k, was, now, RUNTIME_KEYS[k.split(".")[0]])
+        for k in sorted(unused):
+            log.info("%s: %s was %s, now %s (unused: the %s phase took a given model)", path, k, _at(previous, k),
+                     _at(resolved, k), k.split(".")[0])
 
     def _extend(self, previous: dict, resolved: dict, extended: set[str]) -> None:
         """Continue a run whose training phases were asked for more steps than it ran (e.g. offline.steps
@@ -200,21 +206,29 @@ from it, so a longer practice is a new run (offline.path= to start it from this 
 
 
 def _as_overrides(previous: dict, resolved: dict, changed: list[str]) -> list[str]:
-    """`key=value` overrides that restore the run's values of the changed keys, when each is a key this
-    version knows and a plain scalar the command line can give (e.g. a default changed since the run
-    started); [] otherwise."""
+    """`key=value` options that restore the run's values of the changed keys, when each is a key this
+    version knows with a number or a true/false (e.g. a default changed since the run started); []
+    otherwise (paths and names: the run's old value may be the mistake)."""
     out = []
     for k in changed:
         v = _at(previous, k)
-        if _at(resolved, k) is _ABSENT:
+        if _at(resolved, k) is _ABSENT or not isinstance(v, (bool, int, float)):
             return []
-        if isinstance(v, bool):
-            out.append(f"{k}={str(v).lower()}")
-        elif isinstance(v, (int, float, str)) and not (isinstance(v, str) and (not v or " " in v)):
-            out.append(f"{k}={v}")
-        else:
-            return []
+        out.append(f"{k}={str(v).lower() if isinstance(v, bool) else v}")
     return out
+
+
+TRAINING_KEYS = ("steps", "batch_size", "lr", "bf16")
+"""Settings of the represent and afford phases that only say how to train their model: unused when the
+phase is given one (`<phase>.path=`, the same in the run and the rerun)."""
+
+
+def _unused_training_key(previous: dict, resolved: dict, key: str) -> bool:
+    phase, _, name = key.partition(".")
+    if phase not in ("represent", "afford") or name not in TRAINING_KEYS:
+        return False
+    given = _at(previous, f"{phase}.path")
+    return given not in (None, _ABSENT) and given == _at(resolved, f"{phase}.path")
 
 
 def _raised(before: Any, after: Any) -> bool:

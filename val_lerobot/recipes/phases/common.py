@@ -44,21 +44,24 @@ def prior_frames(run: Run, art: Artifacts) -> FrameTable:
     return art.frames
 
 
-MODEL_EXPECTED = "expected a folder written by save_pretrained or a Hub repo id 'namespace/name'"
+MODEL_EXPECTED = ("expected a folder written by save_pretrained or a Hub repo id 'namespace/name' (a relative "
+                  "folder path with one '/' reads as a repo id: write it ./a/b)")
 
 
 def not_a_model(path: str) -> bool:
     """A path that is neither an existing folder nor shaped like a Hub repo id."""
-    return not Path(path).exists() and (path.startswith((".", "/", "~")) or path.count("/") != 1)
+    return not Path(path).expanduser().exists() and (path.startswith((".", "/", "~")) or path.count("/") != 1)
 
 
 def check_given_models(run: Run) -> None:
     """Refuse a given model path (`represent.path=`, `afford.path=`, `offline.path=`) that does not exist,
     before the run dir is written: its config.yaml would pin the wrong path, and the rerun with the
-    right one would be refused as a different run. Phases already done are not checked."""
+    right one would be refused as a different run. Phases already done are not checked, nor afford.path
+    where afford.model takes no PixelCNN."""
     for phase in ("represent", "afford", "offline"):
         path = getattr(run.cfg, phase).path
-        if path and run.done(phase) is None and not_a_model(path):
+        ignored = phase == "afford" and run.cfg.afford.model != "pixelcnn"
+        if path and not ignored and run.done(phase) is None and not_a_model(path):
             raise UserError(f"{phase}.path={path}: model not found: {MODEL_EXPECTED}")
 
 
@@ -71,6 +74,8 @@ def load_pretrained(path: str, expected_type: str):
         importlib.import_module(f"val_lerobot.policies.{sub}")
     if not_a_model(path):
         raise UserError(f"model {path!r} not found: {MODEL_EXPECTED}")
+    if path.startswith("~"):
+        path = str(Path(path).expanduser())
     try:
         cfg = PreTrainedConfig.from_pretrained(path)
     except Exception as e:
