@@ -165,6 +165,13 @@ def test_pressing_the_button_opens_the_button_drawer(blind_env, servo):
     assert TASKS["press_button"].success(s, s)
 
 
+def test_a_button_without_its_drawer_offers_no_press(blind_env):
+    """The button springs back after a press: without its drawer nothing in an image shows the press."""
+    seed = _seed_with(lambda s: s.button is not None and s.button_drawer is None)
+    _, info = blind_env.reset(options={"scene_seed": seed})
+    assert "press_button" not in info["tasks"]
+
+
 def test_object_can_be_grasped_and_lifted(blind_env, servo):
     seed = _seed_with(lambda s: s.object is not None)
     env = blind_env

@@ -68,6 +68,8 @@ def test_press_button_latches():
     assert t.is_possible(up) and not t.is_possible(pressed)
     assert t.success(pressed, pressed) and not t.success(pressed, up)
     assert not t.is_possible(full_scene(button_present=0))
+    # Without its drawer a press shows in no image (the button springs back): no goal image can ask for it.
+    assert not t.is_possible(full_scene(button_drawer_present=0))
 
 
 def test_lift_object_uses_the_object_threshold():

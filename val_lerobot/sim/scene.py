@@ -175,7 +175,8 @@ def sample_scene(seed: int) -> SceneSpec:
                [("handle_drawer", ITEM_PROB), ("button", ITEM_PROB), ("button_drawer", ITEM_PROB),
                 ("box", ITEM_PROB), ("object", OBJECT_PROB)]}
     present["button_drawer"] &= present["button"]
-    if not (present["handle_drawer"] or present["button"] or present["object"]):
+    # Every scene affords a task; a button without its drawer affords none (tasks.py, press_button).
+    if not (present["handle_drawer"] or present["button_drawer"] or present["object"]):
         present["object"] = True
     colours = {k: _colour(rng) for k in ["handle_drawer", "button", "button_drawer", "box", "object"]}
     geoms = geometries_of(split)
