@@ -111,7 +111,7 @@ class CloseDrawerExpert(ScriptedPolicy):
 
 
 class PressButtonExpert(ScriptedPolicy):
-    """Press the button until it latches (it opens the button drawer, if there is one)."""
+    """Press the button until it latches (it opens the button drawer, which press_button needs)."""
 
     def script(self, r):
         return (yield from r.press_button())
