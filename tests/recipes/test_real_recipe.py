@@ -101,6 +101,9 @@ def test_real_recipe_failures_are_clear(tmp_path, server, real_data):
     # No captured goals: refused before the robot is touched.
     r = val_train([*base, f"run_dir={tmp_path / 'a'}", "skip=online"], "\n" * 10)
     assert r.returncode == 2 and "evaluate.goal_images=" in r.stderr and "Traceback" not in r.stderr
+    # Captured goals that are not there: refused before the run dir is written.
+    r = val_train([*base, f"run_dir={tmp_path / 'a2'}", f"evaluate.goal_images={tmp_path / 'no_goals'}"], "\n" * 10)
+    assert r.returncode == 2 and "no goals/ folder there" in r.stderr and not (tmp_path / "a2").exists()
 
     # Nobody at the terminal (stdin closed): a clear message, not a silent "yes".
     r = val_train([*base, f"run_dir={tmp_path / 'b'}", f"evaluate.goal_images={goals}"], "")
