@@ -57,19 +57,12 @@ def check_given_models(run: Run) -> None:
     """Refuse a given model path (`represent.path=`, `afford.path=`, `offline.path=`) that does not exist,
     before the run dir is written: its config.yaml would pin the wrong path, and the rerun with the
     right one would be refused as a different run. Phases already done are not checked, nor afford.path
-    where afford.model takes no PixelCNN. The same for evaluate.goal_images (the robot's captured goals)."""
+    where afford.model takes no PixelCNN. (evaluate.goal_images: evaluate.check_evaluation_tasks.)"""
     for phase in ("represent", "afford", "offline"):
         path = getattr(run.cfg, phase).path
         ignored = phase == "afford" and run.cfg.afford.model != "pixelcnn"
         if path and not ignored and run.done(phase) is None and not_a_model(path):
             raise UserError(f"{phase}.path={path}: model not found: {MODEL_EXPECTED}")
-    goals = run.cfg.evaluate.goal_images
-    if goals is not None and "evaluate" not in run.cfg.skip and run.done("evaluate") is None:
-        from val_lerobot.record.goals import GOALS_DIR
-
-        if not (Path(goals).expanduser() / GOALS_DIR).is_dir():
-            raise UserError(f"evaluate.goal_images={goals}: no {GOALS_DIR}/ folder there; expected a dataset "
-                            "recorded with `val-record ... goal_image=true`")
 
 
 def load_pretrained(path: str, expected_type: str):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import logging
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -43,9 +44,19 @@ def evaluation_scenes(cfg: RecipeConfig) -> dict[str, list[int]]:
 
 
 def check_evaluation_tasks(cfg: RecipeConfig) -> None:
-    """Before any phase runs: every task named in evaluate.tasks is possible in some scene of each
-    evaluation group (sim), so that a long run does not fail only when it reaches evaluation."""
-    if cfg.env != "sim" or "evaluate" in cfg.skip or not cfg.evaluate.tasks:
+    """Before any phase runs, so that a long run does not fail only when it reaches evaluation (nor
+    pin a wrong path in its config.yaml): the captured goal images named by evaluate.goal_images are
+    there, and every task named in evaluate.tasks is possible in some scene of each evaluation
+    group (sim)."""
+    if "evaluate" in cfg.skip:
+        return
+    goals = cfg.evaluate.goal_images
+    from val_lerobot.record.goals import GOALS_DIR
+
+    if goals is not None and not (Path(goals).expanduser() / GOALS_DIR).is_dir():
+        raise UserError(f"evaluate.goal_images={goals}: no {GOALS_DIR}/ folder there; expected a dataset "
+                        "recorded with `val-record ... goal_image=true`")
+    if cfg.env != "sim" or not cfg.evaluate.tasks:
         return
     groups = {g: scenes for g, scenes in evaluation_scenes(cfg).items() if scenes}
     env = make_sim_env(cfg.data.image_size)
