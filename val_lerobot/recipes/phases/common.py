@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import logging
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -50,7 +51,8 @@ MODEL_EXPECTED = ("expected a folder written by save_pretrained or a Hub repo id
 
 def not_a_model(path: str) -> bool:
     """A path that is neither an existing folder nor shaped like a Hub repo id."""
-    return not Path(path).expanduser().exists() and (path.startswith((".", "/", "~")) or path.count("/") != 1)
+    path = os.path.expanduser(path)
+    return not Path(path).exists() and (path.startswith((".", "/")) or path.count("/") != 1)
 
 
 def check_given_models(run: Run) -> None:
@@ -72,10 +74,9 @@ def load_pretrained(path: str, expected_type: str):
 
     for sub in ("vqvae", "pixelcnn", "ccvae", "awac"):  # each sub-package registers its config type
         importlib.import_module(f"val_lerobot.policies.{sub}")
+    path = os.path.expanduser(path)
     if not_a_model(path):
         raise UserError(f"model {path!r} not found: {MODEL_EXPECTED}")
-    if path.startswith("~"):
-        path = str(Path(path).expanduser())
     try:
         cfg = PreTrainedConfig.from_pretrained(path)
     except Exception as e:
