@@ -25,7 +25,7 @@ from pathlib import Path
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from val_lerobot.cli.args import parse_args  # noqa: E402
+from val_lerobot.options import parse_args  # noqa: E402
 from val_lerobot.datasets.collect import CollectConfig, collect  # noqa: E402
 
 

@@ -41,7 +41,7 @@ def diagnose_run(run_dir: Path, goals_per_run: int, env) -> dict[str, dict]:
 
     from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE
     from val_lerobot.eval.goals import load_goals
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.policies import load_pretrained
     from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
     from val_lerobot.sim.state import IDX

@@ -187,7 +187,7 @@ def main() -> int:
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.policies.awac.configuration_awac import AWACConfig
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
-    from val_lerobot.recipes.envs import make_sim_env
+    from val_lerobot.envs import make_sim_env
     from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
     from val_lerobot.rl.replay_buffer import LatentReplayBuffer
     from val_lerobot.rl.reward import RewardConfig, consecutive_distance
@@ -234,7 +234,7 @@ def main() -> int:
     t0 = time.perf_counter()
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
 
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.policies import load_pretrained
 
     vqvae = load_pretrained(args.vqvae, "val_vqvae").eval() if args.vqvae else None
     observe, rewarded = Features(args.observe, vqvae), Features(args.reward, vqvae)

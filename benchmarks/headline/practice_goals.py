@@ -28,7 +28,7 @@ from PIL import Image
 
 from val_lerobot import constants as K
 from val_lerobot.datasets.latent_cache import load_latent_cache
-from val_lerobot.recipes.phases.common import load_pretrained
+from val_lerobot.policies import load_pretrained
 from val_lerobot.rl.latent_space import VQLatents
 from val_lerobot.rl.practice import encode_episode
 

@@ -87,7 +87,7 @@ def fit_net(trunk: str, x: torch.Tensor, y: torch.Tensor, steps: int, batch: int
 
 def main() -> int:
     from val_lerobot.datasets.frames import load_frames
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.policies import load_pretrained
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, required=True, help="a prior dataset collected by val-collect")

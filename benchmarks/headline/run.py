@@ -152,7 +152,7 @@ def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cv
     import val_lerobot.sim  # noqa: F401
     from val_lerobot.constants import ENV_OBS_IMAGE, GYM_ENV_ID
     from val_lerobot.eval.goals import load_goals
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.policies import load_pretrained
     from val_lerobot.rl.agent import images_to_tensor
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 

@@ -55,8 +55,8 @@ def main() -> None:
 
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.eval.success import run_goals
-    from val_lerobot.recipes.envs import make_sim_env
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.envs import make_sim_env
+    from val_lerobot.policies import load_pretrained
     from val_lerobot.recipes.phases.evaluate import goal_agent
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 

@@ -28,7 +28,7 @@ def trajectories(run_dir: Path, phase: str, policy_path: str, env, max_goals: in
 
     from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE
     from val_lerobot.eval.goals import load_goals
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.policies import load_pretrained
     from val_lerobot.rl.agent import GoalReachingAgent, images_to_tensor
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
     from val_lerobot.sim.tasks import TASKS

@@ -10,7 +10,7 @@ import time
 import psutil
 import pytest
 
-from val_lerobot.cli.args import parse_args
+from val_lerobot.options import parse_args
 from val_lerobot.cli.collect import main
 from val_lerobot.datasets.collect import CollectConfig, collect
 from val_lerobot.testing.datasets import assert_stats_close, dataset_content, fake_args

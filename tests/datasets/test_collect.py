@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from val_lerobot import constants as K
-from val_lerobot.cli.args import parse_args
+from val_lerobot.options import parse_args
 from val_lerobot.datasets.collect import CollectConfig, RandomPolicy, collect, policy_seed
 from val_lerobot.rollout import rollout
 from val_lerobot.testing.datasets import dataset_content, fake_args

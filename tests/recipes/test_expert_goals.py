@@ -7,12 +7,13 @@ import torch
 
 import val_lerobot.sim  # noqa: F401  registers the env id
 from val_lerobot import constants as K
+from val_lerobot import seeds
 from val_lerobot.errors import ArgsError, UserError
 from val_lerobot.eval.goals import make_goals
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
 from val_lerobot.recipes.config import AffordConfig, OnlineConfig, RecipeConfig
-from val_lerobot.recipes.phases.online import EXPERT_GOAL_SEED, check_practice_tasks, expert_goal_pool
+from val_lerobot.recipes.phases.online import check_practice_tasks, expert_goal_pool
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.latent_space import VQLatents
@@ -29,7 +30,7 @@ def test_the_pool_is_the_experts_final_frames_of_every_task(tmp_path):
     try:
         obs, info = env.reset(options={"scene_seed": SCENE})
         pool = expert_goal_pool(Run(cfg), env, VQLatents(vq), SCENE, images_to_tensor(obs[K.ENV_OBS_IMAGE])[None])
-        goals = make_goals(env, [SCENE], 1, seed=EXPERT_GOAL_SEED + 2000, goal_frame=cfg.evaluate.goal_frame)
+        goals = make_goals(env, [SCENE], 1, seed=seeds.expert_goals(2), goal_frame=cfg.evaluate.goal_frame)
         evaluation = make_goals(env, [SCENE], 1, seed=cfg.seed, goal_frame=cfg.evaluate.goal_frame)
         cfg.online.expert_goal_tasks = ["open_drawer"]
         drawer = expert_goal_pool(Run(cfg), env, VQLatents(vq), SCENE, images_to_tensor(obs[K.ENV_OBS_IMAGE])[None])

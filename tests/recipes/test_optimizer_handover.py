@@ -8,7 +8,7 @@ from val_lerobot.policies.awac.configuration_awac import AWACConfig
 from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 from val_lerobot.recipes.checkpoint import checkpoint, training_generators
 from val_lerobot.recipes.config import OfflineConfig, RecipeConfig
-from val_lerobot.recipes.phases.common import load_pretrained
+from val_lerobot.policies import load_pretrained
 from val_lerobot.recipes.phases.offline import offline_optimizer_state
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.update import AWACUpdater

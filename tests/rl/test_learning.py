@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from val_lerobot.constants import GOAL_LATENT, OBS_LATENT
@@ -9,16 +10,17 @@ from val_lerobot.policies.awac.configuration_awac import AWACConfig
 from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 from val_lerobot.rl import (
     AWACUpdater,
-    EpisodeLatents,
     LatentReplayBuffer,
-    OnlineConfig,
+    PracticeProgress,
     RelabelConfig,
     RewardConfig,
     TransitionSampler,
+    practice_online,
     train_offline,
-    train_online,
 )
+from val_lerobot.rl.practice import PracticeTask
 from val_lerobot.rl.toy import PointMass, random_actor
+from val_lerobot.rollout import Episode
 
 RADIUS = 0.15  # reward epsilon = success radius (latent distance = position distance)
 
@@ -53,28 +55,68 @@ def test_offline_awac_on_random_data_reaches_goals_better_than_random():
     assert after > 0.3 and after > 5 * chance, (before, after, chance)
 
 
-def test_online_phase_appends_episodes_with_goals_and_updates():
+class PointMassPractice:
+    """Practice rounds on the point mass: `workers` episodes of 20 frames per round, the stochastic policy
+    rolled out from a random start towards the task's goal (the interface of rl.practice.Practice)."""
+
+    def __init__(self, pm, policy, workers: int):
+        self.pm, self.policy, self.workers = pm, policy, workers
+        self.gen = torch.Generator().manual_seed(3)
+
+    def round(self, tasks):
+        out = []
+        for task in tasks:
+            self.policy.train()
+            p = torch.rand(1, 2, generator=self.gen) * 2 - 1
+            zs, actions = [self.pm.encode(p)[0]], []
+            for _ in range(19):
+                a = self.policy.select_action({OBS_LATENT: self.pm.encode(p), GOAL_LATENT: task.goal[None]})
+                actions.append(a[0])
+                p = self.pm.move(p, a)
+                zs.append(self.pm.encode(p)[0])
+            ep = Episode({}, torch.stack(actions).numpy(), torch.zeros(19).numpy(), False, False, task.scene)
+            out.append((ep, torch.stack(zs)))
+        return out
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_online_loop_stores_episodes_with_goals_and_makes_the_updates_they_owe(workers):
     pm, buf, policy, sampler = make()
     updater = AWACUpdater(policy)
-    gen = torch.Generator().manual_seed(3)
+    gen = torch.Generator().manual_seed(4)
+    asked, seen, rounds = [], [], []
 
-    def collect() -> EpisodeLatents:  # one rollout of the stochastic policy towards a random goal
-        policy.train()
-        p, goal = torch.rand(1, 2, generator=gen) * 2 - 1, torch.rand(1, 2, generator=gen) * 2 - 1
-        zs, actions = [], []
-        for _ in range(20):
-            z = pm.encode(p)
-            a = policy.select_action({OBS_LATENT: z, GOAL_LATENT: pm.encode(goal)})
-            zs.append(z[0]), actions.append(a[0])
-            p = pm.move(p, a)
-        return EpisodeLatents(torch.stack(zs), torch.stack(actions), goal=pm.encode(goal)[0])
+    def next_task(i):
+        asked.append(i)
+        return PracticeTask(0, pm.encode(torch.rand(1, 2, generator=gen) * 2 - 1)[0], i, 19)
 
     frames, episodes = len(buf), buf.next_episode_id
-    seen = []
-    steps = train_online(updater, buf, sampler, collect, OnlineConfig(env_steps=50, updates_per_env_step=0.5),
-                         on_episode=lambda n, ep, stats: seen.append((n, stats)), progress=False)
-    assert steps == 57 and [n for n, _ in seen] == [19, 38, 57]  # 3 episodes of 20 frames = 19 transitions
-    assert updater.num_updates == 28  # floor(0.5 * 57), the fraction carried between episodes
+    done = practice_online(PointMassPractice(pm, policy, workers), updater, sampler, buf, env_steps=50,
+                           updates_per_env_step=0.5, epsilon=RADIUS, next_task=next_task,
+                           on_episode=lambda d: seen.append((d.index, d.env_steps)) or {"i": d.index},
+                           on_round=lambda r, now: rounds.append((r.start, [row["i"] for row in r.rows], now.env_steps)),
+                           show_progress=False)
+    # 3 episodes of 20 frames = 19 transitions each; with 2 workers the second round's second episode
+    # would pass the budget of 50 and is dropped
+    assert (done.episodes, done.env_steps) == (3, 57) and seen == [(0, 19), (1, 38), (2, 57)]
+    assert asked == ([0, 1, 2] if workers == 1 else [0, 1, 2, 3])
+    assert rounds == ([(0, [0], 19), (19, [1], 38), (38, [2], 57)] if workers == 1 else [(0, [0, 1], 38), (38, [2], 57)])
+    assert updater.num_updates == 28  # floor(0.5 * 57), the fraction carried between rounds
     assert len(buf) == frames + 60 and buf.next_episode_id == episodes + 3
     has_goal, _ = buf.kept_goals(torch.tensor([frames, frames + 59]))
     assert has_goal.all()
+
+
+def test_online_loop_resumes_where_its_progress_says():
+    pm, buf, policy, sampler = make()
+    updater = AWACUpdater(policy)
+    asked = []
+
+    def next_task(i):
+        asked.append(i)
+        return PracticeTask(0, torch.zeros(2), i, 19)
+
+    done = practice_online(PointMassPractice(pm, policy, 1), updater, sampler, buf, env_steps=50,
+                           updates_per_env_step=1.0, epsilon=RADIUS, next_task=next_task,
+                           progress=PracticeProgress(episodes=2, env_steps=38), show_progress=False)
+    assert asked == [2] and (done.episodes, done.env_steps) == (3, 57) and updater.num_updates == 19

@@ -7,7 +7,7 @@ import logging
 import os
 import sys
 
-from val_lerobot.cli.args import run_cli
+from val_lerobot.options import run_cli
 from val_lerobot.datasets.collect import CollectConfig, CollectResult, collect
 
 DESCRIPTION = """Generate scripted trajectories, one scene per episode, into a LeRobotDataset v3.0.

@@ -16,7 +16,7 @@ import logging
 import sys
 from pathlib import Path
 
-from val_lerobot.cli.args import EXIT_USAGE, run_cli
+from val_lerobot.options import EXIT_USAGE, run_cli
 from val_lerobot.datasets import hub
 
 COMMANDS = {

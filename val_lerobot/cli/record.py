@@ -16,9 +16,9 @@ from __future__ import annotations
 import logging
 import sys
 
-from val_lerobot.cli.args import run_cli
+from val_lerobot.options import run_cli
 from val_lerobot.record import EXIT_INTERRUPTED, RecordConfig, record
-from val_lerobot.record.devices import split_device_options
+from val_lerobot.envs.devices import split_device_options
 
 DESCRIPTION = __doc__.split("\n\n", 1)[1]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import sys
 
-from val_lerobot.cli.args import run_cli
+from val_lerobot.options import run_cli
 from val_lerobot.recipes.config import RecipeConfig
 from val_lerobot.recipes.registry import available_recipes, load_recipe
 

@@ -6,7 +6,7 @@ import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from val_lerobot.cli.args import run_cli
+from val_lerobot.options import run_cli
 from val_lerobot.errors import UserError
 
 log = logging.getLogger("val-viz")

@@ -94,7 +94,7 @@ class PolicyEvalConfig:
 def policy_latents(cfg: PolicyEvalConfig, policy):
     """The latent space `policy` acts in, and the checkpoint it comes from: VAL's VQ-VAE (vqvae=, or
     the policy's own vqvae_path) or CCRIG's CVAE (ccvae=)."""
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.policies import load_pretrained
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 
     if cfg.ccvae:
@@ -130,8 +130,8 @@ def stop_distance(cfg: PolicyEvalConfig, policy) -> float | None:
 def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.eval.goals import make_goals
     from val_lerobot.eval.success import results_table, run_goals, summarize
-    from val_lerobot.recipes.phases.common import load_pretrained
-    from val_lerobot.recipes.envs import make_sim_env
+    from val_lerobot.policies import load_pretrained
+    from val_lerobot.envs import make_sim_env
     from val_lerobot.rl.agent import GoalReachingAgent
 
     policy = load_pretrained(cfg.policy, "val_awac")
@@ -144,7 +144,7 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
 
     if cfg.env == "real":
         from val_lerobot.eval.goals import captured_goal_set
-        from val_lerobot.recipes.envs import make_robot_env
+        from val_lerobot.envs import make_robot_env
         from val_lerobot.robots.robot_env import HumanPrompt
 
         goals = captured_goal_set(cfg.goal_images, cfg.image_size, cfg.tasks, cfg.repeats)

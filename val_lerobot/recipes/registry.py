@@ -7,7 +7,7 @@ from pathlib import Path
 
 import yaml
 
-from val_lerobot.cli.args import parse_args, split_argv
+from val_lerobot.options import parse_args, split_argv
 from val_lerobot.errors import ArgsError
 from val_lerobot.recipes.config import RecipeConfig
 

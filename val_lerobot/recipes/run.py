@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from val_lerobot.cli.args import to_dict
+from val_lerobot.options import to_dict
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.config import PHASES, RecipeConfig
 

@@ -7,6 +7,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from val_lerobot import seeds
 from val_lerobot.recipes.config import PHASES, RecipeConfig
 from val_lerobot.recipes.phases.afford import phase_afford
 from val_lerobot.recipes.phases.collect import phase_collect
@@ -41,7 +42,7 @@ def seed_phase(seed: int, phase: str) -> None:
     import numpy as np
     import torch
 
-    s = seed * 100 + PHASES.index(phase)
+    s = seeds.phase(seed, PHASES.index(phase))
     random.seed(s)
     np.random.seed(s % 2**32)
     torch.manual_seed(s)
@@ -62,7 +63,7 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
 
         torch.set_num_threads(cfg.threads)
     if cfg.env == "real" and not {"online", "evaluate"} <= set(cfg.skip):
-        from val_lerobot.recipes.envs import check_robot
+        from val_lerobot.envs import check_robot
 
         check_robot(cfg.robot)
     run = Run(cfg)
@@ -78,7 +79,7 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
 
     check_given_models(run)
     run.prepare()
-    from val_lerobot.cli.args import to_dict
+    from val_lerobot.options import to_dict
     from val_lerobot.recipes import tracking
 
     try:

@@ -24,9 +24,9 @@ from val_lerobot.datasets.open import local_repo_id
 from val_lerobot.errors import UserError
 from val_lerobot.record.config import RecordConfig
 from val_lerobot.record.controls import EpisodeControls
-from val_lerobot.record.devices import make_devices
+from val_lerobot.envs.devices import make_devices
 from val_lerobot.record.goals import save_goal
-from val_lerobot.record.scheduler import RateScheduler
+from val_lerobot.robots.scheduler import RateScheduler
 from val_lerobot.record.schema import IMAGES_PREFIX, FrameSchema
 from val_lerobot.record.view import LiveView
 from val_lerobot.teleoperators.events import EpisodeEvent

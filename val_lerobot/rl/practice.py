@@ -52,8 +52,8 @@ def encode_episode(space, images: np.ndarray) -> Tensor:
 # ----------------------------------------------------------------------------- worker side
 def _worker_init(image_size: int, rep_path: str, rep_type: str, policy_config: Any, threads: int):
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
-    from val_lerobot.recipes.envs import make_sim_env
-    from val_lerobot.recipes.phases.common import load_pretrained
+    from val_lerobot.envs import make_sim_env
+    from val_lerobot.policies import load_pretrained
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 
     torch.set_num_threads(threads)
@@ -102,8 +102,3 @@ class Practice:
         if self.pool is not None:
             self.pool.close()
             self.pool = None
-
-
-def episode_seed(run_seed: int, episode: int) -> int:
-    """The action-noise seed of online episode `episode` of a run."""
-    return int(np.uint32((run_seed * 1_000_003 + episode * 7919 + 17) % 2**32))

@@ -1,4 +1,4 @@
-"""The AWAC update loop: one optimiser step per batch, the offline phase and the online phase.
+"""The AWAC update loop: one optimiser step per batch (the online loop that calls it: rl/online.py).
 
 `AWACUpdater.step(batch)` is the hot path: fused Adam over both param groups (policy with weight
 decay, critics without), gradients freed with `set_to_none`, the loss under the policy's bf16
@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import torch
 from torch import Tensor
@@ -17,7 +16,6 @@ from tqdm.auto import tqdm
 
 from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 from val_lerobot.rl.relabel import TransitionSampler
-from val_lerobot.rl.replay_buffer import LatentReplayBuffer
 
 log = logging.getLogger(__name__)
 
@@ -83,52 +81,3 @@ def train_offline(updater: AWACUpdater, sampler: TransitionSampler, steps: int =
     """Offline phase: `steps` updates on the prior data in the buffer (paper: 25,000)."""
     log.info("offline AWAC: %d updates on %d transitions", steps, sampler.buffer.num_transitions)
     return run_updates(updater, sampler, steps, desc="offline AWAC", **kwargs)
-
-
-@dataclass
-class EpisodeLatents:
-    """One rollout in latent form, ready for the replay buffer."""
-
-    z: Tensor
-    """(T, D) latents of the T frames s_0 .. s_{T-1}."""
-    actions: Tensor
-    """(T, A) action taken at each frame (the last frame's is unused)."""
-    goal: Tensor | None = None
-    """(D,) the goal the rollout was asked to reach (kept by the "keep" relabelling)."""
-    terminals: Tensor | None = None
-    """(T,) env termination flags (time limits are not terminations)."""
-
-
-@dataclass
-class OnlineConfig:
-    """The online phase: collect an episode, store it, update; repeat."""
-
-    env_steps: int = 150_000
-    """Environment steps to practise for (the paper's sim: up to 150k)."""
-    updates_per_env_step: float = 1.0
-    """Gradient updates per collected transition (paper: 1 training batch per env step)."""
-
-
-def train_online(updater: AWACUpdater, buffer: LatentReplayBuffer, sampler: TransitionSampler,
-                 collect_episode: Callable[[], EpisodeLatents], config: OnlineConfig | None = None,
-                 on_episode: Callable[[int, EpisodeLatents, dict[str, float]], None] | None = None,
-                 progress: bool = True) -> int:
-    """Online phase: `collect_episode()` (the caller rolls the policy out towards an affordance goal),
-    append it to `buffer` (shared with the prior data), then run updates_per_env_step updates per
-    new transition. Returns the environment steps taken."""
-    config = config or OnlineConfig()
-    env_steps, owed = 0, 0.0
-    bar = tqdm(total=config.env_steps, desc="online AWAC", disable=not progress, leave=False)
-    while env_steps < config.env_steps:
-        ep = collect_episode()
-        buffer.add_episode(ep.z, ep.actions, ep.terminals, ep.goal)
-        n_new = ep.z.shape[0] - 1
-        env_steps += n_new
-        owed += n_new * config.updates_per_env_step
-        stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
-        owed -= int(owed)
-        bar.update(n_new)
-        if on_episode is not None:
-            on_episode(env_steps, ep, stats)
-    bar.close()
-    return env_steps

@@ -90,7 +90,7 @@ class RobotEnv:
         clock: Callable[[], float] | None = None,
         sleep: Callable[[float], None] | None = None,
     ):
-        from val_lerobot.record.scheduler import RateScheduler
+        from val_lerobot.robots.scheduler import RateScheduler
 
         missing = [n for n in ACTION_NAMES if n not in robot.action_features]
         if missing:

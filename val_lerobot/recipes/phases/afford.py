@@ -8,10 +8,12 @@ from typing import Any
 
 import torch
 
+from val_lerobot import seeds
 from val_lerobot.errors import UserError
+from val_lerobot.policies import load_pretrained
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_latents
+from val_lerobot.recipes.phases.common import Artifacts, prior_latents
 
 log = logging.getLogger(__name__)
 
@@ -91,7 +93,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
         steps=c.steps,
         lr=c.lr,
         out_dir=out,
-        seed=run.cfg.seed + 1,
+        seed=seeds.stream(run.cfg.seed, "afford.sampling"),
         checkpoint_every=run.cfg.checkpoint_every,
         desc="afford (pixelcnn)",
         validate=_validation_nll(policy, latents, val_rows) if c.val_episodes else None,

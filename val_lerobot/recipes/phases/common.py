@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import importlib
 import logging
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from val_lerobot.datasets.frames import FrameTable, load_frames
 from val_lerobot.errors import UserError
+from val_lerobot.policies import MODEL_EXPECTED, load_pretrained, not_a_model
 from val_lerobot.recipes.run import Run
 
 log = logging.getLogger(__name__)
@@ -45,16 +44,6 @@ def prior_frames(run: Run, art: Artifacts) -> FrameTable:
     return art.frames
 
 
-MODEL_EXPECTED = ("expected a folder written by save_pretrained or a Hub repo id 'namespace/name' (a relative "
-                  "folder path with one '/' reads as a repo id: write it ./a/b)")
-
-
-def not_a_model(path: str) -> bool:
-    """A path that is neither an existing folder nor shaped like a Hub repo id."""
-    path = os.path.expanduser(path)
-    return not Path(path).exists() and (path.startswith((".", "/")) or path.count("/") != 1)
-
-
 def check_given_models(run: Run) -> None:
     """Refuse a given model path (`represent.path=`, `afford.path=`, `offline.path=`) that does not exist,
     before the run dir is written: its config.yaml would pin the wrong path, and the rerun with the
@@ -65,26 +54,6 @@ def check_given_models(run: Run) -> None:
         ignored = phase == "afford" and run.cfg.afford.model != "pixelcnn"
         if path and not ignored and run.done(phase) is None and not_a_model(path):
             raise UserError(f"{phase}.path={path}: model not found: {MODEL_EXPECTED}")
-
-
-def load_pretrained(path: str, expected_type: str):
-    """A saved plugin model (folder or Hub repo id) of the expected type, or a clear error."""
-    from lerobot.configs.policies import PreTrainedConfig
-    from lerobot.policies.factory import get_policy_class
-
-    for sub in ("vqvae", "pixelcnn", "ccvae", "awac"):  # each sub-package registers its config type
-        importlib.import_module(f"val_lerobot.policies.{sub}")
-    path = os.path.expanduser(path)
-    if not_a_model(path):
-        raise UserError(f"model {path!r} not found: {MODEL_EXPECTED}")
-    try:
-        cfg = PreTrainedConfig.from_pretrained(path)
-    except Exception as e:
-        raise UserError(f"cannot load a model config from {path!r} ({type(e).__name__}: {e})") from e
-    if cfg.type != expected_type:
-        raise UserError(f"{path!r} holds a '{cfg.type}' checkpoint; this phase expects '{expected_type}'")
-    cfg.device = "cpu"
-    return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
 
 
 def representation(run: Run, art: Artifacts):

@@ -16,10 +16,11 @@ import numpy as np
 from val_lerobot.errors import UserError
 from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, load_goals, make_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
-from val_lerobot.recipes.phases.common import Artifacts, latent_space, load_pretrained
+from val_lerobot.policies import load_pretrained
+from val_lerobot.recipes.phases.common import Artifacts, latent_space
 from val_lerobot.recipes.phases.offline import reward_epsilon
 from val_lerobot.recipes.config import RecipeConfig
-from val_lerobot.recipes.envs import make_env, make_sim_env
+from val_lerobot.envs import make_env, make_sim_env
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import GoalReachingAgent
 from val_lerobot.robots.robot_env import HumanPrompt

@@ -12,13 +12,14 @@ from tqdm.auto import tqdm
 from safetensors.torch import load_file, save_file
 
 from val_lerobot import constants as K
+from val_lerobot import seeds
 from val_lerobot.errors import UserError
+from val_lerobot.policies import load_pretrained
 from val_lerobot.recipes.checkpoint import checkpoint, find_checkpoint, load_training_state, resume, training_generators
 from val_lerobot.recipes.phases.common import (
     Artifacts,
     affordance_model,
     latent_space,
-    load_pretrained,
     prior_frames,
     prior_latents,
 )
@@ -112,7 +113,7 @@ def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> Goa
             sample,
             initial,
             PRIOR_GOALS_PER_EPISODE,
-            seed=run.cfg.seed + 7,
+            seed=seeds.stream(run.cfg.seed, "offline.prior_goals"),
             desc="prior affordance goals",
         )
         tmp = path.with_name(path.stem + ".tmp.safetensors")
@@ -160,7 +161,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     buffer = LatentReplayBuffer.from_arrays(
         z, frames.episode_index, frames.vectors[K.ACTION], capacity=max(len(z), 1_000_000)
     )
-    generator = torch.Generator().manual_seed(run.cfg.seed + 2)
+    generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "offline.batches"))
     pool = prior_goal_pool(run, art, generator)
     affordance = c.affordance if pool is not None else 0.0
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
@@ -183,7 +184,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
         updater.load_state_dict(state.optimizer)
         log.info("offline AWAC: resuming at update %d", updater.num_updates)
     else:
-        torch.manual_seed(run.cfg.seed + 3)
+        torch.manual_seed(seeds.stream(run.cfg.seed, "offline.init"))
     last: dict[str, float] = {}
     log_path = out / "metrics.jsonl"
     while updater.num_updates < c.steps:

@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
 
 from val_lerobot import constants as K
+from val_lerobot import seeds
 from val_lerobot.errors import UserError
+from val_lerobot.envs import is_real, make_env
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
-from val_lerobot.recipes.envs import is_real, make_env
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
 from val_lerobot.recipes.phases.offline import (awac_policy, make_awac, offline_optimizer_state, prior_goal_pool, prior_z,
                                                 reward_epsilon)
@@ -28,11 +28,12 @@ from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.goal_pool import GoalPool
-from val_lerobot.rl.practice import Practice, PracticeTask, encode_episode, episode_seed
+from val_lerobot.rl.online import PracticeProgress, PracticeRound, Practised, practice_online, replay_episodes
+from val_lerobot.rl.practice import Practice, PracticeTask
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
-from val_lerobot.rl.reward import RewardConfig, latent_reward
-from val_lerobot.rl.update import AWACUpdater, run_updates
+from val_lerobot.rl.reward import RewardConfig
+from val_lerobot.rl.update import AWACUpdater
 from val_lerobot.sim.starts import hand_offset
 
 log = logging.getLogger(__name__)
@@ -43,8 +44,6 @@ def online_scenes(run: Run) -> list[int]:
     return [run.cfg.real.scene_seed] if run.cfg.env == "real" else list(run.cfg.online.scene_seeds)
 
 
-EXPERT_GOAL_SEED = 1_000_000
-"""goal_source=expert: expert seeds start here (+ 1000 x the run's seed); evaluation's start at the seed."""
 
 
 def check_practice_tasks(cfg) -> None:
@@ -59,7 +58,7 @@ def check_practice_tasks(cfg) -> None:
     if not c.expert_goal_tasks:
         return
     from val_lerobot.eval.goals import afforded_tasks
-    from val_lerobot.recipes.envs import make_sim_env
+    from val_lerobot.envs import make_sim_env
 
     env = make_sim_env(cfg.data.image_size)
     try:
@@ -85,7 +84,7 @@ def expert_goal_pool(run: Run, env, space, scene: int, initial: torch.Tensor) ->
         raise UserError(f"online.goal_source=expert: scene {scene} affords none of online.expert_goal_tasks "
                         f"{c.expert_goal_tasks}")
     goals = make_goals(env, [scene], c.expert_goals_per_task, tasks,
-                       seed=EXPERT_GOAL_SEED + 1000 * run.cfg.seed, goal_frame=run.cfg.evaluate.goal_frame)
+                       seed=seeds.expert_goals(run.cfg.seed), goal_frame=run.cfg.evaluate.goal_frame)
     if not goals:
         raise UserError(f"online.goal_source=expert: no scripted expert succeeded in scene {scene}")
     log.info("online: scene %d: %d expert goals (%s) instead of affordance samples", scene, len(goals),
@@ -111,7 +110,7 @@ def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Ten
         img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
         first[scene] = space.encode(img, img)[0]
         pools[scene] = (expert_goal_pool(run, env, space, scene, img) if expert
-                        else space.sample_goals(img, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000))
+                        else space.sample_goals(img, c.goal_pool, seed=seeds.scene_goals(run.cfg.seed, scene)))
     _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], space)
     return pools, first
 
@@ -147,7 +146,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     c, off = run.cfg.online, run.cfg.offline
     out = run.phase_dir("online")
     space = latent_space(run, art)
-    generator = torch.Generator().manual_seed(run.cfg.seed + 4)
+    generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "online.batches"))
 
     # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
     if c.prior_in_buffer:
@@ -201,13 +200,17 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         ckpt = out / "checkpoint"
         generators = training_generators(policy, generator)
         state = resume(ckpt, policy, generators)
-        episodes_done, env_steps = 0, 0
+        progress = PracticeProgress()
         if state is not None:
             updater.load_state_dict(state.optimizer)
-            episodes_done, env_steps = int(state.extra["episodes"]), int(state.extra["env_steps"])
+            progress = PracticeProgress(int(state.extra["episodes"]), int(state.extra["env_steps"]))
             writer = DatasetWriter.open(data_root)
-            _replay_saved_episodes(writer, data_root, episodes_done, space, buffer, epsilon, c.missed_goals, c.workers)
-            log.info("online: resuming after episode %d (%d env steps)", episodes_done, env_steps)
+            if writer.num_episodes > progress.episodes + max(1, c.workers):
+                raise UserError(f"{data_root} holds {writer.num_episodes} online episodes but the checkpoint counts "
+                                f"{progress.episodes}; it was not written by this run: delete the online/ folder to "
+                                "restart the phase")
+            replay_episodes(data_root, progress.episodes, space, buffer, epsilon, c.missed_goals)
+            log.info("online: resuming after episode %d (%d env steps)", progress.episodes, progress.env_steps)
         else:
             offline_state = offline_optimizer_state(run, policy)
             if offline_state is not None:  # one training run from offline to online, as the authors' trainer
@@ -221,52 +224,44 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                 remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
             robot_type = env.unwrapped.robot.name if is_real(env) else ROBOT_TYPE
             writer = DatasetWriter.create(data_root, features, FPS, robot_type=robot_type)
-            torch.manual_seed(run.cfg.seed + 5)
+            torch.manual_seed(seeds.stream(run.cfg.seed, "online.init"))
 
         metrics_path = out / "metrics.jsonl"
         from val_lerobot.recipes.phases.evaluate import stop_distance
 
         curve = LearningCurve(run, env, policy, space, out / "curve.jsonl", stop_distance(run, art))
-        curve.maybe_point(env_steps, force=env_steps == 0)
-        owed = 0.0
+        curve.maybe_point(progress.env_steps, force=progress.env_steps == 0)
+
+        def next_task(i: int) -> PracticeTask:
+            scene = scenes[i % len(scenes)]
+            k = int(torch.randint(c.goal_pool, (1,), generator=generator))
+            seed = seeds.episode(run.cfg.seed, i)
+            return PracticeTask(scene, pools[scene][k], seed, c.episode_steps, stop_within,
+                                hand_offset(run.cfg.sim.start_noise, seed))
+
+        def on_episode(done: Practised) -> dict[str, Any]:
+            if writer.num_episodes == done.index:  # else: written before a kill, identical (same seeds)
+                writer.append(pack_episode(_episode_columns(done.episode, features, space, done.task.goal), features,
+                                           "online:affordance_goal", FPS))
+            distance = float(torch.linalg.vector_norm(done.z[-1] - done.task.goal)) / epsilon  # in eps units
+            return {"episode": done.index + 1, "env_steps": done.env_steps, "scene": done.task.scene,
+                    "latent_goal_reached": distance <= 1.0, "goal_distance_eps": distance,
+                    "goal_reached_on_the_way": done.reached, "stopped": done.episode.stopped}
+
+        def on_round(this: PracticeRound, now: PracticeProgress) -> None:
+            for i, row in enumerate(this.rows):  # the round's update statistics go with its last episode
+                record(metrics_path, {**row, **(this.stats if i == len(this.rows) - 1 else {})}, phase="online",
+                       step=row["env_steps"])
+            curve.maybe_point(now.env_steps, previous=this.start, force=now.env_steps >= c.env_steps)
+            checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
+                       extra={"episodes": now.episodes, "env_steps": now.env_steps})
+
         practice = _practice(run, env, policy, space, c.workers)
         try:
-            bar = tqdm(total=c.env_steps, initial=env_steps, desc="online practice", leave=False)
-            while env_steps < c.env_steps:
-                tasks = []
-                for j in range(practice.workers):
-                    scene = scenes[(episodes_done + j) % len(scenes)]
-                    k = int(torch.randint(c.goal_pool, (1,), generator=generator))
-                    seed = episode_seed(run.cfg.seed, episodes_done + j)
-                    tasks.append(PracticeTask(scene, pools[scene][k], seed, c.episode_steps, stop_within,
-                                              hand_offset(run.cfg.sim.start_noise, seed)))
-                round_start, rows = env_steps, []
-                for task, (ep, z) in zip(tasks, practice.round(tasks)):
-                    if env_steps >= c.env_steps:
-                        break  # the round overshot the budget: its later episodes are dropped
-                    actions = torch.zeros(len(z), 4)
-                    actions[:-1] = torch.from_numpy(ep.actions)
-                    reached = store_episode(buffer, z, actions, task.goal, epsilon, c.missed_goals)
-                    env_steps += ep.num_steps
-                    owed += ep.num_steps * c.updates_per_env_step
-                    if writer.num_episodes == episodes_done:  # else: written before a kill, identical (same seeds)
-                        writer.append(pack_episode(_episode_columns(ep, features, space, task.goal), features,
-                                                   "online:affordance_goal", FPS))
-                    episodes_done += 1
-                    distance = float(torch.linalg.vector_norm(z[-1] - task.goal)) / epsilon  # in eps units
-                    rows.append({"episode": episodes_done, "env_steps": env_steps, "scene": task.scene,
-                                 "latent_goal_reached": distance <= 1.0, "goal_distance_eps": distance,
-                                 "goal_reached_on_the_way": reached, "stopped": ep.stopped})
-                stats = run_updates(updater, sampler, int(owed), log_every=max(1, int(owed)), progress=False)
-                owed -= int(owed)
-                for i, row in enumerate(rows):  # the round's update statistics go with its last episode
-                    record(metrics_path, {**row, **(stats if i == len(rows) - 1 else {})}, phase="online",
-                           step=row["env_steps"])
-                curve.maybe_point(env_steps, previous=round_start, force=env_steps >= c.env_steps)
-                checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators,
-                           extra={"episodes": episodes_done, "env_steps": env_steps})
-                bar.update(env_steps - round_start)
-            bar.close()
+            practice_online(practice, updater, sampler, buffer, env_steps=c.env_steps,
+                            updates_per_env_step=c.updates_per_env_step, epsilon=epsilon, next_task=next_task,
+                            on_episode=on_episode, on_round=on_round, missed_goals=c.missed_goals,
+                            progress=progress)
         finally:
             practice.close()
     finally:
@@ -275,7 +270,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     policy.config.goal_epsilon = float(epsilon)
     policy.save_pretrained(out / "model")
     art.extra["awac"] = policy
-    return {"model": str(out / "model"), "episodes": episodes_done, "env_steps": env_steps,
+    return {"model": str(out / "model"), "episodes": progress.episodes, "env_steps": progress.env_steps,
             "updates": updater.num_updates, "experience": str(data_root), "epsilon": epsilon}
 
 
@@ -331,42 +326,6 @@ def _practice(run: Run, env, policy, space, workers: int) -> Practice:
     rep_type = "val_ccvae" if rep.model == "ccvae" else "val_vqvae"
     log.info("online: %d rollout worker processes", workers)
     return Practice(env, policy, space, workers, run.cfg.data.image_size, str(rep_path), rep_type)
-
-
-def store_episode(buffer: LatentReplayBuffer, z: torch.Tensor, actions: torch.Tensor, goal: torch.Tensor,
-                  epsilon: float, missed_goals: str = "keep") -> bool:
-    """Add a practice episode (latents z (T, D), actions (T, A), its goal (D,)) to the replay buffer as
-    online.missed_goals says; returns whether a frame after the first came within `epsilon` of the goal
-    (a transition earned the sparse reward's 0)."""
-    reached = bool((latent_reward(z[1:], goal, epsilon) == 0).any())
-    if reached or missed_goals == "keep":
-        buffer.add_episode(z, actions, None, goal)
-    elif missed_goals == "hindsight":
-        buffer.add_episode(z, actions, None, None)
-    elif missed_goals != "drop":
-        raise ValueError(f"missed_goals must be keep, hindsight or drop, got {missed_goals!r}")
-    return reached
-
-
-def _replay_saved_episodes(writer, root: Path, keep: int, space, buffer: LatentReplayBuffer, epsilon: float,
-                           missed_goals: str = "keep", workers: int = 1) -> None:
-    """Refill the buffer from the online dataset's first `keep` episodes (the checkpointed ones), each
-    stored as practice stored it (`store_episode`)."""
-    from val_lerobot.datasets.frames import load_frames
-
-    if writer.num_episodes > keep + max(1, workers):
-        raise UserError(
-            f"{root} holds {writer.num_episodes} online episodes but the checkpoint counts {keep}; "
-            "it was not written by this run: delete the online/ folder to restart the phase"
-        )
-    if keep == 0:
-        return
-    table = load_frames(root, vector_keys=(K.ACTION, K.GOAL_LATENT))
-    for e in range(keep):
-        rows = np.flatnonzero(table.episode_index == e)
-        z = encode_episode(space, table.images[rows])
-        goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]])
-        store_episode(buffer, z, torch.from_numpy(table.vectors[K.ACTION][rows]), goal, epsilon, missed_goals)
 
 
 def _episode_columns(ep, features: dict, space, goal: torch.Tensor) -> dict[str, np.ndarray]:

@@ -11,7 +11,8 @@ import torch
 from val_lerobot import constants as K
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_frames
+from val_lerobot.policies import load_pretrained
+from val_lerobot.recipes.phases.common import Artifacts, prior_frames
 
 log = logging.getLogger(__name__)
 

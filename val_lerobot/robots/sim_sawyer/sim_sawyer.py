@@ -18,6 +18,7 @@ import numpy as np
 from lerobot.robots import Robot
 from lerobot.utils.errors import DeviceAlreadyConnectedError, DeviceNotConnectedError
 
+from val_lerobot.actions import action_dict, action_vector
 from val_lerobot.constants import (
     CAMERA,
     ENV_OBS_ENV_STATE,
@@ -27,9 +28,8 @@ from val_lerobot.constants import (
     STATE_NAMES,
 )
 from val_lerobot.robots import features as sawyer_features
-from val_lerobot.robots.sim_sawyer import live
 from val_lerobot.robots.sim_sawyer.config_sim_sawyer import SimSawyerConfig
-from val_lerobot.teleoperators.base import action_dict, action_vector
+from val_lerobot.sim import live
 
 
 def make_sim_env(scene_seed: int, image_size: int):

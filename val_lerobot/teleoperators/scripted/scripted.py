@@ -48,7 +48,7 @@ class ScriptedTeleop(DeltaTeleoperator):
     def _connect(self) -> None:
         check_policy_name(self.config.policy)
         if self._robot is None:
-            from val_lerobot.robots.sim_sawyer.live import find_live_robot
+            from val_lerobot.sim.live import find_live_robot
 
             self._robot = find_live_robot(self.config.robot_id)
         if self._robot is None or not hasattr(self._robot, "env"):

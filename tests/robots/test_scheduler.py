@@ -2,7 +2,7 @@
 
 import pytest
 
-from val_lerobot.record.scheduler import RateScheduler
+from val_lerobot.robots.scheduler import RateScheduler
 
 
 class SimClock:

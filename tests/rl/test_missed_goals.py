@@ -6,8 +6,8 @@ import pytest
 import torch
 
 from val_lerobot.constants import GOAL_LATENT
-from val_lerobot.recipes.phases.online import store_episode
 from val_lerobot.rl import LatentReplayBuffer
+from val_lerobot.rl.online import store_episode
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 
 EPS = 1.0

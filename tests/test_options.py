@@ -4,7 +4,7 @@ from typing import Literal
 
 import pytest
 
-from val_lerobot.cli.args import help_text, parse_args, run_cli, split_argv
+from val_lerobot.options import help_text, parse_args, run_cli, split_argv
 from val_lerobot.errors import ArgsError, UserError
 
 

@@ -39,14 +39,14 @@ def _split(robot: dict[str, Any]) -> tuple[str, dict[str, Any]]:
 
 def check_robot(robot: dict[str, Any]) -> None:
     """Build (not connect) the robot's config: wrong options fail at the start of a run, not hours in."""
-    from val_lerobot.record.devices import robot_config
+    from val_lerobot.envs.devices import robot_config
 
     robot_config(*_split(robot))
 
 
 def make_robot_env(robot: dict[str, Any], image_size: int, reset: str = "prompt", prompt=None):
     """A LeRobot robot (`{"type": ..., **options}`) connected and wrapped as a `RobotEnv`."""
-    from val_lerobot.record.devices import make_robot
+    from val_lerobot.envs.devices import make_robot
     from val_lerobot.robots.robot_env import HumanPrompt, RobotEnv
 
     robot_type, options = _split(robot)

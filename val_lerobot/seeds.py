@@ -1,0 +1,48 @@
+"""Every seed a run derives from its one `seed=`: here and nowhere else, so no two streams collide
+by accident and a reader sees at a glance which randomness follows from what.
+
+The values are part of the product's reproducibility (a run's weights follow from them bit for
+bit); changing one changes every run's results.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+STREAMS = {
+    "afford.sampling": 1,      # the PixelCNN trainer's sampling generator
+    "offline.batches": 2,      # the offline phase's replay-batch generator
+    "offline.init": 3,         # global torch RNG before the AWAC policy is built
+    "online.batches": 4,       # the online phase's replay-batch generator
+    "online.init": 5,          # global torch RNG before an online policy is built from scratch
+    "offline.prior_goals": 7,  # affordance goals presampled for the prior episodes
+}
+"""Offsets from the run's seed of the generators the phases own."""
+
+EXPERT_GOALS = 1_000_000
+"""First expert seed of online.goal_source=expert (seed EXPERT_GOALS + 1000 * run seed)."""
+
+
+def phase(seed: int, index: int) -> int:
+    """The global-RNG seed at the start of the `index`-th phase of a run."""
+    return seed * 100 + index
+
+
+def stream(seed: int, name: str) -> int:
+    """The seed of the generator `name` (a key of STREAMS)."""
+    return seed + STREAMS[name]
+
+
+def scene_goals(seed: int, scene: int) -> int:
+    """The seed of the affordance goals sampled for an online scene."""
+    return seed * 1000 + scene % 1000
+
+
+def expert_goals(seed: int) -> int:
+    """The first expert seed of the expert goal pools (online.goal_source=expert)."""
+    return EXPERT_GOALS + 1000 * seed
+
+
+def episode(seed: int, index: int) -> int:
+    """The action-noise seed of online episode `index` of a run."""
+    return int(np.uint32((seed * 1_000_003 + index * 7919 + 17) % 2**32))
