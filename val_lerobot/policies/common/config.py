@@ -42,3 +42,15 @@ class ImageModelConfigMixin(NoActionRewardDeltasMixin):
                 f"the dataset has no camera key '{self.image_key}' (its cameras: {cams}); "  # type: ignore[attr-defined]
                 "set --policy.image_key to one of them"
             )
+
+
+def reconfigure(policy, **changes):
+    """`policy` with its config replaced by a copy holding `changes` (dataclasses.replace: the copy is
+    validated by the config's __post_init__, and the config the policy was built or loaded with is
+    never edited in place). Only for settings read at use, not at construction (rates, temperatures,
+    the reward's eps); returns the policy."""
+    import dataclasses
+
+    if changes:
+        policy.config = dataclasses.replace(policy.config, **changes)
+    return policy

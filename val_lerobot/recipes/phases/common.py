@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from val_lerobot.datasets.frames import FrameTable, load_frames
 from val_lerobot.errors import UserError
 from val_lerobot.policies import MODEL_EXPECTED, load_pretrained, not_a_model
+from val_lerobot.policies.common.config import reconfigure
 from val_lerobot.recipes.run import Run
 
 log = logging.getLogger(__name__)
@@ -26,7 +27,15 @@ class Artifacts:
     latents: Any = None
     """The LatentCache of the prior frames (VQ-VAE code indices; z = codebook[codes])."""
     affordance: Any = None
-    extra: dict[str, Any] = field(default_factory=dict)
+    """The trained PixelCNN (None without one)."""
+    space: Any = None
+    """The policy's latent space and goal sampler (rl/latent_space.py)."""
+    z: Any = None
+    """(N, D) latents of every prior frame."""
+    epsilon: float | None = None
+    """The reward's eps measured on the prior latents (offline.epsilon_scale > 0)."""
+    policy: Any = None
+    """The latest AWAC policy (offline, then online)."""
 
 
 
@@ -68,15 +77,15 @@ def representation(run: Run, art: Artifacts):
 
 def latent_space(run: Run, art: Artifacts):
     """The policy's latent space and goal sampler: VQ-VAE + PixelCNN (VAL) or the CVAE (CCRIG)."""
-    if "space" not in art.extra:
+    if art.space is None:
         from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 
         rep = representation(run, art)
         if run.cfg.represent.model == "ccvae":
-            art.extra["space"] = CVAELatents(rep)
+            art.space = CVAELatents(rep)
         else:
-            art.extra["space"] = VQLatents(rep, affordance_model(run, art))
-    return art.extra["space"]
+            art.space = VQLatents(rep, affordance_model(run, art))
+    return art.space
 
 
 def affordance_model(run: Run, art: Artifacts):
@@ -90,8 +99,8 @@ def affordance_model(run: Run, art: Artifacts):
     if pixelcnn.config.temperature != t:  # a model from afford.path or a Hub repo, saved with another default
         log.info("afford: goals sampled at afford.temperature=%g (the checkpoint's default: %g)",
                  t, pixelcnn.config.temperature)
-        pixelcnn.config.temperature = t
-    return pixelcnn
+        art.affordance = reconfigure(pixelcnn, temperature=t)
+    return art.affordance
 
 
 def prior_latents(run: Run, art: Artifacts):

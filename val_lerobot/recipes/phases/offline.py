@@ -40,12 +40,12 @@ PRIOR_GOALS_PER_EPISODE = 4
 def prior_z(run: Run, art: Artifacts) -> torch.Tensor:
     """z (N, D) of every prior frame: the codebook vectors of its cached code indices (VAL), or
     the CVAE latent of each frame given its episode's first frame (CCRIG)."""
-    if "z" not in art.extra:
+    if art.z is None:
         if run.cfg.represent.model == "ccvae":
-            art.extra["z"] = _cvae_z(latent_space(run, art), prior_frames(run, art))
+            art.z = _cvae_z(latent_space(run, art), prior_frames(run, art))
         else:
-            art.extra["z"] = prior_latents(run, art).z()
-    return art.extra["z"]
+            art.z = prior_latents(run, art).z()
+    return art.z
 
 
 def reward_epsilon(run: Run, art: Artifacts) -> float:
@@ -54,7 +54,7 @@ def reward_epsilon(run: Run, art: Artifacts) -> float:
     c = run.cfg.offline
     if c.epsilon_scale <= 0:
         return c.epsilon
-    if "epsilon" not in art.extra:
+    if art.epsilon is None:
         frames = prior_frames(run, art)
         step = consecutive_distance(prior_z(run, art), torch.from_numpy(frames.episode_index))
         if not step > 0:
@@ -62,10 +62,10 @@ def reward_epsilon(run: Run, art: Artifacts) -> float:
                             f"consecutive prior frames, but it is {step:g} in these {run.cfg.represent.model} latents "
                             "(the representation maps neighbouring frames to the same latent: train it longer), so "
                             "eps would be 0; set the threshold itself, offline.epsilon_scale=0 offline.epsilon=E")
-        art.extra["epsilon"] = c.epsilon_scale * step
+        art.epsilon = c.epsilon_scale * step
         log.info("reward eps = %.3f (offline.epsilon_scale %.2f x the median step of %.3f between consecutive "
-                 "prior frames in %s latents)", art.extra["epsilon"], c.epsilon_scale, step, run.cfg.represent.model)
-    return art.extra["epsilon"]
+                 "prior frames in %s latents)", art.epsilon, c.epsilon_scale, step, run.cfg.represent.model)
+    return art.epsilon
 
 
 def _cvae_z(space, frames, batch: int = 1024) -> torch.Tensor:
@@ -138,7 +138,8 @@ def offline_optimizer_state(run: Run, policy) -> dict | None:
     return load_training_state(found).optimizer
 
 
-def make_awac(run: Run, latent_dim: int):
+def make_awac(run: Run, latent_dim: int, **settings):
+    """A new AWAC policy of the recipe's offline.* settings (and `settings`, further AWACConfig fields)."""
     from val_lerobot.policies.awac.configuration_awac import AWACConfig
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 
@@ -146,7 +147,8 @@ def make_awac(run: Run, latent_dim: int):
     # CCRIG's policy acts on CVAE latents: it names no VQ-VAE to encode images with.
     vqvae_dir = (run.done("represent") or {}).get("model") if run.cfg.represent.model == "vqvae" else None
     cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
-                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
+                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau, vqvae_path=str(vqvae_dir) if vqvae_dir else None,
+                     **settings)
     return AWACPolicy(cfg)
 
 
@@ -154,7 +156,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     c = run.cfg.offline
     out = run.phase_dir("offline")
     if c.path:
-        art.extra["awac"] = load_pretrained(c.path, "val_awac")
+        art.policy = load_pretrained(c.path, "val_awac")
         return {"model": c.path, "trained": False}
     frames = prior_frames(run, art)
     z = prior_z(run, art)
@@ -166,9 +168,8 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     affordance = c.affordance if pool is not None else 0.0
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
     epsilon = reward_epsilon(run, art)
-    policy = make_awac(run, z.shape[1])
-    policy.config.goal_epsilon = float(epsilon)
-    policy.config.input_noise = c.input_noise * float(epsilon) / z.shape[1] ** 0.5
+    policy = make_awac(run, z.shape[1], goal_epsilon=float(epsilon),
+                       input_noise=c.input_noise * float(epsilon) / z.shape[1] ** 0.5)
     if not c.critic:
         log.info("offline: behaviour cloning without critics (offline.critic=false): every advantage weight is 1")
     if c.input_noise > 0:
@@ -194,7 +195,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
         checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators)
     policy.eval()
     policy.save_pretrained(out / "model")
-    art.extra["awac"] = policy
+    art.policy = policy
     return {"model": str(out / "model"), "trained": True, "updates": updater.num_updates, "final": last,
             "transitions": int(buffer.num_transitions), "relabel": relabel.fractions(), "epsilon": epsilon,
             "n_step": c.n_step}
@@ -202,9 +203,9 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
 
 def awac_policy(run: Run, art: Artifacts, phase: str = "offline"):
     """The latest AWAC policy: from this invocation, or loaded from `phase`'s model folder."""
-    if "awac" not in art.extra:
+    if art.policy is None:
         done = run.done(phase)
         if done is None:
             raise UserError(f"the {phase} phase has not run; give offline.path= to start from a trained policy")
-        art.extra["awac"] = load_pretrained(str(Path(done["model"])), "val_awac")
-    return art.extra["awac"]
+        art.policy = load_pretrained(str(Path(done["model"])), "val_awac")
+    return art.policy

@@ -19,6 +19,7 @@ import torch
 from val_lerobot import constants as K
 from val_lerobot import seeds
 from val_lerobot.errors import UserError
+from val_lerobot.policies.common.config import reconfigure
 from val_lerobot.envs import is_real, make_env
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
@@ -157,22 +158,23 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
     else:
         buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
     policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
+    changes: dict[str, Any] = {"exploration_scale": c.exploration_scale}
     if c.critic is not None and c.critic != policy.config.critic:
         log.info("online: practice %s (online.critic=%s)", "trains the critics" if c.critic else
                  "by behaviour cloning without critics", str(c.critic).lower())
-        policy.config.critic = c.critic
+        changes["critic"] = c.critic
     if c.beta is not None:
-        if not policy.config.critic:
+        if not changes.get("critic", policy.config.critic):
             raise UserError(f"online.beta={c.beta} weights practice by AWAC's advantages, but the offline policy was "
                             "trained without critics (offline.critic=false): leave online.beta unset to practise "
                             "by behaviour cloning, or give online.critic=true (critics trained from scratch "
                             "in practice)")
         log.info("online: AWAC temperature %g (the offline policy's: %g)", c.beta, policy.config.beta)
-        policy.config.beta = c.beta
+        changes["beta"] = c.beta
     if c.policy_lr is not None:
         log.info("online: policy learning rate %g (the offline policy's: %g)", c.policy_lr, policy.config.policy_lr)
-        policy.config.policy_lr = c.policy_lr
-    policy.config.exploration_scale = c.exploration_scale
+        changes["policy_lr"] = c.policy_lr
+    reconfigure(policy, **changes)
     policy.train()  # stochastic actions: the only exploration noise
     updater = AWACUpdater(policy)
 
@@ -266,10 +268,9 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             practice.close()
     finally:
         env.close()
-    policy.eval()
-    policy.config.goal_epsilon = float(epsilon)
+    reconfigure(policy.eval(), goal_epsilon=float(epsilon))
     policy.save_pretrained(out / "model")
-    art.extra["awac"] = policy
+    art.policy = policy
     return {"model": str(out / "model"), "episodes": progress.episodes, "env_steps": progress.env_steps,
             "updates": updater.num_updates, "experience": str(data_root), "epsilon": epsilon}
 
