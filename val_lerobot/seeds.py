@@ -19,10 +19,6 @@ STREAMS = {
 }
 """Offsets from the run's seed of the generators the phases own."""
 
-EXPERT_GOALS = 1_000_000
-"""First expert seed of online.goal_source=expert (seed EXPERT_GOALS + 1000 * run seed)."""
-
-
 def phase(seed: int, index: int) -> int:
     """The global-RNG seed at the start of the `index`-th phase of a run."""
     return seed * 100 + index
@@ -36,11 +32,6 @@ def stream(seed: int, name: str) -> int:
 def scene_goals(seed: int, scene: int) -> int:
     """The seed of the affordance goals sampled for an online scene."""
     return seed * 1000 + scene % 1000
-
-
-def expert_goals(seed: int) -> int:
-    """The first expert seed of the expert goal pools (online.goal_source=expert)."""
-    return EXPERT_GOALS + 1000 * seed
 
 
 def episode(seed: int, index: int) -> int:

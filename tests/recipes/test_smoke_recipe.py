@@ -22,11 +22,11 @@ def test_smoke_recipe_end_to_end(tmp_path):
     # with another temperature and half of each batch from the online episodes for practice, acting
     # with an average of the policy's weights, a smaller policy learning rate and less exploration noise;
     # the PixelCNN conditioned per position and validated on the last prior episode; every online and
-    # evaluation episode starts the hand at its own offset from home; the policy trains on noisy latents.
+    # evaluation episode starts the hand at its own offset from home.
     args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
             "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4",
             "online.exploration_scale=0.5", "afford.conditioning=spatial",
-            "afford.val_episodes=1", "sim.start_noise=0.03", "offline.input_noise=0.5")
+            "afford.val_episodes=1", "sim.start_noise=0.03")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
@@ -66,8 +66,6 @@ def test_smoke_recipe_end_to_end(tmp_path):
         if kind == "val_pixelcnn":
             assert cfg["conditioning"] == "spatial"
     assert (cfg["trunk"], cfg["beta"], cfg["policy_lr"]) == ("conv", 3.0, 3e-4)  # the offline policy's
-    eps = json.loads((run_dir / "offline" / "DONE.json").read_text())["epsilon"]
-    assert abs(cfg["input_noise"] - 0.5 * eps / cfg["latent_dim"] ** 0.5) < 1e-9  # 0.5 x eps in expected norm
     cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
     assert (cfg["trunk"], cfg["beta"], cfg["policy_lr"]) == ("conv", 10.0, 1e-4)  # practice's beta and lr
     assert cfg["exploration_scale"] == 0.5
@@ -138,10 +136,6 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     assert r.returncode == 2 and "offline.policy_avg_tau must be in [0, 1)" in r.stderr
     r = val_train("recipe=smoke", "offline.trunk=cnn")
     assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
-    r = val_train("recipe=smoke", "online.prior_actions=teacher")
-    assert r.returncode == 2 and "online.prior_actions" in r.stderr and "offline_policy" in r.stderr
-    r = val_train("recipe=smoke", "offline.input_noise=-0.1")
-    assert r.returncode == 2 and "offline.input_noise must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "sim.start_noise=0.5")
     assert r.returncode == 2 and "sim.start_noise must be within 0..0.1 m" in r.stderr
     r = val_train("recipe=smoke", "env=real", "sim.start_noise=0.02")

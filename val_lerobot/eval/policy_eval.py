@@ -124,7 +124,9 @@ def stop_distance(cfg: PolicyEvalConfig, policy) -> float | None:
         raise UserError(f"stop_at_goal={cfg.stop_at_goal} needs the reward eps the policy was trained with, and "
                         f"{cfg.policy} does not record one (trained before goal_epsilon was saved): give "
                         "goal_epsilon=<its run's eps, in offline/DONE.json>")
-    return cfg.stop_at_goal * eps
+    from val_lerobot.rl.reward import stop_within
+
+    return stop_within(cfg.stop_at_goal, eps)
 
 
 def evaluate_policy(cfg: PolicyEvalConfig) -> dict:

@@ -155,10 +155,6 @@ class OfflineConfig:
     """Train AWAC's twin critics (the paper). false: goal-conditioned behaviour cloning without them,
     every advantage weight 1 as with beta -> inf, about 3.6x fewer FLOPs per update, offline and online
     (policy.critic; offline.beta and online.beta then have nothing to weight by)."""
-    input_noise: float = 0.0
-    """> 0: the policy's loss reads noisy latents, z + n and z_g + n' with n of expected norm this x eps
-    (per dimension input_noise x eps / sqrt(latent_dim), policy.input_noise), offline and online; a
-    smoothness regulariser; 0: off (the paper's)."""
     policy_avg_tau: float = 0.0
     """> 0: act with an average of the policy's weights, moved this far towards the trained ones after
     every update, offline and online (1e-3: the last ~1,000 updates; policy.policy_avg_tau); 0: the
@@ -172,8 +168,6 @@ class OfflineConfig:
             raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
         if not self.beta > 0:
             raise ArgsError(f"offline.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
-        if not self.input_noise >= 0:
-            raise ArgsError(f"offline.input_noise must be >= 0 (x eps; 0: clean latents), got {self.input_noise}")
         if not 0.0 <= self.policy_avg_tau < 1.0:
             raise ArgsError(f"offline.policy_avg_tau must be in [0, 1) (0: no weight average; 1e-3: ~1,000 updates), "
                             f"got {self.policy_avg_tau}")
@@ -193,15 +187,6 @@ class OnlineConfig:
     """Gradient updates per collected transition (paper: 1)."""
     goal_pool: int = 256
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
-    goal_source: Literal["affordance", "expert"] = "affordance"
-    """Where practice goals come from: the affordance model (VAL); or, sim only and for diagnosis, the
-    scripted experts' final frames of every task the scene affords (other expert seeds than the
-    evaluation goals', so the same or near images): an oracle, what practice gains with perfect goals."""
-    expert_goals_per_task: int = 8
-    """goal_source=expert: expert runs per task and scene whose final frames make the pool."""
-    expert_goal_tasks: list[str] = field(default_factory=list)
-    """goal_source=expert: only these tasks' outcomes (e.g. the evaluated task: practice on its own
-    goals, an upper bound); default: every task the scene affords."""
     prior_in_buffer: bool = True
     """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
     workers: int = 1
@@ -226,11 +211,6 @@ class OnlineConfig:
     policy_lr: float | None = None
     """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
     policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""
-    prior_actions: Literal["data", "offline_policy"] = "data"
-    """What the policy's loss clones on the prior data's rows of a practice batch: their recorded actions
-    (`data`, the paper's), or the offline policy's mean action at that (z, z_g) (`offline_policy`: practice
-    stops fitting the prior data's actions and holds the offline policy there; the critics still learn
-    from the recorded actions)."""
     exploration_scale: float = 1.0
     """Practice actions are mu + this x sigma x noise, sigma the policy's learned standard deviation:
     1 samples the policy (the paper's), smaller practises closer to the mean action that evaluation uses."""
@@ -254,8 +234,6 @@ class OnlineConfig:
         if not self.exploration_scale >= 0:
             raise ArgsError(f"online.exploration_scale must be >= 0 (1: sample the policy; 0: its mean action), "
                             f"got {self.exploration_scale}")
-        if self.expert_goals_per_task < 1:
-            raise ArgsError(f"online.expert_goals_per_task must be >= 1, got {self.expert_goals_per_task}")
         if self.critic is False and self.beta is not None:
             raise ArgsError(f"online.beta={self.beta} weights practice by AWAC's advantages, but online.critic=false "
                             "trains no critics: drop one of the two")
@@ -389,7 +367,7 @@ class RecipeConfig:
         if self.env == "real" and self.sim.start_noise > 0:
             raise ArgsError("sim.start_noise moves the simulated hand at reset; a real robot starts where its "
                             "reset puts it: drop sim.start_noise with env=real")
-        if self.afford.model == "none" and "online" not in self.skip and self.online.goal_source != "expert":
+        if self.afford.model == "none" and "online" not in self.skip:
             raise ArgsError("afford.model=none leaves online practice without goals to practise: use "
                             "afford.model=pixelcnn (or ccvae with represent.model=ccvae), or skip=online")
         if self.offline.trunk == "conv" and self.represent.model != "vqvae":

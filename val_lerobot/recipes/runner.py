@@ -71,10 +71,6 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         from val_lerobot.recipes.phases.evaluate import check_evaluation_tasks
 
         check_evaluation_tasks(cfg)  # before anything is written or trained
-    if run.done("online") is None:
-        from val_lerobot.recipes.phases.online import check_practice_tasks
-
-        check_practice_tasks(cfg)
     from val_lerobot.recipes.phases.common import check_given_models
 
     check_given_models(run)

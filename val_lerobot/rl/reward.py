@@ -57,3 +57,10 @@ def episode_done(reward: Tensor, terminal: Tensor, terminate_on_goal: bool) -> T
     if terminate_on_goal:
         done = done | (reward == 0)
     return done.float()
+
+
+def stop_within(factor: float, epsilon: float) -> float | None:
+    """The one stop rule: an agent told to stop at its goal (online.stop_at_goal, evaluate.stop_at_goal,
+    val-eval's stop_at_goal) ends its episode at the first frame within `factor` x the reward's eps of the
+    goal's latent; None (fixed-length episodes) when factor is 0."""
+    return factor * epsilon if factor > 0 else None

@@ -23,6 +23,7 @@ from val_lerobot.recipes.config import RecipeConfig
 from val_lerobot.envs import make_env, make_sim_env
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import GoalReachingAgent
+from val_lerobot.rl.reward import stop_within
 from val_lerobot.robots.robot_env import HumanPrompt
 
 log = logging.getLogger(__name__)
@@ -128,7 +129,7 @@ def success_on(env, policy, space, goals: list, episode_steps: int, desc: str, s
 def stop_distance(run: Run, art: Artifacts) -> float | None:
     """evaluate.stop_at_goal in latent units (x the run's reward eps), or None for fixed-length episodes."""
     factor = run.cfg.evaluate.stop_at_goal
-    return factor * reward_epsilon(run, art) if factor > 0 else None
+    return stop_within(factor, reward_epsilon(run, art)) if factor > 0 else None
 
 
 def robot_goals(run: Run) -> tuple[dict[str, list[int]], dict[str, list]]:

@@ -168,13 +168,9 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     affordance = c.affordance if pool is not None else 0.0
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
     epsilon = reward_epsilon(run, art)
-    policy = make_awac(run, z.shape[1], goal_epsilon=float(epsilon),
-                       input_noise=c.input_noise * float(epsilon) / z.shape[1] ** 0.5)
+    policy = make_awac(run, z.shape[1], goal_epsilon=float(epsilon))
     if not c.critic:
         log.info("offline: behaviour cloning without critics (offline.critic=false): every advantage weight is 1")
-    if c.input_noise > 0:
-        log.info("offline: the policy trains on latents with N(0, %.4f^2) noise per dimension (%g x eps in norm)",
-                 policy.config.input_noise, c.input_noise)
     sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                 generator=generator, n_step=c.n_step, discount=policy.config.discount)
     updater = AWACUpdater(policy)

@@ -34,6 +34,7 @@ from val_lerobot.rl.practice import Practice, PracticeTask
 from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
 from val_lerobot.rl.reward import RewardConfig
+from val_lerobot.rl.reward import stop_within as reward_stop_within
 from val_lerobot.rl.update import AWACUpdater
 from val_lerobot.sim.starts import hand_offset
 
@@ -47,62 +48,13 @@ def online_scenes(run: Run) -> list[int]:
 
 
 
-def check_practice_tasks(cfg) -> None:
-    """Before any phase runs: online.goal_source=expert needs the simulator, and each task named in
-    online.expert_goal_tasks must be possible in some online scene (a typo must not fail a long run
-    only when it reaches practice)."""
-    c = cfg.online
-    if "online" in cfg.skip or c.goal_source != "expert":
-        return
-    if cfg.env != "sim":
-        raise UserError("online.goal_source=expert needs the simulator's scripted experts; a real robot has none")
-    if not c.expert_goal_tasks:
-        return
-    from val_lerobot.eval.goals import afforded_tasks
-    from val_lerobot.envs import make_sim_env
-
-    env = make_sim_env(cfg.data.image_size)
-    try:
-        possible = afforded_tasks(env, c.scene_seeds)
-    finally:
-        env.close()
-    missing = [t for t in c.expert_goal_tasks if t not in possible]
-    if missing:
-        raise UserError(f"online.expert_goal_tasks: {', '.join(missing)} is possible in none of the online scenes "
-                        f"{list(c.scene_seeds)} (they afford {', '.join(sorted(possible)) or 'nothing'}); "
-                        "choose other online.scene_seeds, or drop the task")
-
-
-def expert_goal_pool(run: Run, env, space, scene: int, initial: torch.Tensor) -> torch.Tensor:
-    """(goal_pool, D) latents of the scripted experts' final frames of every task `scene` affords (or of
-    those of online.expert_goal_tasks it affords), each goal repeated in turn to fill the pool (the oracle
-    of goal_source=expert)."""
-    from val_lerobot.eval.goals import make_goals, scene_tasks
-
-    c = run.cfg.online
-    tasks = [t for t in c.expert_goal_tasks if t in scene_tasks(env, scene)] if c.expert_goal_tasks else None
-    if tasks == []:
-        raise UserError(f"online.goal_source=expert: scene {scene} affords none of online.expert_goal_tasks "
-                        f"{c.expert_goal_tasks}")
-    goals = make_goals(env, [scene], c.expert_goals_per_task, tasks,
-                       seed=seeds.expert_goals(run.cfg.seed), goal_frame=run.cfg.evaluate.goal_frame)
-    if not goals:
-        raise UserError(f"online.goal_source=expert: no scripted expert succeeded in scene {scene}")
-    log.info("online: scene %d: %d expert goals (%s) instead of affordance samples", scene, len(goals),
-             ", ".join(sorted({g.task for g in goals})))
-    z = space.encode(images_to_tensor(np.stack([g.image for g in goals])), initial)
-    return z[torch.arange(c.goal_pool) % len(z)]
-
-
 def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Tensor], dict[int, torch.Tensor]]:
-    """Per online scene: `goal_pool` goals sampled from p(z_t | z_0) for its first frame (or the
-    experts', with online.goal_source=expert), and z_0.
+    """Per online scene: `goal_pool` goals sampled from p(z_t | z_0) for its first frame, and z_0.
 
     One reset per scene (on a real robot each reset asks the operator to set the scene up)."""
     c = run.cfg.online
     space = latent_space(run, art)
-    expert = c.goal_source == "expert"
-    if not expert and space.name == "vqvae" and space.pixelcnn is None:
+    if space.name == "vqvae" and space.pixelcnn is None:
         raise UserError("the online phase needs an affordance model (afford.model=pixelcnn)")
     pools, first, initial = {}, {}, []
     for scene in online_scenes(run):
@@ -110,8 +62,7 @@ def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Ten
         initial.append(np.asarray(obs[K.ENV_OBS_IMAGE]))
         img = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
         first[scene] = space.encode(img, img)[0]
-        pools[scene] = (expert_goal_pool(run, env, space, scene, img) if expert
-                        else space.sample_goals(img, c.goal_pool, seed=seeds.scene_goals(run.cfg.seed, scene)))
+        pools[scene] = space.sample_goals(img, c.goal_pool, seed=seeds.scene_goals(run.cfg.seed, scene))
     _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], space)
     return pools, first
 
@@ -187,15 +138,10 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
         relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
         epsilon = reward_epsilon(run, art)
-        stop_within = c.stop_at_goal * epsilon if c.stop_at_goal > 0 else None
+        stop_within = reward_stop_within(c.stop_at_goal, epsilon)
         sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
                                     generator=generator, n_step=off.n_step, discount=policy.config.discount,
                                     recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
-        if c.prior_actions == "offline_policy":  # taken before a resume loads practice's weights
-            from val_lerobot.rl.anchor import AnchoredBatches
-
-            sampler = AnchoredBatches(sampler, policy, buffer.next_episode_id)
-            log.info("online: the policy clones the offline policy's own actions on prior-data rows")
 
         data_root = out / "experience"
         features = online_features(run, env, space.latent_dim)
