@@ -78,7 +78,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
     hand at its own offset from home, drawn in the worker that runs it. Practice
     is behaviour cloning without critics (online.critic=false), so the critics stay the offline phase's."""
-    extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.epsilon=0.01",
+    extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.reward.epsilon=0.01",
              "sim.start_noise=0.02", "online.critic=false"]
     ref, killed = tmp_path / "ref", tmp_path / "killed"
 

@@ -158,7 +158,7 @@ def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path):
 
 def test_help_lists_recipes_and_keys():
     r = val_train("--help")
-    assert r.returncode == 0 and "smoke" in r.stdout and "offline.epsilon" in r.stdout
+    assert r.returncode == 0 and "smoke" in r.stdout and "offline.reward.epsilon" in r.stdout
 
 
 def val_eval(*args):

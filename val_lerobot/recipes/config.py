@@ -12,6 +12,8 @@ from typing import Any, Literal
 
 from val_lerobot.errors import ArgsError
 from val_lerobot.eval.goals import GoalFrame
+from val_lerobot.rl.relabel import RelabelConfig
+from val_lerobot.rl.reward import RewardConfig
 
 PHASES = ("collect", "represent", "afford", "offline", "online", "evaluate")
 """The phases of a recipe, in the order they run."""
@@ -132,17 +134,17 @@ class OfflineConfig:
     """Gradient updates (paper: 25,000)."""
     batch_size: int = 1024
     """Transitions per update (paper: 1024)."""
-    epsilon: float = 3.5
-    """Reward threshold on ||z' - z_g||_2 (authors' code ran 3.5-4.0); unused when epsilon_scale > 0."""
+    reward: RewardConfig = field(default_factory=lambda: RewardConfig(epsilon=3.5))
+    """The sparse latent reward, offline and online: reward.epsilon, the threshold on ||z' - z_g||_2 (authors'
+    runs: 3.5-4.0; unused when epsilon_scale > 0), and reward.terminate_on_goal."""
     epsilon_scale: float = 0.0
     """> 0: calibrate eps to the latent instead, eps = this x the median ||z_{t+1} - z_t|| of the prior
     data's consecutive frames (measured on the run's latent; offline and online use it, both DONE.json record it)."""
-    keep: float = 0.2
-    """Fraction of goals kept from the rollout (paper text: 20%)."""
-    future: float = 0.4
-    """Fraction of hindsight goals from later in the same episode (paper text: 40%)."""
-    affordance: float = 0.4
-    """Fraction of goals sampled from the affordance model (paper text: 40%)."""
+    relabel: RelabelConfig = field(default_factory=RelabelConfig)
+    """Where each batch's goals come from, offline and online: fractions relabel.keep (the rollout's own goal),
+    relabel.future (hindsight), relabel.affordance (the affordance model's), relabel.rollout (any stored
+    frame), summing to 1 (paper text: 0.2, 0.4, 0.4, 0). Offline without an affordance model, its share
+    goes to future."""
     n_step: int = 1
     """Bellman targets over this many steps of relabelled reward (rl/relabel.py), offline and online;
     1 = the paper's one-step targets."""

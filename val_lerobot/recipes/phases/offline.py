@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from pathlib import Path
 from typing import Any
@@ -26,9 +27,9 @@ from val_lerobot.recipes.phases.common import (
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
 from val_lerobot.rl.goal_pool import GoalPool, presample
-from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
+from val_lerobot.rl.relabel import TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
-from val_lerobot.rl.reward import RewardConfig, consecutive_distance
+from val_lerobot.rl.reward import consecutive_distance
 from val_lerobot.rl.update import AWACUpdater, run_updates
 
 log = logging.getLogger(__name__)
@@ -53,7 +54,7 @@ def reward_epsilon(run: Run, art: Artifacts) -> float:
     latent distance between consecutive prior frames, measured on this run's representation."""
     c = run.cfg.offline
     if c.epsilon_scale <= 0:
-        return c.epsilon
+        return c.reward.epsilon
     if art.epsilon is None:
         frames = prior_frames(run, art)
         step = consecutive_distance(prior_z(run, art), torch.from_numpy(frames.episode_index))
@@ -61,7 +62,7 @@ def reward_epsilon(run: Run, art: Artifacts) -> float:
             raise UserError(f"offline.epsilon_scale={c.epsilon_scale:g} scales the median latent distance between "
                             f"consecutive prior frames, but it is {step:g} in these {run.cfg.represent.model} latents "
                             "(the representation maps neighbouring frames to the same latent: train it longer), so "
-                            "eps would be 0; set the threshold itself, offline.epsilon_scale=0 offline.epsilon=E")
+                            "eps would be 0; set the threshold itself, offline.epsilon_scale=0 offline.reward.epsilon=E")
         art.epsilon = c.epsilon_scale * step
         log.info("reward eps = %.3f (offline.epsilon_scale %.2f x the median step of %.3f between consecutive "
                  "prior frames in %s latents)", art.epsilon, c.epsilon_scale, step, run.cfg.represent.model)
@@ -86,8 +87,8 @@ def sample_goal_latents(pixelcnn, codes_0: torch.Tensor, num_samples: int, seed:
 
 def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> GoalPool | None:
     """Presampled affordance goals for every prior episode's first frame (cached in the phase dir);
-    None when relabelling takes no affordance goals (offline.affordance=0) or there is no affordance model."""
-    if run.cfg.offline.affordance == 0:
+    None when relabelling takes no affordance goals (offline.relabel.affordance=0) or there is no affordance model."""
+    if run.cfg.offline.relabel.affordance == 0:
         return None  # sampling the PixelCNN for every prior episode would cost minutes for nothing
     ccrig = run.cfg.represent.model == "ccvae"
     pixelcnn = None if ccrig else affordance_model(run, art)
@@ -165,13 +166,14 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     )
     generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "offline.batches"))
     pool = prior_goal_pool(run, art, generator)
-    affordance = c.affordance if pool is not None else 0.0
-    relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
+    relabel = c.relabel
+    if pool is None:  # no affordance model: its share of the goals goes to hindsight
+        relabel = dataclasses.replace(relabel, future=relabel.future + relabel.affordance, affordance=0.0)
     epsilon = reward_epsilon(run, art)
     policy = make_awac(run, z.shape[1], goal_epsilon=float(epsilon))
     if not c.critic:
         log.info("offline: behaviour cloning without critics (offline.critic=false): every advantage weight is 1")
-    sampler = TransitionSampler(buffer, c.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
+    sampler = TransitionSampler(buffer, c.batch_size, relabel, dataclasses.replace(c.reward, epsilon=epsilon), affordance=pool,
                                 generator=generator, n_step=c.n_step, discount=policy.config.discount)
     updater = AWACUpdater(policy)
     ckpt = out / "checkpoint"

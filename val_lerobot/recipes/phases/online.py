@@ -8,6 +8,7 @@ learner. The online dataset doubles as the replay state: a resumed run re-reads 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 from pathlib import Path
@@ -31,9 +32,8 @@ from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.goal_pool import GoalPool
 from val_lerobot.rl.online import PracticeProgress, PracticeRound, Practised, practice_online, replay_episodes
 from val_lerobot.rl.practice import Practice, PracticeTask
-from val_lerobot.rl.relabel import RelabelConfig, TransitionSampler
+from val_lerobot.rl.relabel import TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
-from val_lerobot.rl.reward import RewardConfig
 from val_lerobot.rl.reward import stop_within as reward_stop_within
 from val_lerobot.rl.update import AWACUpdater
 from val_lerobot.sim.starts import hand_offset
@@ -136,10 +136,10 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
         if c.prior_in_buffer:  # prior transitions: goals imagined for their own first frame
             pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
-        relabel = RelabelConfig(keep=off.keep, future=off.future, affordance=off.affordance, rollout=0.0)
         epsilon = reward_epsilon(run, art)
         stop_within = reward_stop_within(c.stop_at_goal, epsilon)
-        sampler = TransitionSampler(buffer, off.batch_size, relabel, RewardConfig(epsilon=epsilon), affordance=pool,
+        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, dataclasses.replace(off.reward, epsilon=epsilon),
+                                    affordance=pool,
                                     generator=generator, n_step=off.n_step, discount=policy.config.discount,
                                     recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
 
