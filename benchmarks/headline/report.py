@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-DOC = ROOT / "docs" / "benchmarks.md"
+DOC = ROOT / "docs" / "headline.md"
 FIG = ROOT / "docs" / "figures" / "headline_curves.png"
 BEGIN, END = "<!-- headline:begin -->", "<!-- headline:end -->"
 LABELS = {"val": "VAL", "ccrig": "CCRIG", "scratch": "online from scratch"}

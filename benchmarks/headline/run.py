@@ -1,10 +1,13 @@
 """The headline benchmark: VAL vs offline-only vs CCRIG vs online-from-scratch, per task and seed.
 
-    .venv/bin/python benchmarks/headline/run.py --out-dir runs/headline [--jobs 2] \
-        [--tasks open_drawer,press_button,lift_object] [--seeds 0,1,2] [--online-steps 1000] ...
+    .venv/bin/python benchmarks/headline/run.py recipe=headline out_dir=runs/headline [jobs=2] \
+        [tasks=open_drawer,press_button,lift_object] [seeds=0,1,2] [online.env_steps=1000 ...]
 
-From nothing (or from `--reuse DIR`, an earlier run's models/ folder or a bench_affordance run,
-whose prior data and trained models are used as they are), it
+The learner and the models' sizes are a recipe (recipes/headline.yaml: the best measured setting) and
+`key=value` recipe overrides, as `val-train` takes them, applied to every run of the table; the keys
+without a dot (BenchOptions below) say what the table runs. From nothing (or from `reuse=DIR`, an
+earlier table's models/ folder or a bench_affordance run, whose prior data and trained models are
+used as they are), it
   1. collects the prior data (play trajectories on training seeds), then trains the VQ-VAE and the
      PixelCNN (one job) beside the CCRIG CVAE (another) once,
   2. trains offline AWAC once per seed for VAL (VQ-VAE latents, PixelCNN goals) and for CCRIG
@@ -21,13 +24,13 @@ stopped when the same command is run again. `--jobs 2` runs two at a time, one t
 each run as soon as the runs it needs are done (schedule.py): CCRIG's offline runs start once the
 CVAE is trained, while the VQ-VAE and PixelCNN still train; a practice run once its seed's offline
 policy is there.
-The same command with `--gather-only` starts no run and writes the table from the runs finished so
-far, marked partial (a table that does not fit one session is still reported).
+The same command with `gather_only=true` starts no run and writes the table from the runs finished so
+far, marked partial.
 """
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import json
 import os
 import shlex
@@ -38,6 +41,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from schedule import Job, run_jobs, span  # noqa: E402  (benchmarks/headline/schedule.py)
+
+from val_lerobot.errors import ArgsError  # noqa: E402
+from val_lerobot.options import parse_args, split_argv  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
@@ -74,13 +80,6 @@ def run(cmd: list[str], log: Path) -> float:
     return time.perf_counter() - t
 
 
-def pixelcnn_keys(args) -> list[str]:
-    """The afford.* keys of the PixelCNN this table trains (its size, conditioning, batch and rate)."""
-    return [f"afford.channels={args.pixelcnn_channels}", f"afford.num_layers={args.pixelcnn_layers}",
-            f"afford.conditioning={args.pixelcnn_conditioning}", f"afford.batch_size={args.pixelcnn_batch}",
-            f"afford.lr={args.pixelcnn_lr}"]
-
-
 def model_paths(base: Path, trained_here: bool = False) -> tuple[Path, Path, Path, Path]:
     """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
     vqvae/ and ccrig/ train), always when `trained_here` (its vqvae/ folder may not exist yet), or, for a
@@ -92,19 +91,8 @@ def model_paths(base: Path, trained_here: bool = False) -> tuple[Path, Path, Pat
 def require(paths: list[Path], then: str = "") -> None:
     for p in paths:
         if not p.exists():
-            raise SystemExit(f"{p} is missing: the models stage has not finished there (drop --reuse to train them)"
+            raise SystemExit(f"{p} is missing: the models stage has not finished there (drop reuse= to train them)"
                              + (f"; {then}" if then else ""))
-
-
-def parse_relabel(spec: str | None) -> tuple[float, float, float] | None:
-    """`--relabel KEEP,FUTURE,AFFORDANCE` (None: the recipe's defaults)."""
-    if spec is None:
-        return None
-    try:
-        keep, future, affordance = (float(x) for x in spec.split(","))
-    except ValueError:
-        raise SystemExit(f"--relabel {spec!r}: expected three comma-separated fractions KEEP,FUTURE,AFFORDANCE") from None
-    return keep, future, affordance
 
 
 def model_sizes(paths: tuple[Path, ...]) -> dict:
@@ -198,111 +186,109 @@ def compute_profile(out: Path, base: Path) -> dict[str, float]:
     return dict(sorted(total.items()))
 
 
-def model_jobs(base: Path, args, train: list[str], logs: Path) -> tuple[float, list[Job]]:
+def model_jobs(base: Path, recipe: list[str], train: list[str], logs: Path) -> tuple[float, list[Job]]:
     """Collect the prior data (now, on every core: its own worker processes), and return its seconds and
-    the jobs that train VAL's VQ-VAE + PixelCNN (one run) and CCRIG's CVAE (another) on it."""
-    collect = run([*train, "recipe=offline_then_online", "skip=represent,afford,offline,online,evaluate",
-                   f"run_dir={base / 'val'}", f"data.num_episodes={args.episodes}"], logs / "collect.log")
-    common = [*train, "recipe=offline_then_online", "skip=offline,online,evaluate", f"data.root={base / 'val/prior'}"]
-    vqvae = [*common, f"run_dir={base / 'vqvae'}", f"represent.steps={args.vqvae_steps}",
-             f"afford.steps={args.pixelcnn_steps}", *pixelcnn_keys(args)]
+    the jobs that train VAL's VQ-VAE + PixelCNN (one run) and CCRIG's CVAE (another) on it, at the
+    recipe's sizes (data.num_episodes, represent.*, afford.*)."""
+    collect = run([*train, *recipe, "skip=represent,afford,offline,online,evaluate", f"run_dir={base / 'val'}"],
+                  logs / "collect.log")
+    common = [*train, *recipe, "skip=offline,online,evaluate", f"data.root={base / 'val/prior'}"]
+    vqvae = [*common, f"run_dir={base / 'vqvae'}"]
     # The CVAE trains in fp32, represent.bf16's default for it (recipes/config.py RepresentConfig.bf16).
-    ccvae = [*common, f"run_dir={base / 'ccrig'}", "represent.model=ccvae", "afford.model=ccvae",
-             f"represent.steps={args.ccvae_steps}"]
+    ccvae = [*common, f"run_dir={base / 'ccrig'}", "represent.model=ccvae", "afford.model=ccvae"]
     return collect, [Job("models/vqvae_and_pixelcnn", lambda: run(vqvae, logs / "models-vqvae_and_pixelcnn.log")),
                      Job("models/ccvae", lambda: run(ccvae, logs / "models-ccvae.log"))]
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out-dir", type=Path, default=Path("runs/headline"))
-    ap.add_argument("--reuse", type=Path, default=None,
-                    help="a benchmarks/bench_affordance.py run dir: reuse its prior data and trained models")
-    ap.add_argument("--episodes", type=int, default=1000, help="prior play trajectories (when not reusing)")
-    ap.add_argument("--tasks", default="open_drawer,press_button,lift_object")
-    ap.add_argument("--seeds", default="0,1,2")
-    ap.add_argument("--offline-steps", type=int, default=3000, help="offline AWAC updates (paper: 25,000)")
-    ap.add_argument("--online-steps", type=int, default=1000, help="online env steps per run (paper: up to 150k)")
-    ap.add_argument("--curve-points", type=int, default=4, help="learning-curve evaluations during practice")
-    ap.add_argument("--eval-episodes", type=int, default=50, help="evaluation episodes per task (before and after)")
-    ap.add_argument("--curve-episodes", type=int, default=10, help="episodes per learning-curve point")
-    ap.add_argument("--vqvae-steps", type=int, default=5000, help="VQ-VAE updates of batch 128 (when not reusing)")
-    ap.add_argument("--pixelcnn-steps", type=int, default=2500, help="PixelCNN updates of --pixelcnn-batch pairs (when not reusing)")
-    ap.add_argument("--pixelcnn-channels", type=int, default=144, help="PixelCNN channels (paper: 144)")
-    ap.add_argument("--pixelcnn-layers", type=int, default=15, help="PixelCNN gated layers (paper: 15)")
-    ap.add_argument("--pixelcnn-conditioning", choices=("global", "spatial"), default="global",
-                    help="how the first frame enters the PixelCNN (afford.conditioning; global: the paper's)")
-    ap.add_argument("--pixelcnn-batch", type=int, default=32, help="PixelCNN pairs per update (paper: 32)")
-    ap.add_argument("--pixelcnn-lr", type=float, default=3e-4, help="PixelCNN Adam learning rate (paper: 3e-4)")
-    ap.add_argument("--ccvae-steps", type=int, default=4000, help="CVAE updates of batch 128 (when not reusing)")
-    ap.add_argument("--epsilon-scale", type=float, default=1.0,
-                    help="reward eps = this x the median latent step between consecutive prior frames, per method")
-    ap.add_argument("--goal-frame", default="at_object", choices=("at_object", "home"),
-                    help="where the expert's hand is in the evaluation goal images")
-    ap.add_argument("--batch-size", type=int, default=1024, help="AWAC batch (paper: 1024)")
-    ap.add_argument("--offline-beta", type=float, default=0.3,
-                    help="AWAC temperature offline (paper: 0.3; 1e6 = goal-conditioned behaviour cloning)")
-    ap.add_argument("--online-beta", type=float, default=None,
-                    help="AWAC temperature during practice (default: the offline one)")
-    ap.add_argument("--online-fraction", type=float, default=0.0,
-                    help="share of each practice batch from the online episodes (online.online_fraction; 0: the "
-                         "paper's uniform sampling over the whole buffer)")
-    ap.add_argument("--exploration-scale", type=float, default=1.0,
-                    help="practice actions are mu + this x sigma x noise (online.exploration_scale; 1: sample the "
-                         "policy, the paper's)")
-    ap.add_argument("--relabel", default=None, metavar="KEEP,FUTURE,AFFORDANCE",
-                    help="fractions of relabelled goals, offline and online (offline.keep/future/affordance; default "
-                         "the paper's 0.2,0.4,0.4; 0.2,0.8,0 drops affordance goals, as behaviour cloning wants)")
-    ap.add_argument("--policy-avg-tau", type=float, default=0.0,
-                    help="act with an average of the policy's weights (offline.policy_avg_tau; 0: off, the paper's)")
-    ap.add_argument("--stop-at-goal", type=float, default=0.0,
-                    help="evaluation (and learning curves): the agent ends an episode at its first frame within this "
-                         "x eps of the goal (evaluate.stop_at_goal; 0: fixed-length episodes, the paper's)")
-    ap.add_argument("--practice-stop-at-goal", type=float, default=0.0,
-                    help="practice episodes end within this x eps of their goal (online.stop_at_goal; 0: the paper's)")
-    ap.add_argument("--updates-per-env-step", type=float, default=1.0,
-                    help="practice updates per env step (online.updates_per_env_step; 1: the paper's)")
-    ap.add_argument("--start-noise", type=float, default=0.0,
-                    help="each practice and evaluation episode starts the hand at its own offset within +-this m per "
-                         "axis of home (sim.start_noise; 0: always at home)")
-    ap.add_argument("--missed-goals", choices=("keep", "hindsight", "drop"), default="keep",
-                    help="what the replay buffer does with a practice episode that missed its goal "
-                         "(online.missed_goals; keep: the paper's)")
-    ap.add_argument("--no-critic", action="store_true",
-                    help="offline.critic=false for every method: behaviour cloning without critics (what a large "
-                         "--offline-beta gives, about 3.6x the updates/s); not with --online-beta")
-    ap.add_argument("--jobs", type=int, default=2, help="val-train runs at a time (one torch thread each)")
-    ap.add_argument("--methods", default=",".join(METHODS),
-                    help="run only these methods' offline and online runs (a part of the table; the JSON and the "
-                         "docs are written when every method is done, by a run with all of them)")
-    ap.add_argument("--gather-only", action="store_true",
-                    help="start no run: write the JSON and the docs from the runs finished so far (a partial table, "
-                         "marked as such, while the rest runs or before a later invocation finishes it)")
-    ap.add_argument("--json", type=Path, default=Path("outputs/headline.json"))
-    ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md", help="regenerated from the JSON")
-    args = ap.parse_args()
+@dataclasses.dataclass
+class BenchOptions:
+    """What the table runs (every other `key=value` is a recipe override for all of its runs)."""
 
+    recipe: str = "headline"
+    """The recipe of every run (recipes/<name>.yaml): the learner, the budgets and the models' sizes."""
+    out_dir: Path = Path("runs/headline")
+    """Where the table's run dirs, logs and models go."""
+    reuse: Path | None = None
+    """An earlier table's models/ folder (or a benchmarks/bench_affordance.py run dir): its prior data and
+    trained models are used as they are."""
+    tasks: list[str] = dataclasses.field(default_factory=lambda: ["open_drawer", "press_button", "lift_object"])
+    """Tasks of the table: each practised in the first held-out scene that affords it."""
+    seeds: list[int] = dataclasses.field(default_factory=lambda: [0, 1, 2])
+    """Seeds of every run."""
+    jobs: int = 2
+    """val-train runs at a time (one torch thread each)."""
+    methods: list[str] = dataclasses.field(default_factory=lambda: list(METHODS))
+    """Run only these methods' offline and online runs (a part of the table; the JSON and the docs are
+    written by a run with all of them)."""
+    gather_only: bool = False
+    """Start no run: write the JSON and the docs from the runs finished so far (marked partial)."""
+    json: Path = Path("outputs/headline.json")
+    """The table's JSON."""
+    doc: Path = ROOT / "docs" / "headline.md"
+    """The Markdown page regenerated from the JSON."""
+
+    def __post_init__(self) -> None:
+        if not self.methods or set(self.methods) - set(METHODS):
+            raise ArgsError(f"methods={','.join(self.methods)}: expected a comma-separated subset of {', '.join(METHODS)}")
+        if self.jobs < 1:
+            raise ArgsError(f"jobs must be >= 1, got {self.jobs}")
+
+
+def parse(argv: list[str]):
+    """(BenchOptions, recipe overrides, the resolved RecipeConfig): the overrides are checked by the recipe
+    parser itself, so a typo fails here, not hours later in the first val-train."""
+    from val_lerobot.recipes.registry import load_recipe
+
+    given = split_argv(argv)
+    bench = {k: v for k, v in given.items() if "." not in k and k in {f.name for f in dataclasses.fields(BenchOptions)}}
+    overrides = [f"{k}={v}" for k, v in given.items() if k not in bench]
+    opts = parse_args(BenchOptions, [f"{k}={v}" for k, v in bench.items()])
+    cfg = load_recipe([f"recipe={opts.recipe}", *overrides])
+    return opts, overrides, cfg
+
+
+def report_args(opts: BenchOptions, cfg) -> dict[str, str]:
+    """The table's settings under the names benchmarks/headline/report.py reads (they predate recipes)."""
+    off, on, ev = cfg.offline, cfg.online, cfg.evaluate
+    r = off.relabel
+    values = {
+        "recipe": opts.recipe, "out_dir": opts.out_dir, "reuse": opts.reuse, "tasks": ",".join(opts.tasks),
+        "seeds": ",".join(map(str, opts.seeds)), "jobs": opts.jobs, "methods": ",".join(opts.methods),
+        "episodes": cfg.data.num_episodes, "vqvae_steps": cfg.represent.steps, "ccvae_steps": cfg.represent.steps,
+        "pixelcnn_steps": cfg.afford.steps, "pixelcnn_channels": cfg.afford.channels,
+        "pixelcnn_layers": cfg.afford.num_layers, "pixelcnn_conditioning": cfg.afford.conditioning,
+        "pixelcnn_batch": cfg.afford.batch_size, "pixelcnn_lr": cfg.afford.lr,
+        "offline_steps": off.steps, "online_steps": on.env_steps,
+        "curve_points": on.env_steps // on.eval_every if on.eval_every else 0, "eval_episodes": ev.episodes_per_task,
+        "curve_episodes": on.eval_episodes_per_task, "epsilon_scale": off.epsilon_scale, "goal_frame": ev.goal_frame,
+        "batch_size": off.batch_size, "offline_beta": off.beta, "online_beta": on.beta,
+        "online_fraction": on.online_fraction, "exploration_scale": on.exploration_scale,
+        "relabel": f"{r.keep:g},{r.future:g},{r.affordance:g}", "policy_avg_tau": off.policy_avg_tau,
+        "stop_at_goal": ev.stop_at_goal, "practice_stop_at_goal": on.stop_at_goal,
+        "updates_per_env_step": on.updates_per_env_step, "start_noise": cfg.sim.start_noise,
+        "missed_goals": on.missed_goals, "no_critic": not off.critic, "json": opts.json,
+    }
+    return {k: str(v) for k, v in values.items()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if any(a in ("-h", "--help") for a in argv):
+        print(__doc__)
+        return 0
+    try:
+        args, overrides, cfg = parse(argv)
+    except ArgsError as e:
+        print(f"run.py: error: {e}", file=sys.stderr)
+        return 2
     t_start = time.perf_counter()
     out = args.out_dir.resolve()
     out.mkdir(parents=True, exist_ok=True)
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
-    tasks, seeds = args.tasks.split(","), [int(s) for s in args.seeds.split(",")]
-    methods = [m for m in METHODS if m in args.methods.split(",")]
-    if not methods or set(args.methods.split(",")) - set(METHODS):
-        raise SystemExit(f"--methods {args.methods!r}: expected a comma-separated subset of {', '.join(METHODS)}")
-    if args.stop_at_goal < 0 or args.practice_stop_at_goal < 0:
-        raise SystemExit("--stop-at-goal and --practice-stop-at-goal: expected >= 0 (x eps; 0: fixed-length episodes)")
-    if not args.updates_per_env_step > 0:
-        raise SystemExit(f"--updates-per-env-step {args.updates_per_env_step}: expected > 0")
-    if not 0 <= args.start_noise <= 0.1:
-        raise SystemExit(f"--start-noise {args.start_noise}: expected 0..0.1 (m)")
-    if args.exploration_scale < 0:
-        raise SystemExit(f"--exploration-scale {args.exploration_scale}: expected >= 0 (1: sample the policy; 0: its mean)")
-    if args.no_critic and args.online_beta is not None:
-        raise SystemExit("--no-critic trains no critics, and --online-beta weights practice by them: drop one")
-    fractions = parse_relabel(args.relabel)
-    relabel = [] if fractions is None else [f"offline.{k}={v}" for k, v in zip(("keep", "future", "affordance"), fractions)]
+    tasks, seeds = list(args.tasks), list(args.seeds)
+    methods = [m for m in METHODS if m in args.methods]
+    recipe = [f"recipe={args.recipe}", *overrides]
     train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
     stages: dict[str, float] = {}
 
@@ -310,11 +296,11 @@ def main() -> int:
     base = args.reuse.resolve() if args.reuse else out / "models"
     jobs: list[Job] = []
     if not args.reuse and not args.gather_only:
-        stages["collect"], jobs = model_jobs(base, args, train, logs)
+        stages["collect"], jobs = model_jobs(base, recipe, train, logs)
     # From nothing, the VQ-VAE job has not made vqvae/ yet: the layout is this script's, not guessed from what exists.
     prior, vqvae, pixelcnn, cvae = model_paths(base, trained_here=bool(jobs))
     # Offline relabelling without affordance goals needs no PixelCNN: VAL's offline runs can go before it is trained.
-    offline_pixelcnn = fractions is None or fractions[2] > 0
+    offline_pixelcnn = cfg.offline.relabel.affordance > 0
     vq_methods, cc_methods = {"val", "scratch"} & set(methods), "ccrig" in methods
     if not jobs:  # reused models: they must be there already
         require([prior, *([vqvae] if vq_methods else []), *([pixelcnn] if "val" in methods and offline_pixelcnn else []),
@@ -322,16 +308,10 @@ def main() -> int:
     trains = {j.name for j in jobs}  # the model jobs of this invocation, which later jobs wait for
     needs_vq = tuple(trains & {"models/vqvae_and_pixelcnn"})
     needs_cc = tuple(trains & {"models/ccvae"})
-    eps = f"offline.epsilon_scale={args.epsilon_scale}"
     val_data = [f"data.root={prior}", f"represent.path={vqvae}"]
-    val_models = [*val_data, f"afford.path={pixelcnn}", eps]
-    val_offline_models = val_models if offline_pixelcnn else [*val_data, "afford.model=none", eps]
-    ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae", eps]
-    betas = [f"offline.beta={args.offline_beta}", *([f"online.beta={args.online_beta}"] if args.online_beta is not None else [])]
-    averaging = [f"offline.policy_avg_tau={args.policy_avg_tau}"] if args.policy_avg_tau else []
-    learner = ["offline.critic=false"] if args.no_critic else []
-    common = [f"offline.batch_size={args.batch_size}", f"offline.steps={args.offline_steps}", betas[0], *averaging,
-              *learner, *relabel]
+    val_models = [*val_data, f"afford.path={pixelcnn}"]
+    val_offline_models = val_models if offline_pixelcnn else [*val_data, "afford.model=none"]
+    ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae"]
 
     # 2. offline AWAC once per seed and method. Resolved: a variant of the table may link another table's
     # offline/ folder, and a run dir's config.yaml names the path it was made under.
@@ -339,8 +319,8 @@ def main() -> int:
 
     def offline_job(method: str, seed: int) -> float:
         models = val_offline_models if method == "val" else ccrig_models
-        return run([*train, "recipe=offline_only", f"run_dir={offline_root / f'{method}-seed{seed}'}", f"seed={seed}",
-                    *models, *common, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
+        return run([*train, *recipe, f"run_dir={offline_root / f'{method}-seed{seed}'}", f"seed={seed}",
+                    *models, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
 
     scenes = {t: scene_for(t) for t in tasks}
     for s in seeds:
@@ -353,32 +333,14 @@ def main() -> int:
     def online_job(method: str, seed: int, task: str) -> float:
         scene = scenes[task]
         run_dir = out / "online" / f"{method}-{task}-seed{seed}"
-        per_run = [f"run_dir={run_dir}", f"seed={seed}", f"online.scene_seeds=[{scene}]",
-                   f"online.env_steps={args.online_steps}", f"online.eval_every={max(1, args.online_steps // args.curve_points)}",
-                   f"online.eval_episodes_per_task={args.curve_episodes}", f"evaluate.tasks=[{task}]",
-                   f"evaluate.episodes_per_task={args.eval_episodes}", "evaluate.other_scenes=0",
-                   f"evaluate.goal_frame={args.goal_frame}",
-                   f"offline.batch_size={args.batch_size}", *betas, *averaging, *learner, *relabel]
-        if args.online_fraction:
-            per_run.append(f"online.online_fraction={args.online_fraction}")
-        if args.exploration_scale != 1.0:
-            per_run.append(f"online.exploration_scale={args.exploration_scale}")
-        if args.stop_at_goal:
-            per_run.append(f"evaluate.stop_at_goal={args.stop_at_goal}")
-        if args.practice_stop_at_goal:
-            per_run.append(f"online.stop_at_goal={args.practice_stop_at_goal}")
-        if args.updates_per_env_step != 1.0:
-            per_run.append(f"online.updates_per_env_step={args.updates_per_env_step}")
-        if args.start_noise:
-            per_run.append(f"sim.start_noise={args.start_noise}")
-        if args.missed_goals != "keep":
-            per_run.append(f"online.missed_goals={args.missed_goals}")
-        if method == "scratch":
-            cmd = [*train, "recipe=online_scratch", *val_models, *per_run]
+        per_run = [f"run_dir={run_dir}", f"seed={seed}", f"online.scene_seeds=[{scene}]", f"evaluate.tasks=[{task}]",
+                   "evaluate.other_scenes=0"]
+        if method == "scratch":  # no offline phase, no prior data in the buffer
+            cmd = [*train, *recipe, *val_models, "skip=offline", "online.prior_in_buffer=false", *per_run]
         else:
             models = val_models if method == "val" else ccrig_models
             trained = offline_root / f"{method}-seed{seed}" / "offline" / "model"
-            cmd = [*train, "recipe=offline_then_online", *models, f"offline.path={trained}", *per_run]
+            cmd = [*train, *recipe, *models, f"offline.path={trained}", *per_run]
         return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
 
     practice = [(m, s, t) for t in tasks for s in seeds for m in METHODS if m in methods]
@@ -396,13 +358,14 @@ def main() -> int:
         if waiting:
             require([pixelcnn], then="the other runs are done: rerun this command once it is")
     if methods != list(METHODS):
-        print(f"done: {', '.join(methods)}; rerun without --methods to run the rest and write the table")
+        print(f"done: {', '.join(methods)}; rerun without methods= to run the rest and write the table")
         return 0
 
     # 4. gather
     results: dict = {"commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                                               text=True).stdout.strip(),
-                     "command": shlex.join([sys.executable, *sys.argv]), "args": {k: str(v) for k, v in vars(args).items()},
+                     "command": shlex.join([sys.executable, *sys.argv]), "args": report_args(args, cfg),
+                     "overrides": overrides,
                      "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
                      "scenes": scenes, "stage_seconds": stages, "compute_seconds": compute_profile(out, base),
                      "runs": [], "missing": []}

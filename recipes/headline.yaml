@@ -1,0 +1,39 @@
+# The best learner measured (docs/headline.md, docs/findings.md): VAL's pipeline at the models' sizes
+# that fit 2 CPU cores (4,000 play trajectories, VQ-VAE 2,000 updates, a small PixelCNN conditioned per
+# position), the policy cloned offline (beta 1e6) beside twin critics trained 20,000 updates, then
+# AWAC-weighted practice (beta 3) with less exploration noise, every episode ending at the agent's own
+# stop within eps of its goal and starting the hand near home; eps calibrated to the latent.
+# benchmarks/headline/run.py runs it for VAL, CCRIG and online-from-scratch per task and seed.
+data:
+  num_episodes: 4000
+represent:
+  steps: 2000
+afford:
+  steps: 1000
+  channels: 64
+  num_layers: 10
+  conditioning: spatial
+  batch_size: 64
+offline:
+  steps: 20000
+  epsilon_scale: 1.0
+  beta: 1000000.0
+  relabel:
+    keep: 0.2
+    future: 0.8
+    affordance: 0.0
+online:
+  env_steps: 1500
+  scene_seeds: [1000000]
+  beta: 3.0
+  exploration_scale: 0.3
+  stop_at_goal: 1.0
+  missed_goals: hindsight
+  eval_every: 375
+  eval_episodes_per_task: 10
+evaluate:
+  episodes_per_task: 50
+  other_scenes: 5
+  stop_at_goal: 1.0
+sim:
+  start_noise: 0.03
