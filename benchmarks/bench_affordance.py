@@ -1,4 +1,4 @@
-"""Issue 6's metrics at scale: VQ-VAE + PixelCNN and the CCRIG CVAE trained on >= 1,000 play
+"""The representation and affordance metrics at scale: VQ-VAE + PixelCNN and the CCRIG CVAE trained on >= 1,000 play
 trajectories, then affordance precision/coverage, reconstruction MSE and NLL on held-out scenes.
 
     .venv/bin/python benchmarks/bench_affordance.py --run-dir runs/bench_affordance \

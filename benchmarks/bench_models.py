@@ -5,7 +5,7 @@
 Prints one line per measurement and a JSON summary: images/s, frames/s, pairs/s, seconds for 64
 goals, FLOPs per item (counted with torch.utils.flop_counter) and the fraction of the machine's
 measured matmul peak (fp32 ~330 GFLOP/s, bf16 ~1,430 GFLOP/s on 2 threads). Paper sizes
-throughout (PAPER_NOTES.md). Naive PixelCNN sampling is estimated from one full pass x 144.
+throughout. Naive PixelCNN sampling is estimated from one full pass x 144.
 """
 
 from __future__ import annotations

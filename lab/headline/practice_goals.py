@@ -1,6 +1,6 @@
 """How far practice episodes get from the affordance goals they chase, and how typical those goals are.
 
-    .venv/bin/python benchmarks/headline/practice_goals.py runs/headline_expl/online/val-open_drawer-seed{0,1,2} \\
+    .venv/bin/python lab/headline/practice_goals.py runs/headline_expl/online/val-open_drawer-seed{0,1,2} \\
         --prior runs/models/val/prior --vqvae runs/models/vqvae/represent/model
 
 Per run directory (a VQ-VAE run with an online phase): every practice episode of its experience

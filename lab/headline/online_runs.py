@@ -1,6 +1,6 @@
 """A Markdown table of val-train runs with an online phase: settings, learning curve, before -> after.
 
-    .venv/bin/python benchmarks/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F] [--paired A B] \
+    .venv/bin/python lab/headline/online_runs.py runs/on_a runs/on_b ... [--task open_drawer] [--json F] [--paired A B] \
         [--control start-sweep-seed0.json start-sweep-seed1.json ... --control-policy NAME]
 
 Per run directory: the practice settings that differ between runs (from its config.yaml), the

@@ -1,7 +1,7 @@
 """What an agent that stops at its goal would score, for several stop distances, from one rollout per goal.
 
-    .venv/bin/python benchmarks/headline/stop_sweep.py runs/headline_expl/online/val-open_drawer-seed{0,1,2} \\
-        --ks 0.6,0.8,1,1.2,1.5 --json benchmarks/headline/results/stop-sweep-2026-12-17.json
+    .venv/bin/python lab/headline/stop_sweep.py runs/headline_expl/online/val-open_drawer-seed{0,1,2} \\
+        --ks 0.6,0.8,1,1.2,1.5 --json lab/headline/results/stop-sweep-2026-12-17.json
 
 Per run directory (a headline run: its config.yaml, online/DONE.json and evaluate/goals_practised.npz)
 and each of its policies (offline, online), every evaluation goal of its task is replayed with the

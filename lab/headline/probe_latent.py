@@ -1,6 +1,6 @@
 """How much of a scene's true state can be read from the VQ-VAE latent in scenes never trained on.
 
-    .venv/bin/python benchmarks/headline/probe_latent.py --data runs/oracle/prior \
+    .venv/bin/python lab/headline/probe_latent.py --data runs/oracle/prior \
         --vqvae runs/oracle/vq/represent/model --scenes 200,400,800 --trunk mlp,conv
 
 The policy and the critics see only the latent z, so whatever they need (where the handle is, how far

@@ -1,6 +1,6 @@
 """How well does each PixelCNN predict the frames of play trajectories in scenes it never saw?
 
-    .venv/bin/python benchmarks/headline/pixelcnn_heldout.py --vqvae runs/models/vqvae/represent/model \\
+    .venv/bin/python lab/headline/pixelcnn_heldout.py --vqvae runs/models/vqvae/represent/model \\
         --pixelcnn small1k=runs/models/pixelcnn_small/afford/model small4k=runs/pixelcnn_small4k/afford/model \\
         --heldout runs/heldout_play --train runs/models/val/prior [--pairs 4096] [--json F]
 

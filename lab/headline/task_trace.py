@@ -1,6 +1,6 @@
 """Where a goal-conditioned policy's hand goes on a task's goals, against where the expert's went.
 
-    .venv/bin/python benchmarks/headline/task_trace.py --vqvae runs/hl19/models/vqvae/represent/model \\
+    .venv/bin/python lab/headline/task_trace.py --vqvae runs/hl19/models/vqvae/represent/model \\
         --policy runs/hl19/offline/val-seed0/offline/model --task press_button --scenes 1000000,1000005 \\
         --episodes 20 --start-noise 0.03 --stop-at-goal 1 --json benchmarks/headline/results/task-trace.json
 

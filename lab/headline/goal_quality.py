@@ -1,6 +1,6 @@
 """How near the outcomes a held-out scene affords do a PixelCNN's goals land, per model and temperature?
 
-    .venv/bin/python benchmarks/headline/goal_quality.py --vqvae runs/models/vqvae/represent/model \\
+    .venv/bin/python lab/headline/goal_quality.py --vqvae runs/models/vqvae/represent/model \\
         --pixelcnn global800=runs/models/pixelcnn/afford/model spatial800=runs/models/pixelcnn_spatial/afford/model \\
         --temperatures 1,0.5,0.25 --eps 2.044 [--goal-frame home|at_object] [--scenes 16] [--experts 3] [--json F]
 

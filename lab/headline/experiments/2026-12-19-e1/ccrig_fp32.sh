@@ -14,7 +14,7 @@ date -u +"cvae %T"
   offline.batch_size=1024 offline.steps=5000 offline.beta=1e6 offline.critic=false offline.keep=0.2 offline.future=0.8 \
   offline.affordance=0.0 skip=online,evaluate || exit 1
 date -u +"offline %T"
-.venv/bin/python benchmarks/headline/start_sweep.py --cvae $D/ccrig/represent/model \
+.venv/bin/python lab/headline/start_sweep.py --cvae $D/ccrig/represent/model \
   --policy ccrig5k_fp32cvae=$D/offline-ccrig-seed0/offline/model --task open_drawer --scenes 1000002 --noises 0.03 \
-  --episodes 50 --stop-at-goal 1 --seed 0 --json benchmarks/headline/results/start-sweep-2026-12-19-ccrig-fp32-cvae.json
+  --episodes 50 --stop-at-goal 1 --seed 0 --json lab/headline/results/start-sweep-2026-12-19-ccrig-fp32-cvae.json
 date -u +"end %T"

@@ -1,6 +1,6 @@
 """Does the learner's own practice signal track its true success? (no simulator predicate in the signal)
 
-    .venv/bin/python benchmarks/headline/self_signal.py 'runs/**/online/curve.jsonl' [--task open_drawer]
+    .venv/bin/python lab/headline/self_signal.py 'runs/**/online/curve.jsonl' [--task open_drawer]
 
 For every online run with a learning curve, each interval between two curve points gives the share
 of that interval's practice episodes that came within eps of their own affordance goal (the learner's

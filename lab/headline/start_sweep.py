@@ -1,6 +1,6 @@
 """Success of goal-conditioned policies per scene as the hand's start moves away from home.
 
-    .venv/bin/python benchmarks/headline/start_sweep.py --vqvae runs/models/vqvae/represent/model \\
+    .venv/bin/python lab/headline/start_sweep.py --vqvae runs/models/vqvae/represent/model \\
         --policy seed0=runs/offline/val-seed0/offline/model --scenes 1000002,1000004 \\
         --noises 0,0.01,0.03 --episodes 50 --stop-at-goal 1 --json benchmarks/headline/results/start-sweep.json
 

@@ -1,6 +1,6 @@
 """Can the learner tell which of the PixelCNN's goals a held-out scene can reach, without an oracle?
 
-    .venv/bin/python benchmarks/headline/goal_filter.py --vqvae runs/models/vqvae/represent/model \\
+    .venv/bin/python lab/headline/goal_filter.py --vqvae runs/models/vqvae/represent/model \\
         --pixelcnn runs/models/vqvae/afford/model --policy runs/headline/offline/val-seed0/offline/model \\
         --eps 2.044 [--goal-frame home|at_object] [--scenes 16] [--k 64] [--keep 8] [--temperature 1] [--json F]
 

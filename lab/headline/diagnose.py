@@ -1,6 +1,6 @@
 """What the headline's policies do on their evaluation goals, in their own latent and in the sim.
 
-    .venv/bin/python benchmarks/headline/diagnose.py runs/headline [--goals 10] [--out outputs/headline_diagnosis.json]
+    .venv/bin/python lab/headline/diagnose.py runs/headline [--goals 10] [--out outputs/headline_diagnosis.json]
 
 For every online run directory of a headline run (runs/headline/online/<method>-<task>-seed<s>) and
 each of its two policies (after offline, after online), it replays the first `--goals` evaluation

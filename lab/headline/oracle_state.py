@@ -1,6 +1,6 @@
 """AWAC on the simulator's true state instead of a learnt latent: what the RL part can do alone.
 
-    .venv/bin/python benchmarks/headline/oracle_state.py --data runs/models/val/prior \
+    .venv/bin/python lab/headline/oracle_state.py --data runs/models/val/prior \
         --tasks open_drawer,press_button,lift_object --steps 5000 --eval-episodes 50 \
         [--observe state|vqvae] [--reward state|vqvae] [--vqvae runs/.../represent/model]
 

@@ -1,6 +1,6 @@
 """Does the PixelCNN find the drawer-open frames among those practice actually visited?
 
-    .venv/bin/python benchmarks/headline/visited_density.py runs/headline_expl/online/val-open_drawer-seed0 ... \\
+    .venv/bin/python lab/headline/visited_density.py runs/headline_expl/online/val-open_drawer-seed0 ... \\
         --vqvae runs/models/vqvae/represent/model --pixelcnn global800=runs/models/vqvae/afford/model \\
         [spatial800=runs/models/pixelcnn_spatial/afford/model ...] [--top 0.1] [--json F]
 
