@@ -2,7 +2,7 @@
 
     .venv/bin/python lab/headline/start_sweep.py --vqvae runs/models/vqvae/represent/model \\
         --policy seed0=runs/offline/val-seed0/offline/model --scenes 1000002,1000004 \\
-        --noises 0,0.01,0.03 --episodes 50 --stop-at-goal 1 --json benchmarks/headline/results/start-sweep.json
+        --noises 0,0.01,0.03 --episodes 50 --stop-at-goal 1 --json lab/headline/results/start-sweep.json
 
 Every reset of the simulator puts the hand at one home pose, so in one scene a deterministic policy
 repeats one trajectory and its evaluation episodes differ only by their goal images. This script

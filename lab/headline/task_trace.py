@@ -2,7 +2,7 @@
 
     .venv/bin/python lab/headline/task_trace.py --vqvae runs/hl19/models/vqvae/represent/model \\
         --policy runs/hl19/offline/val-seed0/offline/model --task press_button --scenes 1000000,1000005 \\
-        --episodes 20 --start-noise 0.03 --stop-at-goal 1 --json benchmarks/headline/results/task-trace.json
+        --episodes 20 --start-noise 0.03 --stop-at-goal 1 --json lab/headline/results/task-trace.json
 
 For the item a task is about (press_button: the button; lift_object: the object; open_drawer: the
 handle drawer's handle), per episode: the hand's closest horizontal approach to the item, its height

@@ -5,4 +5,4 @@ SEED=${SEED:?}; SCENES=${SCENES:-1000003,1000006,1000008,1000009}; TAG=${TAG:-mo
 .venv/bin/python lab/headline/start_sweep.py --vqvae runs/hl19/models/vqvae/represent/model \
   --policy cont21500=runs/e1/cont21500-seed$SEED/offline/model --task open_drawer --scenes $SCENES \
   --noises 0.03 --episodes 50 --stop-at-goal 1 --seed $SEED \
-  --json benchmarks/headline/results/start-sweep-2026-12-19-continued-$TAG-seed$SEED.json
+  --json lab/headline/results/start-sweep-2026-12-19-continued-$TAG-seed$SEED.json
