@@ -6,6 +6,7 @@ from val_lerobot.recipes.config import AffordConfig, OfflineConfig, RecipeConfig
 from val_lerobot.recipes.phases.common import Artifacts
 from val_lerobot.recipes.phases.offline import prior_goal_pool
 from val_lerobot.recipes.run import Run
+from val_lerobot.rl.relabel import RelabelConfig
 
 
 class _Tripwire(Artifacts):
@@ -18,9 +19,9 @@ class _Tripwire(Artifacts):
 
 
 def test_no_affordance_goals_means_no_sampling(tmp_path):
-    # CCRIG always has its CVAE to sample from, so only offline.affordance=0 can stop the sampling.
+    # CCRIG always has its CVAE to sample from, so only offline.relabel.affordance=0 can stop the sampling.
     cfg = RecipeConfig(run_dir=tmp_path / "run", represent=RepresentConfig(model="ccvae"),
-                       afford=AffordConfig(model="ccvae"), offline=OfflineConfig(keep=0.2, future=0.8, affordance=0.0))
+                       afford=AffordConfig(model="ccvae"), offline=OfflineConfig(relabel=RelabelConfig(keep=0.2, future=0.8, affordance=0.0)))
     run = Run(cfg)
     assert prior_goal_pool(run, _Tripwire(), torch.Generator()) is None
     assert not (tmp_path / "run" / "offline" / "prior_goals.safetensors").exists()

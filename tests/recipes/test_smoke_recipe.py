@@ -152,7 +152,7 @@ def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path):
     # three steps of VQ-VAE training map the smoke's neighbouring frames to the same codes: median step 0
     r = val_train("recipe=smoke", "seed=3", f"run_dir={tmp_path / 'run'}", "offline.epsilon_scale=0.5", "threads=1")
     assert r.returncode == 2 and "it is 0 in these vqvae latents" in r.stderr
-    assert "offline.epsilon_scale=0 offline.epsilon=E" in r.stderr and "Traceback" not in r.stderr
+    assert "offline.epsilon_scale=0 offline.reward.epsilon=E" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "run" / "offline" / "DONE.json").exists()
 
 
