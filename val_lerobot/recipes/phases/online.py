@@ -90,24 +90,22 @@ def online_features(run: Run, env, latent_dim: int) -> dict:
     return feats
 
 
-def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
-    from val_lerobot.datasets.collect import ROBOT_TYPE
-    from val_lerobot.datasets.features import FPS
-    from val_lerobot.datasets.writer import DatasetWriter, pack_episode
-
-    c, off = run.cfg.online, run.cfg.offline
-    out = run.phase_dir("online")
-    space = latent_space(run, art)
-    generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "online.batches"))
-
-    # The replay buffer: the prior data's latent transitions (unless skipped) plus every online episode.
+def practice_buffer(run: Run, art: Artifacts, space) -> LatentReplayBuffer:
+    """The replay buffer: the prior data's latent transitions (unless online.prior_in_buffer=false), with
+    room for every online episode."""
+    c = run.cfg.online
     if c.prior_in_buffer:
         frames = prior_frames(run, art)
         z_prior = prior_z(run, art)
-        buffer = LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],
-                                                capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
-    else:
-        buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
+        return LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],
+                                              capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
+    return LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
+
+
+def practice_policy(run: Run, art: Artifacts, space):
+    """The policy practice starts from (the offline phase's, or a new one without it), with online.*'s
+    settings for practice, in train mode (stochastic actions: the only exploration noise)."""
+    c, off = run.cfg.online, run.cfg.offline
     policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
     changes: dict[str, Any] = {"exploration_scale": c.exploration_scale}
     if c.critic is not None and c.critic != policy.config.critic:
@@ -127,52 +125,89 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         changes["policy_lr"] = c.policy_lr
     reconfigure(policy, **changes)
     policy.train()  # stochastic actions: the only exploration noise
+    return policy
+
+
+def practice_goal_pool(run: Run, art: Artifacts, scenes: list[int], pools: dict, scene_first: dict,
+                       generator: torch.Generator) -> GoalPool:
+    """The relabelling's affordance goals: each online scene's pool, and with the prior data in the buffer,
+    the goals imagined for each prior episode's own first frame."""
+    pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
+    if run.cfg.online.prior_in_buffer:  # prior transitions: goals imagined for their own first frame
+        pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
+    return pool
+
+
+def start_or_resume(run: Run, env, policy, updater: AWACUpdater, generators, space, buffer: LatentReplayBuffer,
+                    epsilon: float, features: dict):
+    """(PracticeProgress, the experience dataset's writer): from the phase's checkpoint, with the buffer
+    refilled from the episodes it counts; or a fresh start, the optimizer going on from the offline
+    phase's where its checkpoint holds this policy."""
+    from val_lerobot.datasets.collect import ROBOT_TYPE
+    from val_lerobot.datasets.features import FPS
+    from val_lerobot.datasets.writer import DatasetWriter
+
+    c, out = run.cfg.online, run.phase_dir("online")
+    ckpt, data_root = out / "checkpoint", out / "experience"
+    state = resume(ckpt, policy, generators)
+    progress = PracticeProgress()
+    if state is not None:
+        updater.load_state_dict(state.optimizer)
+        progress = PracticeProgress(int(state.extra["episodes"]), int(state.extra["env_steps"]))
+        writer = DatasetWriter.open(data_root)
+        if writer.num_episodes > progress.episodes + max(1, c.workers):
+            raise UserError(f"{data_root} holds {writer.num_episodes} online episodes but the checkpoint counts "
+                            f"{progress.episodes}; it was not written by this run: delete the online/ folder to "
+                            "restart the phase")
+        replay_episodes(data_root, progress.episodes, space, buffer, epsilon, c.missed_goals)
+        log.info("online: resuming after episode %d (%d env steps)", progress.episodes, progress.env_steps)
+    else:
+        offline_state = offline_optimizer_state(run, policy)
+        if offline_state is not None:  # one training run from offline to online, as the authors' trainer
+            updater.load_moments(offline_state["optimizer"])
+            log.info("online: the optimizer goes on from the offline phase's (Adam moments kept)")
+        else:
+            log.info("online: no offline optimizer state found beside the policy; Adam starts afresh")
+        if data_root.exists():
+            from val_lerobot.datasets.writer import remove_dataset
+
+            remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
+        robot_type = env.unwrapped.robot.name if is_real(env) else ROBOT_TYPE
+        writer = DatasetWriter.create(data_root, features, FPS, robot_type=robot_type)
+        torch.manual_seed(seeds.stream(run.cfg.seed, "online.init"))
+    return progress, writer
+
+
+def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
+    """Practise in the online scenes (rl.practice_online), writing every episode to the experience
+    dataset and checkpointing after every round."""
+    from val_lerobot.datasets.features import FPS
+    from val_lerobot.datasets.writer import pack_episode
+
+    c, off = run.cfg.online, run.cfg.offline
+    out = run.phase_dir("online")
+    space = latent_space(run, art)
+    generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "online.batches"))
+
+    buffer = practice_buffer(run, art, space)
+    policy = practice_policy(run, art, space)
     updater = AWACUpdater(policy)
 
     env = make_env(run)  # connected last: a real robot waits through no data loading
     try:
         scenes = online_scenes(run)
         pools, scene_first = scene_goal_pools(run, art, env)
-        pool = GoalPool(torch.stack([scene_first[s] for s in scenes]), torch.stack([pools[s] for s in scenes]), generator)
-        if c.prior_in_buffer:  # prior transitions: goals imagined for their own first frame
-            pool = GoalPool.union([p for p in (prior_goal_pool(run, art, generator), pool) if p is not None], generator)
+        pool = practice_goal_pool(run, art, scenes, pools, scene_first, generator)
         epsilon = reward_epsilon(run, art)
         stop_within = reward_stop_within(c.stop_at_goal, epsilon)
-        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, dataclasses.replace(off.reward, epsilon=epsilon),
-                                    affordance=pool,
-                                    generator=generator, n_step=off.n_step, discount=policy.config.discount,
+        reward = dataclasses.replace(off.reward, epsilon=epsilon)
+        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, reward, affordance=pool, generator=generator,
+                                    n_step=off.n_step, discount=policy.config.discount,
                                     recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
-
-        data_root = out / "experience"
+        data_root, ckpt = out / "experience", out / "checkpoint"
         features = online_features(run, env, space.latent_dim)
-        ckpt = out / "checkpoint"
         generators = training_generators(policy, generator)
-        state = resume(ckpt, policy, generators)
-        progress = PracticeProgress()
-        if state is not None:
-            updater.load_state_dict(state.optimizer)
-            progress = PracticeProgress(int(state.extra["episodes"]), int(state.extra["env_steps"]))
-            writer = DatasetWriter.open(data_root)
-            if writer.num_episodes > progress.episodes + max(1, c.workers):
-                raise UserError(f"{data_root} holds {writer.num_episodes} online episodes but the checkpoint counts "
-                                f"{progress.episodes}; it was not written by this run: delete the online/ folder to "
-                                "restart the phase")
-            replay_episodes(data_root, progress.episodes, space, buffer, epsilon, c.missed_goals)
-            log.info("online: resuming after episode %d (%d env steps)", progress.episodes, progress.env_steps)
-        else:
-            offline_state = offline_optimizer_state(run, policy)
-            if offline_state is not None:  # one training run from offline to online, as the authors' trainer
-                updater.load_moments(offline_state["optimizer"])
-                log.info("online: the optimizer goes on from the offline phase's (Adam moments kept)")
-            else:
-                log.info("online: no offline optimizer state found beside the policy; Adam starts afresh")
-            if data_root.exists():
-                from val_lerobot.datasets.writer import remove_dataset
-
-                remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
-            robot_type = env.unwrapped.robot.name if is_real(env) else ROBOT_TYPE
-            writer = DatasetWriter.create(data_root, features, FPS, robot_type=robot_type)
-            torch.manual_seed(seeds.stream(run.cfg.seed, "online.init"))
+        progress, writer = start_or_resume(run, env, policy, updater, generators, space, buffer, epsilon, features)
 
         metrics_path = out / "metrics.jsonl"
         from val_lerobot.recipes.phases.evaluate import stop_distance
