@@ -58,7 +58,7 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
     """Run every possible task's expert in each scene; keep the final frames of successes.
 
     `goal_frame` (val_lerobot.eval.goals): "home", the expert's own ending with the hand back at the
-    reset pose (the default, that of the measurements in docs/benchmarks.md before 2026-12-18), or
+    reset pose (the default, that of the measurements in lab/notes/headline-history.md before 2026-12-18), or
     "at_object", the hand left where the task put it: the frames evaluation's goal images are.
     """
     from val_lerobot.sim.experts import run_expert

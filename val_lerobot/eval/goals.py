@@ -8,7 +8,7 @@ Where the expert's hand is in that frame is a choice (`goal_frame`):
     the reset pose (lift_object keeps holding the object up), so that the goal differs
     from the scene's first image only by the task's effect. On a latent whose distances are
     dominated by the arm such a goal lies within the reward's eps of the first frame, and
-    "doing nothing" reaches it (docs/benchmarks.md, headline benchmark).
+    "doing nothing" reaches it (lab/notes/headline-history.md, headline benchmark).
 """
 
 from __future__ import annotations

@@ -83,7 +83,7 @@ class RepresentConfig(TrainConfig):
     bf16: bool | None = None
     """Train under bfloat16 autocast where bf16 is native. Unset: bf16 for the VQ-VAE (2-3x faster, learns
     as well), fp32 for the CVAE, whose CCRIG policies fall from 28 to 12 of 50 drawer goals when it is
-    trained under bf16 (docs/benchmarks.md, 2026-12-19). Resolved when the config is built."""
+    trained under bf16 (lab/notes/headline-history.md, 2026-12-19). Resolved when the config is built."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -152,7 +152,7 @@ class OfflineConfig:
     """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
     beta: float = 0.3
     """AWAC temperature of the advantage weights softmax(A / beta) (paper: 0.3); larger is closer to
-    goal-conditioned behaviour cloning (docs/benchmarks.md, "What fails")."""
+    goal-conditioned behaviour cloning (lab/notes/headline-history.md, "What fails")."""
     critic: bool = True
     """Train AWAC's twin critics (the paper). false: goal-conditioned behaviour cloning without them,
     every advantage weight 1 as with beta -> inf, about 3.6x fewer FLOPs per update, offline and online

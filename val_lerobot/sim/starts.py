@@ -2,7 +2,7 @@
 
 By default every reset puts the hand at the same home pose, so in a given scene a deterministic
 policy repeats one trajectory: 50 evaluation episodes differ only by their goal images, and
-per-scene success comes out near 0 or near 1 (docs/benchmarks.md, "Random starts"). With
+per-scene success comes out near 0 or near 1 (lab/notes/headline-history.md, "Random starts"). With
 `start_noise` > 0 each episode starts the hand at a uniform offset within +-start_noise m per axis
 of home. The offset is drawn from a seed of the episode's own, so the same episode (an evaluation
 goal, a practice episode's index) starts at the same place in every process, checkpoint and

@@ -158,7 +158,7 @@ TASKS: dict[str, Task] = {
         "press_button",
         "press the button (it opens the second drawer)",
         # Only with the button's drawer: the button springs back after a press, so without the drawer a
-        # press leaves no trace in any image and no goal image can ask for it (docs/benchmarks.md, 2026-12-20).
+        # press leaves no trace in any image and no goal image can ask for it (lab/notes/headline-history.md, 2026-12-20).
         lambda s: _get(s, "button_present") > 0.5 and _get(s, "button_drawer_present") > 0.5 and not button_pressed(s),
         _goal_cond(button_pressed, lambda g, s: True),
     ),
