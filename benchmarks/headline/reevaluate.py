@@ -47,7 +47,7 @@ def eval_command(run_dir: Path, policy: str, stop: float, epsilon: float, out: P
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("table", type=Path, help="the headline JSON written by run.py")
-    ap.add_argument("--headline-dir", type=Path, required=True, help="its --out-dir (holds online/<method>-<task>-seed<s>)")
+    ap.add_argument("--headline-dir", type=Path, required=True, help="its out_dir= (holds online/<method>-<task>-seed<s>)")
     ap.add_argument("--stop-at-goal", type=float, required=True, help="x eps (0: fixed-length episodes, as the table)")
     ap.add_argument("--jobs", type=int, default=2, help="val-eval processes at a time")
     ap.add_argument("--out-dir", type=Path, default=None, help="per-policy results; default <headline-dir>/reeval-stop<S>")

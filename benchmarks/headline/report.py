@@ -1,6 +1,6 @@
-"""Regenerate the headline section of docs/benchmarks.md and its plots from outputs/headline.json.
+"""Regenerate the headline section of docs/headline.md and its plots from outputs/headline.json.
 
-    .venv/bin/python benchmarks/headline/report.py outputs/headline.json [--doc docs/benchmarks.md]
+    .venv/bin/python benchmarks/headline/report.py outputs/headline.json [--doc docs/headline.md]
 
 The section sits between the markers `<!-- headline:begin -->` and `<!-- headline:end -->` (added
 at the end of the file when missing); plots go to docs/figures/headline_curves.png.

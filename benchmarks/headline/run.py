@@ -17,7 +17,7 @@ used as they are), it
      offline training), evaluating on that task's expert goal images before and after
      (offline-only = VAL's "offline" row) and along the way (the learning curve),
   4. writes outputs/headline.json (the commit, this command, every figure) and regenerates the
-     headline section of docs/benchmarks.md and the plots from it (benchmarks/headline/report.py).
+     headline section of docs/headline.md and the plots from it (benchmarks/headline/report.py).
 
 Every step is a `val-train` run in its own run directory: a killed benchmark resumes where it
 stopped when the same command is run again. `--jobs 2` runs two at a time, one torch thread each,
