@@ -65,6 +65,19 @@ def test_a_setting_that_no_longer_exists_is_named(tmp_path):
         Run(cfg).prepare()
 
 
+def test_a_run_dir_from_before_the_relabel_and_reward_keys_moved_is_refused_naming_the_old_keys(tmp_path):
+    cfg, saved = _started(tmp_path)
+    offline = saved["offline"]
+    offline["epsilon"] = offline.pop("reward")["epsilon"]  # offline.reward.epsilon was offline.epsilon
+    relabel = offline.pop("relabel")
+    offline.update(keep=relabel["keep"], future=relabel["future"], affordance=relabel["affordance"])
+    _rewrite(tmp_path, saved)
+    with pytest.raises(UserError) as e:
+        Run(cfg).prepare()
+    for key in ("offline.epsilon", "offline.keep", "offline.future", "offline.affordance"):
+        assert key in str(e.value)
+
+
 def test_a_rerun_may_change_the_thread_count_and_says_so(tmp_path, caplog):
     cfg, _ = _started(tmp_path)
     again = RecipeConfig(run_dir=tmp_path / "run", threads=1)
