@@ -100,3 +100,14 @@ def test_the_checker_sees_lazy_and_relative_imports():
     source = "def f():\n    from val_lerobot.recipes import run\n    from ..cli import train\n    import val_lerobot.eval\n"
     found = imported(source, "val_lerobot.rl")
     assert found == [(2, "val_lerobot.recipes.run"), (3, "val_lerobot.cli.train"), (4, "val_lerobot.eval")]
+
+
+def test_nothing_in_the_package_imports_the_lab_or_the_benchmarks():
+    bad = []
+    for path in sorted(ROOT.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else [])
+            bad += [f"{path.relative_to(ROOT.parent)}:{node.lineno} imports {n}" for n in names
+                    if n.split(".")[0] in ("lab", "benchmarks")]
+    assert bad == []
