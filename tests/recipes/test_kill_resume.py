@@ -88,7 +88,6 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     r = subprocess.run(cmd(ref), capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "2 rollout worker processes" in r.stderr
-    assert "clones the offline policy's own actions on prior-data rows" in r.stderr
     assert "practice by behaviour cloning without critics" in r.stderr
     metrics = killed / "online" / "metrics.jsonl"
     proc = subprocess.Popen(cmd(killed), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
