@@ -300,8 +300,16 @@ def stale_files(present: list[str], wanted: set[str], owned: tuple[str, ...]) ->
     return sorted(f for f in present if f.split("/", 1)[0] in owned and "/" in f and f not in wanted)
 
 
+def _summarize_local(root: Path, repo_id: str | None) -> DatasetSummary:
+    """Summary of a local dataset after `validate_dataset` (damaged files: one line, not a traceback)."""
+    from val_lerobot.datasets.validate import validate_dataset
+
+    validate_dataset(Path(root))
+    return summarize_dataset(root, repo_id)
+
+
 def _check_local_dataset(root: Path, repo_id: str) -> DatasetSummary:
-    summary = summarize_dataset(root, repo_id)
+    summary = _summarize_local(root, repo_id)
     if summary.codebase_version != CODEBASE_VERSION:
         raise UserError(f"{root / 'meta' / 'info.json'} says codebase_version {summary.codebase_version!r}; "
                         f"only {CODEBASE_VERSION} datasets can be pushed (convert it with LeRobot's converter)")
@@ -483,13 +491,13 @@ def _remote_meta(repo_id: str, revision: str | None) -> Iterator[tuple[Path, str
 def dataset_info(cfg: InfoConfig) -> tuple[DatasetSummary, str]:
     """Summary of a local or remote dataset, and a line saying which copy was read."""
     if cfg.root is not None:
-        return summarize_dataset(cfg.root, cfg.repo_id), f"local dataset {cfg.root}"
+        return _summarize_local(cfg.root, cfg.repo_id), f"local dataset {cfg.root}"
     if not cfg.repo_id:
         raise UserError("give repo_id=namespace/name (a Hub or cached dataset) or root=PATH (a local folder)")
     _check_repo_id(cfg.repo_id)
     local = default_root(cfg.repo_id)
     if not cfg.remote and cfg.revision is None and (local / "meta" / "info.json").is_file():
-        return summarize_dataset(local, cfg.repo_id), f"local copy {local} (remote=true reads the Hub's)"
+        return _summarize_local(local, cfg.repo_id), f"local copy {local} (remote=true reads the Hub's)"
     with _remote_meta(cfg.repo_id, cfg.revision) as (tmp, rev, size):
         summary = summarize_dataset(tmp, cfg.repo_id)
         summary.files_bytes = size
@@ -502,6 +510,6 @@ def card_text(cfg: CardConfig) -> str:
         raise UserError("give root=PATH (a local dataset) or repo_id=namespace/name (one in the LeRobot cache)")
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id or "")
     repo_id = cfg.repo_id or f"{root.parent.name}/{root.name}"
-    summary = summarize_dataset(root, repo_id)
+    summary = _summarize_local(root, repo_id)
     return render_card(summary, repo_id, license=cfg.license, tags=cfg.tags, collection=cfg.collection,
                        template=cfg.template)

@@ -38,6 +38,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from val_lerobot.datasets.layout import check_metadata_paths
 from val_lerobot.datasets.stats import episode_stats
 from val_lerobot.errors import UserError
 
@@ -122,7 +123,8 @@ def pack_episode(
 
 
 def _tmp_path(path: Path) -> Path:
-    return path.with_name(f".{path.name}{TMP_SUFFIX}")
+    """A temporary name beside `path`, unique to this process (two writers never share one)."""
+    return path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
 
 
 def _replace(tmp: Path, path: Path) -> None:
@@ -223,6 +225,7 @@ class DatasetWriter:
             info = load_info(root)
         except (OSError, json.JSONDecodeError, KeyError) as e:
             raise UserError(f"cannot resume {root}: meta/info.json is missing or unreadable ({e})") from e
+        check_metadata_paths(root, info)  # info.json must not decide to write outside the folder
         tasks_path = root / "meta" / "tasks.parquet"
         tasks = load_tasks(root) if tasks_path.exists() else None
         writer = cls(root, info, tasks, load_stats(root))
