@@ -242,11 +242,20 @@ def test_stale_files_are_deleted_on_push_and_on_pull(hub_env, tiny_dataset, file
     """LeRobot loads every data/*/*.parquet: a file left from an earlier version would add frames."""
     import shutil
 
-    v1 = tmp_path / "v1"
-    shutil.copytree(tiny_dataset, v1)
+    # An earlier version on the Hub with one data file more (push refuses a folder whose data disagrees
+    # with its metadata, so the extra file goes up by itself, through the client).
+    assert hub_env.run("push", f"repo_id={repo_id}", f"root={tiny_dataset}").returncode == 0
     extra = "data/chunk-000/file-001.parquet"
-    shutil.copy(v1 / "data/chunk-000/file-000.parquet", v1 / extra)
-    assert hub_env.run("push", f"repo_id={repo_id}", f"root={v1}").returncode == 0
+    upload = tmp_path / "upload_extra.py"
+    upload.write_text(
+        "import sys\nfrom huggingface_hub import HfApi\n"
+        "HfApi().upload_file(path_or_fileobj=sys.argv[1], path_in_repo=sys.argv[2], repo_id=sys.argv[3], "
+        "repo_type='dataset')\n"
+        "HfApi().delete_tag(sys.argv[3], tag='v3.0', repo_type='dataset')\n"
+        "HfApi().create_tag(sys.argv[3], tag='v3.0', repo_type='dataset')\n"
+    )
+    up = hub_env.python(upload, str(tiny_dataset / "data/chunk-000/file-000.parquet"), extra, repo_id)
+    assert up.returncode == 0, up.output
     root = tmp_path / "pulled"
     assert hub_env.run("pull", f"repo_id={repo_id}", f"root={root}", "verify=false").returncode == 0
     assert (root / extra).exists()
@@ -256,7 +265,7 @@ def test_stale_files_are_deleted_on_push_and_on_pull(hub_env, tiny_dataset, file
     assert "deleting 1 stale file(s)" in push.stdout and extra in push.stdout
     remote = hub_env.hub.files(repo_id, "v3.0")
     assert extra not in remote and {k: v for k, v in remote.items() if k != "README.md"} == file_bytes(tiny_dataset)
-    assert hub_env.hub.commit_count(repo_id) == 3  # initial, v1, v2 (the deletion rode along in v2's commit)
+    assert hub_env.hub.commit_count(repo_id) == 4  # initial, v1, the extra file, v2 (the deletion rode along in v2's)
 
     pull = hub_env.run("pull", f"repo_id={repo_id}", f"root={root}", "verify=false")
     assert pull.returncode == 0, pull.output

@@ -33,6 +33,12 @@ def _say(line: str) -> None:
 
 def _push(cfg: hub.PushConfig) -> int:
     r = hub.push_dataset(cfg, log=_say)
+    if r.dry_run:
+        for name in r.files:
+            _say(f"  {name}")
+        _say(f"dry run: would upload {r.n_files} files ({r.n_bytes / 1e6:.2f} MB) to {r.repo_id} branch {r.branch!r}; "
+             "nothing was sent")
+        return 0
     _say(f"pushed {r.n_files} files ({r.n_bytes / 1e6:.2f} MB) to {r.repo_id} branch {r.branch!r}: {r.commit_url}")
     if r.tagged:
         _say(f"tagged {hub.CODEBASE_VERSION}: LeRobotDataset('{r.repo_id}') loads this commit")

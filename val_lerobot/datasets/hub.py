@@ -38,6 +38,7 @@ from val_lerobot.datasets.card import (
     render_card,
     summarize_dataset,
 )
+from val_lerobot.datasets.layout import upload_files
 from val_lerobot.errors import UserError
 
 logger = logging.getLogger(__name__)
@@ -82,6 +83,8 @@ class PushConfig:
     """Commit message; none = 'Upload dataset <repo_id> (N episodes, M frames)'."""
     template: Path | None = None
     """Card template (default: dataset_cards/val_dataset_card.md.j2)."""
+    dry_run: bool = False
+    """List the files that would be uploaded (and those left out) and stop: no network, no token needed."""
 
 
 @dataclass
@@ -140,6 +143,11 @@ class PushResult:
     n_bytes: int
     tagged: bool
     card: str
+    files: list[str] = field(default_factory=list)
+    """Paths in the repo of what was (or, with dry_run, would be) uploaded, README.md last."""
+    left_out: list[str] = field(default_factory=list)
+    """Files of the folder that are not part of the dataset layout, so were not uploaded."""
+    dry_run: bool = False
 
 
 @dataclass
@@ -328,14 +336,21 @@ def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> P
     _check_repo_id(cfg.repo_id)
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
     summary = _check_local_dataset(root, cfg.repo_id)
-    _check_online()
-    if _token() is None:
-        raise UserError("no Hugging Face token found: set HF_TOKEN or run `hf auth login` (a write token)")
-
-    files = dataset_files(root, push_videos=cfg.push_videos)
+    # Only the layout's own files go up, never what a symlink points to outside the folder.
+    files, left_out = upload_files(root, push_videos=cfg.push_videos)
     card = render_card(summary, cfg.repo_id, license=cfg.license, tags=cfg.tags, collection=cfg.collection,
                        template=cfg.template)
     n_bytes = sum(p.stat().st_size for p in files) + len(card.encode())
+    names = [p.relative_to(root).as_posix() for p in files] + [CARD_NAME]
+    if left_out:
+        log(f"not uploading {len(left_out)} file(s) outside the LeRobot dataset layout: {', '.join(left_out[:8])}"
+            + (" ..." if len(left_out) > 8 else ""))
+    if cfg.dry_run:
+        return PushResult(cfg.repo_id, "", "", cfg.branch or "main", len(names), n_bytes, False, card, names,
+                          left_out, dry_run=True)
+    _check_online()
+    if _token() is None:
+        raise UserError("no Hugging Face token found: set HF_TOKEN or run `hf auth login` (a write token)")
     api = _api()
     where = f"{endpoint()}/datasets/{cfg.repo_id}"
 
@@ -395,7 +410,8 @@ def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> P
         log(f"tagging {commit.oid[:12]} as {CODEBASE_VERSION}")
         _hub_call(f"tagging {cfg.repo_id} as {CODEBASE_VERSION}", retag, hint)
         tagged = True
-    return PushResult(cfg.repo_id, commit.oid, commit.commit_url, branch, len(ops), n_bytes, tagged, card)
+    return PushResult(cfg.repo_id, commit.oid, commit.commit_url, branch, len(ops), n_bytes, tagged, card, names,
+                      left_out)
 
 
 # --------------------------------------------------------------------------- pull

@@ -45,11 +45,10 @@ def read_info(root: Path) -> dict:
     """meta/info.json of the v3.0 dataset at `root`, its keys and paths checked; UserError otherwise."""
     root = Path(root)
     info_path = root / "meta" / "info.json"
-    if not root.exists():
-        raise UserError(f"dataset folder {root} does not exist")
     if not info_path.is_file():
         raise UserError(f"{root} is not a LeRobot dataset: {info_path} is missing "
-                        "(expected a LeRobotDataset v3.0 folder with meta/info.json)")
+                        "(expected a LeRobotDataset v3.0 folder with meta/info.json"
+                        + ("; the folder does not exist)" if not root.exists() else ")"))
     try:
         info = json.loads(info_path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
