@@ -354,16 +354,23 @@ def worker_context() -> Any:
 
 def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
     """Collect `cfg.num_episodes` episodes into the dataset at `cfg.root` (create or resume)."""
+    check_policy_name(cfg.policy)
+    seed_start = resolve_seed_start(cfg)
+    root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
+    manifest = manifest_of(cfg, seed_start)
+    from val_lerobot.datasets.lock import dataset_lock
+
+    with dataset_lock(root, "val-collect"):  # one writer per dataset: a second val-collect/val-record stops here
+        return _collect_locked(cfg, root, seed_start, manifest, progress)
+
+
+def _collect_locked(cfg: CollectConfig, root: Path, seed_start: int, manifest: dict, progress: bool) -> CollectResult:
     from tqdm import tqdm
 
     from val_lerobot.datasets.features import FPS
     from val_lerobot.datasets.workers import EpisodeWorkers
     from val_lerobot.datasets.writer import DatasetWriter, write_json_atomic
 
-    check_policy_name(cfg.policy)
-    seed_start = resolve_seed_start(cfg)
-    root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
-    manifest = manifest_of(cfg, seed_start)
     mode = prepare_root(cfg, root, manifest)
     if mode == "done":
         info = json.loads((root / "meta" / "info.json").read_text())

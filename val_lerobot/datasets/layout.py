@@ -22,8 +22,10 @@ LAYOUT_PATTERNS = (
     r"data/chunk-\d+/file-\d+\.parquet",
     r"videos/[^/]+/chunk-\d+/file-\d+\.mp4",
     r"meta/val_collect\.json",
+    r"goals/episode_\d+(?:\.[A-Za-z0-9_-]+)?\.(?:json|png)",
 )
-"""Relative paths of the files LeRobot's v3.0 layout defines (plus val-collect's options file)."""
+"""Relative paths of the files LeRobot's v3.0 layout defines, plus val_lerobot's own: val-collect's options
+file and val-record's goal images."""
 _LAYOUT = re.compile("|".join(f"(?:{p})" for p in LAYOUT_PATTERNS))
 
 

@@ -385,6 +385,13 @@ def record(cfg: RecordConfig, robot_options: dict[str, str] | None = None, teleo
     robot, teleop = make_devices(cfg.robot.type, dict(robot_options or {}), cfg.teleop.type, dict(teleop_options or {}))
     check_action_features(robot, teleop)
     schema = FrameSchema(robot, video=cfg.dataset.video)
+    from val_lerobot.datasets.lock import dataset_lock
+
+    with dataset_lock(Path(cfg.dataset.root), "val-record"):  # one writer per dataset
+        return _record_locked(cfg, robot, teleop, schema)
+
+
+def _record_locked(cfg: RecordConfig, robot: Any, teleop: Any, schema: FrameSchema) -> RecordSummary:
     open_writer = prepare_dataset(cfg, schema, robot.name)  # every check before anything is written
     root = Path(cfg.dataset.root)
     fresh = not root.exists()
