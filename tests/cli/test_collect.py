@@ -130,9 +130,37 @@ def test_refuses_a_foreign_folder_unless_overwrite(tmp_path, capsys):
     code, _, err = _run(fake_args(root, num_episodes=1), capsys)
     assert code == 2 and str(root) in err and "not written by val-collect" in err
     assert (root / "notes.txt").read_text() == "keep me"
-    code, _, _ = _run(fake_args(root, num_episodes=1, overwrite="true", workers=1), capsys)
-    assert code == 0 and not (root / "notes.txt").exists()
+    # overwrite=true deletes only what val-collect made: a folder of the user's stays, with one line
+    code, _, err = _run(fake_args(root, num_episodes=1, overwrite="true", workers=1), capsys)
+    assert code == 2 and str(root) in err and "did not write (notes.txt)" in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert (root / "notes.txt").read_text() == "keep me"
+
+
+def test_overwrite_replaces_a_dataset_val_collect_made(small, tmp_path, capsys):
+    import shutil
+
+    root = tmp_path / "again"
+    shutil.copytree(small, root)
+    code, _, err = _run(fake_args(root, num_episodes=1, overwrite="true", workers=1, seed_start=7), capsys)
+    assert code == 0, err
     assert _open(root).num_episodes == 1
+
+
+@pytest.mark.parametrize("where", ["home", "cwd", "parent of cwd"])
+def test_overwrite_never_deletes_home_or_the_working_directory(small, tmp_path, monkeypatch, capsys, where):
+    import shutil
+
+    root = tmp_path / "place"
+    shutil.copytree(small, root)  # even one holding val-collect's marker
+    (root / "sub").mkdir()
+    if where == "home":
+        monkeypatch.setenv("HOME", str(root))
+    else:
+        monkeypatch.chdir(root if where == "cwd" else root / "sub")
+    code, _, err = _run(fake_args(root, num_episodes=1, overwrite="true", workers=1, seed_start=7), capsys)
+    assert code == 2 and "refusing to delete" in err and len(err.strip().splitlines()) == 1, err
+    assert (root / "sub").is_dir() and (root / "meta" / "val_collect.json").is_file()
 
 
 @pytest.mark.parametrize(

@@ -65,7 +65,7 @@ class CollectConfig:
     video: bool = False
     """Store frames as mp4 video (lossy, needs pyav to decode) instead of lossless PNG images."""
     overwrite: bool = False
-    """Delete an existing dataset at root (one collected with other options, or not by val-collect) and start again."""
+    """Delete an existing dataset at root collected with other options and start again (only a folder val-collect made, holding its meta/val_collect.json; never ~, the working directory or a folder holding them)."""
     commit_every_s: float = 0.0
     """0 (default): commit every episode the moment it arrives, so a SIGKILL loses no finished episode (~20 ms of writer CPU each). > 0: group commits at most this often (seconds) for throughput; a SIGKILL then loses the episodes finished within that window (never a committed one; Ctrl-C loses none)."""
     env_id: str = GYM_ENV_ID
@@ -291,15 +291,15 @@ def _read_manifest(root: Path) -> dict | None:
 
 def prepare_root(cfg: CollectConfig, root: Path, manifest: dict) -> str:
     """Decide what to do with `root`: 'create', 'resume' or 'done'; UserError if it must be kept."""
-    from val_lerobot.datasets.writer import remove_dataset, write_json_atomic
+    from val_lerobot.datasets.remove import COLLECT_MARKER, remove_tree
+    from val_lerobot.datasets.writer import write_json_atomic
 
     if root.exists() and not root.is_dir():
         raise UserError(f"{root} exists and is not a folder; choose another root")
     if root.exists() and any(root.iterdir()):
         old = _read_manifest(root)
-        if cfg.overwrite:
-            log.warning("overwrite=true: deleting %s", root)
-            remove_dataset(root)
+        if cfg.overwrite:  # only a folder val-collect made (its manifest inside), never ~, . or a parent of them
+            remove_tree(root, (COLLECT_MARKER,), "overwrite=true")
         elif old is None:
             raise UserError(
                 f"{root} already exists and was not written by val-collect; "
@@ -327,7 +327,7 @@ def prepare_root(cfg: CollectConfig, root: Path, manifest: dict) -> str:
                     "pass overwrite=true to replace it, or choose another root"
                 )
             if not info_path.is_file():  # killed before its first episode: start the folder again
-                remove_dataset(root)
+                remove_tree(root, (COLLECT_MARKER,), "restarting a collection killed before its first episode")
                 return "create"
             write_json_atomic(root / MANIFEST, manifest)  # records the (possibly larger) target
             return "done" if done == cfg.num_episodes else "resume"

@@ -38,7 +38,7 @@ from val_lerobot.datasets.card import (
     render_card,
     summarize_dataset,
 )
-from val_lerobot.datasets.layout import upload_files
+from val_lerobot.datasets.layout import is_layout_file, upload_files
 from val_lerobot.errors import UserError
 
 logger = logging.getLogger(__name__)
@@ -427,8 +427,13 @@ def pull_dataset(cfg: PullConfig, log: Callable[[str], None] = logger.info) -> P
     from huggingface_hub import snapshot_download
 
     _check_repo_id(cfg.repo_id)
-    _check_online()
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
+    if cfg.force and (root / "meta" / "info.json").exists() and not _is_pulled(root):
+        from val_lerobot.datasets.remove import check_removable
+
+        # force replaces the dataset's files (never other files): still never in ~, /, or the working directory
+        check_removable(root, ("meta/info.json",), "force=true")
+    _check_online()
     if (root / "meta" / "info.json").exists() and not _is_pulled(root) and not cfg.force:
         raise UserError(f"{root} already holds a local dataset that was not pulled from the Hub; pulling would "
                         "overwrite its files. Give another root=..., or force=true to replace them with the Hub's")
@@ -446,7 +451,8 @@ def pull_dataset(cfg: PullConfig, log: Callable[[str], None] = logger.info) -> P
     info = _hub_call(f"reading {cfg.repo_id}@{revision}",
                      lambda: _api().repo_info(cfg.repo_id, repo_type=REPO_TYPE, revision=revision))
     local = [p.relative_to(root).as_posix() for p in dataset_files(root)]
-    stale = stale_files(local, {s.rfilename for s in info.siblings or []}, DATASET_DIRS + ("videos",))
+    stale = [f for f in stale_files(local, {s.rfilename for s in info.siblings or []}, DATASET_DIRS + ("videos",))
+             if is_layout_file(f)]  # only the layout's own files: a user's notes in meta/ stay
     for rel in stale:
         (root / rel).unlink()
     if stale:

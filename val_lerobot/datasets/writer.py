@@ -28,7 +28,6 @@ import io
 import json
 import logging
 import os
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -476,6 +475,8 @@ class DatasetWriter:
         return indices
 
 
-def remove_dataset(root: Path) -> None:
-    """Delete a dataset folder (used by overwrite=true)."""
-    shutil.rmtree(root)
+def remove_dataset(root: Path, why: str, protect: tuple[Path, ...] = ()) -> None:
+    """Delete a dataset folder this package wrote (meta/info.json inside) or an empty one; see datasets/remove.py."""
+    from val_lerobot.datasets.remove import remove_tree
+
+    remove_tree(root, ("meta/info.json",), why, protect)

@@ -218,7 +218,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             if data_root.exists():
                 from val_lerobot.datasets.writer import remove_dataset
 
-                remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
+                # episodes written after the last checkpoint of a killed run
+                remove_dataset(data_root, "online: starting the experience dataset again", protect=(run.dir,))
             robot_type = env.unwrapped.robot.name if is_real(env) else ROBOT_TYPE
             writer = DatasetWriter.create(data_root, features, FPS, robot_type=robot_type)
             torch.manual_seed(run.cfg.seed + 5)
