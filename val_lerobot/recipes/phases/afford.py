@@ -11,7 +11,7 @@ import torch
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_latents
+from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_latents, seed_at
 
 log = logging.getLogger(__name__)
 
@@ -76,6 +76,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
 
     vqvae_dir = run.done("represent")["model"]  # type: ignore[index]
+    seed_at(run.cfg.seed, "afford", "init")  # the initial weights, from (seed, phase) alone
     policy = PixelCNNPolicy(
         PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
                        channels=c.channels, num_layers=c.num_layers, conditioning=c.conditioning)

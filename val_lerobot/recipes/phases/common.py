@@ -32,6 +32,25 @@ class Artifacts:
 
 
 
+def seed_at(seed: int, phase: str, purpose: str) -> None:
+    """Seed the global RNGs for one use (e.g. a model's initial weights) from (seed, phase, purpose) alone.
+
+    Called right before the use, so what it draws cannot depend on what ran before it in the process:
+    loading an earlier phase's model from disk (a resumed run) or finding it in memory (an uninterrupted
+    one) consumes random numbers differently.
+    """
+    import random
+    import zlib
+
+    import numpy as np
+    import torch
+
+    s = int(np.random.SeedSequence([seed, zlib.crc32(phase.encode()), zlib.crc32(purpose.encode())]).generate_state(1)[0])
+    random.seed(s)
+    np.random.seed(s)
+    torch.manual_seed(s)
+
+
 def prior_frames(run: Run, art: Artifacts) -> FrameTable:
     if art.frames is None:
         if art.prior_root is None:
@@ -84,7 +103,12 @@ def load_pretrained(path: str, expected_type: str):
     if cfg.type != expected_type:
         raise UserError(f"{path!r} holds a '{cfg.type}' checkpoint; this phase expects '{expected_type}'")
     cfg.device = "cpu"
-    return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
+    import torch
+
+    # Building the module draws initial weights from the global RNG before the saved ones replace them:
+    # a load must leave the RNG as it found it, or a resumed run would draw other numbers than an uninterrupted one.
+    with torch.random.fork_rng(devices=[]):
+        return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
 
 
 def representation(run: Run, art: Artifacts):

@@ -21,6 +21,7 @@ from val_lerobot.recipes.phases.common import (
     load_pretrained,
     prior_frames,
     prior_latents,
+    seed_at,
 )
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.tracking import record
@@ -165,6 +166,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     affordance = c.affordance if pool is not None else 0.0
     relabel = RelabelConfig(keep=c.keep, future=c.future + (c.affordance - affordance), affordance=affordance, rollout=0.0)
     epsilon = reward_epsilon(run, art)
+    seed_at(run.cfg.seed, "offline", "init")  # the initial weights: whatever was loaded from disk before
     policy = make_awac(run, z.shape[1])
     policy.config.goal_epsilon = float(epsilon)
     policy.config.input_noise = c.input_noise * float(epsilon) / z.shape[1] ** 0.5

@@ -21,7 +21,7 @@ from val_lerobot import constants as K
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 from val_lerobot.recipes.envs import is_real, make_env
-from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames
+from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_frames, seed_at
 from val_lerobot.recipes.phases.offline import (awac_policy, make_awac, offline_optimizer_state, prior_goal_pool, prior_z,
                                                 reward_epsilon)
 from val_lerobot.recipes.run import Run
@@ -157,7 +157,11 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
                                                 capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
     else:
         buffer = LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
-    policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
+    if "offline" not in run.cfg.skip or off.path:
+        policy = awac_policy(run, art)
+    else:
+        seed_at(run.cfg.seed, "online", "init")  # the initial weights: whatever was loaded from disk before
+        policy = make_awac(run, space.latent_dim)
     if c.critic is not None and c.critic != policy.config.critic:
         log.info("online: practice %s (online.critic=%s)", "trains the critics" if c.critic else
                  "by behaviour cloning without critics", str(c.critic).lower())

@@ -11,7 +11,7 @@ import torch
 from val_lerobot import constants as K
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_frames
+from val_lerobot.recipes.phases.common import Artifacts, load_pretrained, prior_frames, seed_at
 
 log = logging.getLogger(__name__)
 
@@ -51,6 +51,7 @@ def phase_represent(run: Run, art: Artifacts) -> dict[str, Any]:
         return {"model": c.path, "trained": False}
     frames = prior_frames(run, art)
     size = run.cfg.data.image_size
+    seed_at(run.cfg.seed, "represent", "init")  # the initial weights, from (seed, phase) alone
     if c.model == "vqvae":
         from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
         from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
