@@ -21,7 +21,7 @@ from typing import Literal, get_args
 import numpy as np
 from tqdm.auto import tqdm
 
-from val_lerobot.errors import UserError
+from val_lerobot.errors import ArgsError, UserError
 
 log = logging.getLogger(__name__)
 
@@ -182,3 +182,13 @@ def load_captured_goals(root: Path, image_size: int, camera: str | None = None) 
         goals.append(Goal(str(meta.get("task") or "goal"), int(meta.get("scene_seed") or 0),
                           int(meta.get("episode_index", 0)), image, np.zeros(0, dtype=np.float32)))
     return goals
+
+
+def check_task_names(key: str, names: list[str]) -> None:
+    """ArgsError naming the unknown ones and the known tasks, unless every name in `names` is a sim task."""
+    from val_lerobot.sim.tasks import TASKS
+
+    unknown = [t for t in names if t not in TASKS]
+    if unknown:
+        raise ArgsError(f"{key}: unknown task(s) {', '.join(repr(t) for t in unknown)}; "
+                        f"the tasks are {', '.join(TASKS)}")

@@ -84,6 +84,11 @@ class PolicyEvalConfig:
                 raise UserError("env=real evaluates on goal images captured on the robot: give goal_images=<dataset "
                                 "recorded with `val-record ... goal_image=true`>")
             return
+        from val_lerobot.eval.goals import check_task_names
+
+        check_task_names("tasks", self.tasks)
+        if self.episode_steps < 1:
+            raise UserError(f"episode_steps must be >= 1, got {self.episode_steps}")
         from val_lerobot.sim.splits import HELDOUT_SEEDS
 
         bad = [s for s in self.scene_seeds if s not in HELDOUT_SEEDS]

@@ -6,6 +6,7 @@ fill more; the fully resolved result is written to `<run_dir>/config.yaml`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -15,6 +16,23 @@ from val_lerobot.eval.goals import GoalFrame
 
 PHASES = ("collect", "represent", "afford", "offline", "online", "evaluate")
 """The phases of a recipe, in the order they run."""
+
+
+def _at_least(key: str, value: float, low: float, what: str = "") -> None:
+    """ArgsError unless `value` is a finite number >= low."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < low:
+        raise ArgsError(f"{key} must be a finite number >= {low:g}{f' ({what})' if what else ''}, got {value}")
+
+
+def _positive(key: str, value: float, what: str = "") -> None:
+    """ArgsError unless `value` is a finite number > 0."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not value > 0:
+        raise ArgsError(f"{key} must be a finite number > 0{f' ({what})' if what else ''}, got {value}")
+
+
+def _fraction(key: str, value: float) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+        raise ArgsError(f"{key} must be in [0, 1] (a share), got {value}")
 
 
 @dataclass
@@ -41,6 +59,9 @@ class DataConfig:
             raise ArgsError(f"data.num_episodes must be >= 1, got {self.num_episodes}")
         if self.workers < 1:
             raise ArgsError(f"data.workers must be >= 1, got {self.workers}")
+        if not 8 <= self.image_size <= 1024:
+            raise ArgsError(f"data.image_size must be in 8..1024 pixels, got {self.image_size}")
+        _at_least("data.max_steps", self.max_steps, 1)
 
 
 @dataclass
@@ -64,8 +85,7 @@ class TrainConfig:
             raise ArgsError(f"steps must be >= 0, got {self.steps}")
         if self.batch_size < 1:
             raise ArgsError(f"batch_size must be >= 1, got {self.batch_size}")
-        if not self.lr > 0:
-            raise ArgsError(f"lr must be > 0, got {self.lr}")
+        _positive("lr", self.lr, "Adam's learning rate")
 
 
 @dataclass
@@ -85,6 +105,8 @@ class RepresentConfig(TrainConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        _at_least("represent.first_channels", self.first_channels, 1)
+        _at_least("represent.hidden_channels", self.hidden_channels, 1)
         if self.bf16 is None:
             self.bf16 = self.model == "vqvae"
 
@@ -120,6 +142,9 @@ class AffordConfig(TrainConfig):
         super().__post_init__()
         if self.val_episodes < 0:
             raise ArgsError(f"afford.val_episodes must be >= 0 (0: no held-out episodes), got {self.val_episodes}")
+        _positive("afford.temperature", self.temperature, "the softmax temperature of goal sampling")
+        _at_least("afford.channels", self.channels, 1)
+        _at_least("afford.num_layers", self.num_layers, 1)
 
 
 @dataclass
@@ -168,6 +193,15 @@ class OfflineConfig:
     VQ-VAE's 12x12 code grids, policy.trunk; docs/rl.md "Input layers"); "conv" needs represent.model=vqvae."""
 
     def __post_init__(self) -> None:
+        _at_least("offline.steps", self.steps, 0, "gradient updates")
+        _at_least("offline.batch_size", self.batch_size, 1)
+        _positive("offline.epsilon", self.epsilon, "the reward's latent-distance threshold")
+        _at_least("offline.epsilon_scale", self.epsilon_scale, 0, "x the median latent step; 0: offline.epsilon")
+        for key in ("keep", "future", "affordance"):
+            _fraction(f"offline.{key}", getattr(self, key))
+        if abs(self.keep + self.future + self.affordance - 1.0) > 1e-6:
+            raise ArgsError(f"offline.keep + offline.future + offline.affordance must add up to 1 (shares of the "
+                            f"relabelled goals), got {self.keep} + {self.future} + {self.affordance}")
         if self.n_step < 1:
             raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
         if not self.beta > 0:
@@ -245,6 +279,15 @@ class OnlineConfig:
     with keep in every mode."""
 
     def __post_init__(self) -> None:
+        _at_least("online.env_steps", self.env_steps, 0, "environment steps of practice")
+        _at_least("online.episode_steps", self.episode_steps, 1)
+        _at_least("online.updates_per_env_step", self.updates_per_env_step, 0)
+        _at_least("online.goal_pool", self.goal_pool, 1)
+        _at_least("online.workers", self.workers, 1)
+        _at_least("online.eval_every", self.eval_every, 0, "0: no learning curve")
+        _at_least("online.eval_episodes_per_task", self.eval_episodes_per_task, 1)
+        if not self.scene_seeds:
+            raise ArgsError("online.scene_seeds must name at least one scene to practise in")
         if not self.stop_at_goal >= 0:
             raise ArgsError(f"online.stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
         if not 0.0 <= self.online_fraction <= 1.0:
@@ -291,6 +334,10 @@ class EvaluateConfig:
     simulator's predicate, on that frame's state. 0: every episode runs episode_steps (the paper's)."""
 
     def __post_init__(self) -> None:
+        _at_least("evaluate.episodes_per_task", self.episodes_per_task, 1)
+        _at_least("evaluate.other_scenes", self.other_scenes, 0)
+        _at_least("evaluate.episode_steps", self.episode_steps, 1)
+        _at_least("evaluate.repeats", self.repeats, 1)
         if not self.stop_at_goal >= 0:
             raise ArgsError(f"evaluate.stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), "
                             f"got {self.stop_at_goal}")
@@ -386,6 +433,11 @@ class RecipeConfig:
         if self.checkpoint_every < 1:
             raise ArgsError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         self.robot.setdefault("type", "val_sawyer")
+        if self.env == "sim":
+            from val_lerobot.eval.goals import check_task_names
+
+            check_task_names("evaluate.tasks", self.evaluate.tasks)
+            check_task_names("online.expert_goal_tasks", self.online.expert_goal_tasks)
         if self.env == "real" and self.sim.start_noise > 0:
             raise ArgsError("sim.start_noise moves the simulated hand at reset; a real robot starts where its "
                             "reset puts it: drop sim.start_noise with env=real")
