@@ -74,8 +74,9 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         from val_lerobot.recipes.phases.online import check_practice_tasks
 
         check_practice_tasks(cfg)
-    from val_lerobot.recipes.phases.common import check_given_models
+    from val_lerobot.recipes.phases.common import check_given_data, check_given_models
 
+    check_given_data(run)  # every input checked before the run dir is written
     check_given_models(run)
     run.prepare()
     from val_lerobot.cli.args import to_dict

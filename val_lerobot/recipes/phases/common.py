@@ -79,11 +79,37 @@ def check_given_models(run: Run) -> None:
     before the run dir is written: its config.yaml would pin the wrong path, and the rerun with the
     right one would be refused as a different run. Phases already done are not checked, nor afford.path
     where afford.model takes no PixelCNN. (evaluate.goal_images: evaluate.check_evaluation_tasks.)"""
+    types = {"represent": {"vqvae": "val_vqvae", "ccvae": "val_ccvae"}[run.cfg.represent.model],
+             "afford": "val_pixelcnn", "offline": "val_awac"}
     for phase in ("represent", "afford", "offline"):
         path = getattr(run.cfg, phase).path
         ignored = phase == "afford" and run.cfg.afford.model != "pixelcnn"
         if path and not ignored and run.done(phase) is None and not_a_model(path):
             raise UserError(f"{phase}.path={path}: model not found: {MODEL_EXPECTED}")
+        if path and not ignored and run.done(phase) is None and Path(os.path.expanduser(path)).is_dir():
+            try:  # a local folder: load it now (weights readable, config matching them), not phases later
+                load_pretrained(path, types[phase])
+            except UserError as e:
+                raise UserError(f"{phase}.path={path}: {e}") from None
+
+
+def check_given_data(run: Run) -> None:
+    """Refuse a damaged or hostile prior dataset (data.root=) before the run dir is written or a phase
+    trains on it: `validate_dataset`'s one line (schema, paths, readable files, episodes vs data)."""
+    d = run.cfg.data
+    if run.done("collect") is not None or "collect" in run.cfg.skip or d.root is None:
+        return
+    root = Path(d.root).expanduser()
+    if (root / "meta" / "info.json").is_file():
+        from val_lerobot.datasets.validate import validate_dataset
+
+        try:
+            validate_dataset(root)
+        except UserError as e:
+            raise UserError(f"data.root={d.root}: {e}") from None
+    elif d.repo_id is None:
+        raise UserError(f"data.root={d.root} holds no LeRobot dataset (meta/info.json missing); expected a "
+                        "LeRobotDataset v3.0 folder, or give data.repo_id= to pull one into it")
 
 
 def load_pretrained(path: str, expected_type: str):
@@ -107,8 +133,26 @@ def load_pretrained(path: str, expected_type: str):
 
     # Building the module draws initial weights from the global RNG before the saved ones replace them:
     # a load must leave the RNG as it found it, or a resumed run would draw other numbers than an uninterrupted one.
-    with torch.random.fork_rng(devices=[]):
-        return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
+    try:
+        with torch.random.fork_rng(devices=[]):
+            return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
+    except UserError:
+        raise
+    except Exception as e:  # a truncated weights file, a config.json that does not match its tensors, ...
+        raise UserError(_load_error(path, e)) from e
+
+
+def _load_error(path: str, e: BaseException) -> str:
+    """One line saying which file of a saved model is wrong, from the exception loading it raised."""
+    weights, config = Path(path) / "model.safetensors", Path(path) / "config.json"
+    text = " ".join(str(e).split())
+    text = text if len(text) <= 240 else text[:240] + "..."
+    kind = type(e).__name__
+    if "Safetensor" in kind or "header" in text.lower() or "deserializ" in text.lower():
+        return f"{weights} is not a readable safetensors file ({kind}: {text}); save the model again"
+    if "size mismatch" in text or "Missing key" in text or "Unexpected key" in text or "shape" in text:
+        return f"{config} does not match the tensors in {weights} ({kind}: {text})"
+    return f"the model in {path} does not load with its {config.name} ({kind}: {text})"
 
 
 def representation(run: Run, art: Artifacts):
