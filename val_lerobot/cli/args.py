@@ -397,4 +397,9 @@ def run_cli(
     except UserError as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         return EXIT_USAGE
+    except OSError as e:  # a full disk, a folder without write permission...: one line naming the path
+        from val_lerobot.errors import os_error
+
+        print(f"{prog}: error: {os_error(e, e.filename)}", file=sys.stderr)
+        return EXIT_USAGE
     return int(result) if isinstance(result, int) else 0

@@ -24,6 +24,7 @@ which collection workers call; the writer itself only concatenates and renames.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import logging
@@ -131,12 +132,24 @@ def _replace(tmp: Path, path: Path) -> None:
     os.replace(tmp, path)
 
 
+def _failed_write(err: OSError, tmp: Path, path: Path, needed: int) -> UserError:
+    """Remove the partial temp file of a failed write; the one-line error to raise (full disk: the free space)."""
+    from val_lerobot.errors import os_error
+
+    with contextlib.suppress(OSError):
+        tmp.unlink()
+    return os_error(err, path, needed)
+
+
 def write_bytes_atomic(path: Path, data: bytes) -> None:
-    """Write `data` to `path` through a temp name and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write `data` to `path` through a temp name and a rename (an OSError: UserError, no temp file left)."""
     tmp = _tmp_path(path)
-    tmp.write_bytes(data)
-    _replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(data)
+        _replace(tmp, path)
+    except OSError as e:
+        raise _failed_write(e, tmp, path, len(data)) from e
 
 
 def write_json_atomic(path: Path, obj: Any) -> None:
@@ -144,10 +157,13 @@ def write_json_atomic(path: Path, obj: Any) -> None:
 
 
 def write_parquet_atomic(path: Path, table: pa.Table, **options: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _tmp_path(path)
-    pq.write_table(table, tmp, **{"compression": "snappy", "use_dictionary": True, **options})
-    _replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        pq.write_table(table, tmp, **{"compression": "snappy", "use_dictionary": True, **options})
+        _replace(tmp, path)
+    except OSError as e:
+        raise _failed_write(e, tmp, path, table.nbytes) from e
 
 
 # --------------------------------------------------------------------------- the writer
@@ -461,8 +477,11 @@ class DatasetWriter:
         if new_task:
             tasks_path = self.root / "meta" / "tasks.parquet"
             tmp = _tmp_path(tasks_path)
-            self.tasks.to_parquet(tmp)
-            _replace(tmp, tasks_path)
+            try:
+                self.tasks.to_parquet(tmp)
+                _replace(tmp, tasks_path)
+            except OSError as e:
+                raise _failed_write(e, tmp, tasks_path, 1 << 16) from e
         # Keep what stats.json holds (float64 survives JSON exactly), so that the numbers do not
         # depend on how episodes were grouped into commits or on a resume reading the file back.
         self.stats = cast_stats_to_numpy(serialize_dict(stats))

@@ -37,14 +37,20 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
     """Write policy + state to `folder` atomically (tmp folder, then rename)."""
     folder = Path(folder)
     tmp = folder.with_name(folder.name + ".tmp")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir(parents=True)
-    policy.save_pretrained(tmp / "model")
-    torch.save(
-        {"step": state.step, "optimizer": state.optimizer, "generators": state.generators, "extra": state.extra},
-        tmp / "state.pt",
-    )
+    try:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        tmp.mkdir(parents=True)
+        policy.save_pretrained(tmp / "model")
+        torch.save(
+            {"step": state.step, "optimizer": state.optimizer, "generators": state.generators, "extra": state.extra},
+            tmp / "state.pt",
+        )
+    except OSError as e:  # e.g. a full disk: no half-written checkpoint.tmp left, the previous checkpoint stands
+        from val_lerobot.errors import os_error
+
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise os_error(e, tmp, _checkpoint_bytes(policy, state)) from e
     old = folder.with_name(folder.name + ".old")
     if folder.exists():
         if old.exists():
@@ -53,6 +59,20 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
     os.replace(tmp, folder)
     shutil.rmtree(old, ignore_errors=True)
     return folder
+
+
+def _checkpoint_bytes(policy, state: TrainingState) -> int:
+    """About the size of a checkpoint: the weights plus the optimizer's tensors."""
+    def size(obj) -> int:
+        if torch.is_tensor(obj):
+            return obj.numel() * obj.element_size()
+        if isinstance(obj, dict):
+            return sum(size(v) for v in obj.values())
+        if isinstance(obj, (list, tuple)):
+            return sum(size(v) for v in obj)
+        return 0
+
+    return size(policy.state_dict()) + size(state.optimizer) + size(state.generators)
 
 
 def find_checkpoint(folder: Path) -> Path | None:
