@@ -21,9 +21,10 @@ from val_lerobot.recipes.run import Run
 
 ARGS = ["recipe=smoke", "seed=5", "represent.steps=4", "afford.steps=4", "offline.steps=6", "online.env_steps=18",
         "checkpoint_every=2", "threads=1", "tracking.backend=none"]
-KILLS = ["collect:done", "represent:mid", "represent:done", "afford:mid", "afford:done", "offline:mid",
+KILLS = ["collect:done", "represent:mid", "represent:renames", "represent:done", "afford:mid", "afford:done", "offline:mid",
          "offline:done", "online:mid", "online:done"]
-"""In run order: each rerun goes on to the next kill point."""
+"""In run order: each rerun goes on to the next kill point. '<phase>:renames' dies between the two renames of
+a checkpoint (the previous one moved to checkpoint.old, the new one not yet in place)."""
 
 
 class Killed(BaseException):
@@ -66,6 +67,17 @@ def kill_at(monkeypatch):
             raise Killed(folder)
         return result
 
+    replace = ckpt_mod.os.replace
+
+    def replace_or_die(src, dst):
+        src, dst = Path(src), Path(dst)
+        if (target["point"] == f"{dst.parent.name}:renames" and src.name.endswith(".tmp")
+                and dst.with_name(dst.name + ".old").exists()):
+            target["point"] = None
+            raise Killed(dst)
+        return replace(src, dst)
+
+    monkeypatch.setattr(ckpt_mod.os, "replace", replace_or_die)
     monkeypatch.setattr(Run, "mark_done", mark_done_then_die)
     monkeypatch.setattr(ckpt_mod, "save_checkpoint", save_then_die)
 
@@ -85,5 +97,8 @@ def test_killed_at_every_phase_boundary_and_mid_phase_resumes_bit_identically(tm
         with pytest.raises(Killed):
             train(killed)
         assert kill_at.pending() is None, f"the run never reached {point}"
+        if point.endswith(":renames"):  # only the previous checkpoint is complete: the rerun resumes from it
+            phase_dir = killed / point.split(":")[0]
+            assert not (phase_dir / "checkpoint").exists() and (phase_dir / "checkpoint.old" / "state.pt").is_file()
     train(killed)
     assert outputs(killed) == expected

@@ -55,11 +55,12 @@ class FrameTable:
         return first + np.repeat(lengths, lengths)
 
 
-def _decode_png(cell: dict, key: str, shape: tuple[int, ...]) -> np.ndarray:
-    buf = np.frombuffer(cell["bytes"], dtype=np.uint8)
-    img = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+def _decode_png(cell: dict, key: str, shape: tuple[int, ...], where: str = "") -> np.ndarray:
+    data = cell.get("bytes") if isinstance(cell, dict) else None
+    img = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR) if data else None
     if img is None:
-        raise UserError(f"a frame of '{key}' could not be decoded as PNG (corrupt dataset file?)")
+        raise UserError(f"a frame of '{key}'{where} could not be decoded as PNG: the dataset file is damaged; "
+                        "recollect or re-pull it")
     img = cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
     if img.shape != tuple(shape):
         raise UserError(f"a frame of '{key}' has shape {img.shape}; the dataset declares {tuple(shape)}")
@@ -93,8 +94,14 @@ def load_frames(
     cells = [c for t in tables for c in t.column(image_key).to_pylist()]
     index = np.concatenate([t.column("index").to_numpy() for t in tables])
     order = np.argsort(index, kind="stable")
+    names = [(f, i) for f, t in zip(files, tables) for i in range(t.num_rows)]
+
+    def decode(j: int) -> np.ndarray:
+        f, i = names[j]
+        return _decode_png(cells[j], image_key, shape, f" (row {i} of {f})")
+
     with ThreadPoolExecutor(max(1, threads)) as pool:  # cv2 releases the GIL while decoding
-        images = np.stack(list(pool.map(lambda c: _decode_png(c, image_key, shape), cells, chunksize=256)))
+        images = np.stack(list(pool.map(decode, range(len(cells)), chunksize=256)))
     vectors = {}
     for k in keys:
         col = [t.column(k).to_numpy(zero_copy_only=False) for t in tables]

@@ -46,7 +46,17 @@ class Run:
     def done(self, phase: str) -> dict[str, Any] | None:
         """The summary a finished phase left, or None if it has not finished."""
         path = self.dir / phase / "DONE.json"
-        return json.loads(path.read_text()) if path.is_file() else None
+        if not path.is_file():
+            return None
+        try:
+            done = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError, OSError) as e:
+            done = e
+        if not isinstance(done, dict):  # damaged (written atomically, so not by a kill): the phase runs again
+            log.warning("%s is damaged (%s); the %s phase runs again from its last checkpoint", path,
+                        done if isinstance(done, Exception) else type(done).__name__, phase)
+            return None
+        return done
 
     def mark_done(self, phase: str, summary: dict[str, Any]) -> None:
         path = self.phase_dir(phase) / "DONE.json"
@@ -113,7 +123,14 @@ class Run:
         one (_extend), and (re)write config.yaml."""
         resolved = to_dict(self.cfg)
         path = self.dir / "config.yaml"
-        previous = yaml.safe_load(path.read_text()) if path.is_file() else None
+        try:
+            previous = yaml.safe_load(path.read_text()) if path.is_file() else None
+        except (yaml.YAMLError, UnicodeDecodeError) as e:
+            raise UserError(f"{path} is damaged ({' '.join(str(e).split())[:160]}); restore it, or delete it to go "
+                            "on with this command's configuration") from None
+        if previous is not None and not isinstance(previous, dict):
+            raise UserError(f"{path} is damaged (it holds {type(previous).__name__}, not a configuration); restore "
+                            "it, or delete it to go on with this command's configuration")
         added: set[str] = set()
         runtime: set[str] = set()
         unused: set[str] = set()

@@ -54,7 +54,11 @@ def load_episode(ds, episode_index: int) -> EpisodeView:
     vectors: dict[str, list] = {k: [] for k in vec_keys}
     task, seed = "", None
     for i in range(start, stop):
-        item = ds[i]
+        try:
+            item = ds[i]
+        except (OSError, ValueError, KeyError, IndexError, RuntimeError) as e:  # e.g. a frame that is not a PNG
+            raise UserError(f"frame {i} (episode {episode_index}) of {ds.root} cannot be read "
+                            f"({type(e).__name__}: {' '.join(str(e).split())[:200]})") from e
         for c in cams:
             images[c].append(_to_uint8_hwc(item[c]))
         for k in vec_keys:
