@@ -79,8 +79,8 @@ def upload_files(root: Path, push_videos: bool = True) -> tuple[list[Path], list
         if p.is_dir() and not p.is_symlink():
             continue
         if not is_layout_file(rel) or (rel.startswith("videos/") and not push_videos):
-            if not any(part in (".cache",) for part in p.relative_to(root).parts):
-                left_out.append(rel)
+            if rel != "README.md" and not any(part == ".cache" for part in p.relative_to(root).parts):
+                left_out.append(rel)  # README.md: the card is rendered again; .cache/: a pull's bookkeeping
             continue
         if not inside(root, p) or (p.is_symlink() and not inside(root, p)):
             raise UserError(f"{p} is a symlink to {p.resolve()}, outside the dataset folder {root}; "
