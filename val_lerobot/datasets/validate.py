@@ -3,8 +3,10 @@
 `validate_dataset` is the one check every reader runs first (val-dataset info, val-viz, the
 training phases through `open.check_dataset_root`): the metadata's schema, its paths (inside the
 folder), that every parquet file is readable, that the episode index agrees with the data, and that
-stored frames have the declared shapes. It reads parquet footers and one frame per camera and file,
-not the data, so it costs milliseconds on the datasets here.
+stored frames have the declared shapes. It reads the episode index, parquet footers and the first
+data file's first frames, not the frames themselves: about 1 s for a 1,000-episode (64k-frame)
+play dataset and 6 s for 4,000 episodes (254k frames, 496 data files) on a busy 2-core machine,
+against the minutes a training phase spends on such data.
 """
 
 from __future__ import annotations
@@ -23,21 +25,12 @@ EPISODE_COLUMNS = ("episode_index", "length", "dataset_from_index", "dataset_to_
 """Columns of meta/episodes/*.parquet this check reads."""
 
 
-def _read_parquet(path: Path, columns: list[str] | None = None):
-    import pyarrow.parquet as pq
-
-    try:
-        return pq.read_table(path, columns=columns)
-    except Exception as e:  # pyarrow raises ArrowInvalid, OSError, KeyError... for damaged files
-        raise UserError(f"{path} is not a readable parquet file ({type(e).__name__}: {' '.join(str(e).split())[:200]})") from e
-
-
 def _parquet_file(path: Path):
     import pyarrow.parquet as pq
 
     try:
         return pq.ParquetFile(path)
-    except Exception as e:
+    except Exception as e:  # pyarrow raises ArrowInvalid, OSError, ... for damaged files
         raise UserError(f"{path} is not a readable parquet file ({type(e).__name__}: {' '.join(str(e).split())[:200]})") from e
 
 
@@ -82,8 +75,9 @@ def _png_size(data: bytes) -> tuple[int, int] | None:
     return int.from_bytes(data[20:24], "big"), int.from_bytes(data[16:20], "big")
 
 
-def _check_data_file(path: Path, info: dict) -> int:
-    """Rows of one data parquet file, after checking its columns and first frames; UserError otherwise."""
+def _check_data_file(path: Path, info: dict, frames: bool) -> int:
+    """Rows of one data parquet file, after checking its columns (and with `frames` its first frame's
+    size); UserError otherwise."""
     import pyarrow as pa
 
     pf = _parquet_file(path)
@@ -99,7 +93,7 @@ def _check_data_file(path: Path, info: dict) -> int:
             raise UserError(f"{path}: column '{name}' stores {typ.list_size} values per frame; meta/info.json "
                             f"declares shape {list(ft['shape'])}")
     images = [k for k, ft in features.items() if ft["dtype"] == "image"]
-    if images and pf.metadata.num_rows > 0:
+    if frames and images and pf.metadata.num_rows > 0:
         try:
             first = pf.read_row_group(0, columns=images)
         except Exception as e:
@@ -129,11 +123,14 @@ def validate_dataset(root: Path) -> dict:
     n_eps, n_frames = int(info["total_episodes"]), int(info["total_frames"])
     rows: list[dict] = []
     for path in sorted(episodes_dir.glob("*/*.parquet")):
-        table = _read_parquet(path)
-        missing = [c for c in EPISODE_COLUMNS if c not in table.column_names]
+        pf = _parquet_file(path)
+        missing = [c for c in EPISODE_COLUMNS if c not in pf.schema_arrow.names]
         if missing:
             raise UserError(f"{path} lacks the episode columns {', '.join(missing)}")
-        rows += table.select(list(EPISODE_COLUMNS)).to_pylist()
+        try:
+            rows += pf.read(columns=list(EPISODE_COLUMNS)).to_pylist()
+        except Exception as e:
+            raise UserError(f"{path} is not a readable parquet file ({type(e).__name__}: {e})") from e
     rows.sort(key=lambda r: int(r["episode_index"]))
     indices = [int(r["episode_index"]) for r in rows]
     if indices != list(range(n_eps)):
@@ -158,7 +155,9 @@ def validate_dataset(root: Path) -> dict:
     for path in sorted(needed):
         if not path.is_file():
             raise UserError(f"{path} is missing: meta/episodes/ places episodes in it")
-    stored = sum(_check_data_file(p, info) for p in data_files)
+    # Footers and columns of every file; the frame size in the first file only (reading a frame reads its
+    # whole column chunk: doing it for every file would read the whole dataset).
+    stored = sum(_check_data_file(p, info, frames=i == 0) for i, p in enumerate(data_files))
     if stored != n_frames:
         raise UserError(f"{root / 'data'} holds {stored} frames but meta/info.json announces {n_frames}")
     tasks = root / "meta" / "tasks.parquet"
