@@ -56,9 +56,12 @@ def test_expert_goals_need_no_affordance_model_and_a_positive_count(tmp_path):
 
 
 def test_unknown_practice_tasks_and_real_robots_are_refused_before_anything_runs(tmp_path):
+    with pytest.raises(ArgsError, match=r"online.expert_goal_tasks: unknown task\(s\) 'open_drawr'; the tasks are open_drawer"):
+        RecipeConfig(run_dir=tmp_path, online=OnlineConfig(goal_source="expert", scene_seeds=[SCENE],
+                                                           expert_goal_tasks=["open_drawer", "open_drawr"]))
     cfg = RecipeConfig(run_dir=tmp_path, online=OnlineConfig(goal_source="expert", scene_seeds=[SCENE],
-                                                             expert_goal_tasks=["open_drawer", "open_drawr"]))
-    with pytest.raises(UserError, match=r"open_drawr is possible in none of the online scenes \[1000002\]"):
+                                                             expert_goal_tasks=["open_drawer", "close_drawer"]))
+    with pytest.raises(UserError, match=r"close_drawer is possible in none of the online scenes \[1000002\]"):
         check_practice_tasks(cfg)
     cfg.online.expert_goal_tasks = ["open_drawer"]
     check_practice_tasks(cfg)
