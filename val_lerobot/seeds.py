@@ -37,3 +37,21 @@ def scene_goals(seed: int, scene: int) -> int:
 def episode(seed: int, index: int) -> int:
     """The action-noise seed of online episode `index` of a run."""
     return int(np.uint32((seed * 1_000_003 + index * 7919 + 17) % 2**32))
+
+
+def seed_at(seed: int, phase: str, purpose: str) -> None:
+    """Seed the global RNGs for one use (e.g. a model's initial weights) from (seed, phase, purpose) alone.
+
+    Called right before the use, so what it draws cannot depend on what ran before it in the process:
+    loading an earlier phase's model from disk (a resumed run) or finding it in memory (an uninterrupted
+    one) consumes random numbers differently.
+    """
+    import random
+    import zlib
+
+    import torch
+
+    s = int(np.random.SeedSequence([seed, zlib.crc32(phase.encode()), zlib.crc32(purpose.encode())]).generate_state(1)[0])
+    random.seed(s)
+    np.random.seed(s)
+    torch.manual_seed(s)

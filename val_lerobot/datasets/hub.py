@@ -38,6 +38,7 @@ from val_lerobot.datasets.card import (
     render_card,
     summarize_dataset,
 )
+from val_lerobot.datasets.layout import is_layout_file, upload_files
 from val_lerobot.errors import UserError
 
 logger = logging.getLogger(__name__)
@@ -82,6 +83,8 @@ class PushConfig:
     """Commit message; none = 'Upload dataset <repo_id> (N episodes, M frames)'."""
     template: Path | None = None
     """Card template (default: dataset_cards/val_dataset_card.md.j2)."""
+    dry_run: bool = False
+    """List the files that would be uploaded (and those left out) and stop: no network, no token needed."""
 
 
 @dataclass
@@ -140,6 +143,11 @@ class PushResult:
     n_bytes: int
     tagged: bool
     card: str
+    files: list[str] = field(default_factory=list)
+    """Paths in the repo of what was (or, with dry_run, would be) uploaded, README.md last."""
+    left_out: list[str] = field(default_factory=list)
+    """Files of the folder that are not part of the dataset layout, so were not uploaded."""
+    dry_run: bool = False
 
 
 @dataclass
@@ -300,8 +308,16 @@ def stale_files(present: list[str], wanted: set[str], owned: tuple[str, ...]) ->
     return sorted(f for f in present if f.split("/", 1)[0] in owned and "/" in f and f not in wanted)
 
 
+def _summarize_local(root: Path, repo_id: str | None) -> DatasetSummary:
+    """Summary of a local dataset after `validate_dataset` (damaged files: one line, not a traceback)."""
+    from val_lerobot.datasets.validate import validate_dataset
+
+    validate_dataset(Path(root))
+    return summarize_dataset(root, repo_id)
+
+
 def _check_local_dataset(root: Path, repo_id: str) -> DatasetSummary:
-    summary = summarize_dataset(root, repo_id)
+    summary = _summarize_local(root, repo_id)
     if summary.codebase_version != CODEBASE_VERSION:
         raise UserError(f"{root / 'meta' / 'info.json'} says codebase_version {summary.codebase_version!r}; "
                         f"only {CODEBASE_VERSION} datasets can be pushed (convert it with LeRobot's converter)")
@@ -320,14 +336,21 @@ def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> P
     _check_repo_id(cfg.repo_id)
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
     summary = _check_local_dataset(root, cfg.repo_id)
-    _check_online()
-    if _token() is None:
-        raise UserError("no Hugging Face token found: set HF_TOKEN or run `hf auth login` (a write token)")
-
-    files = dataset_files(root, push_videos=cfg.push_videos)
+    # Only the layout's own files go up, never what a symlink points to outside the folder.
+    files, left_out = upload_files(root, push_videos=cfg.push_videos)
     card = render_card(summary, cfg.repo_id, license=cfg.license, tags=cfg.tags, collection=cfg.collection,
                        template=cfg.template)
     n_bytes = sum(p.stat().st_size for p in files) + len(card.encode())
+    names = [p.relative_to(root).as_posix() for p in files] + [CARD_NAME]
+    if left_out:
+        log(f"not uploading {len(left_out)} file(s) outside the LeRobot dataset layout: {', '.join(left_out[:8])}"
+            + (" ..." if len(left_out) > 8 else ""))
+    if cfg.dry_run:
+        return PushResult(cfg.repo_id, "", "", cfg.branch or "main", len(names), n_bytes, False, card, names,
+                          left_out, dry_run=True)
+    _check_online()
+    if _token() is None:
+        raise UserError("no Hugging Face token found: set HF_TOKEN or run `hf auth login` (a write token)")
     api = _api()
     where = f"{endpoint()}/datasets/{cfg.repo_id}"
 
@@ -387,7 +410,8 @@ def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> P
         log(f"tagging {commit.oid[:12]} as {CODEBASE_VERSION}")
         _hub_call(f"tagging {cfg.repo_id} as {CODEBASE_VERSION}", retag, hint)
         tagged = True
-    return PushResult(cfg.repo_id, commit.oid, commit.commit_url, branch, len(ops), n_bytes, tagged, card)
+    return PushResult(cfg.repo_id, commit.oid, commit.commit_url, branch, len(ops), n_bytes, tagged, card, names,
+                      left_out)
 
 
 # --------------------------------------------------------------------------- pull
@@ -403,8 +427,13 @@ def pull_dataset(cfg: PullConfig, log: Callable[[str], None] = logger.info) -> P
     from huggingface_hub import snapshot_download
 
     _check_repo_id(cfg.repo_id)
-    _check_online()
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
+    if cfg.force and (root / "meta" / "info.json").exists() and not _is_pulled(root):
+        from val_lerobot.datasets.remove import check_removable
+
+        # force replaces the dataset's files (never other files): still never in ~, /, or the working directory
+        check_removable(root, ("meta/info.json",), "force=true")
+    _check_online()
     if (root / "meta" / "info.json").exists() and not _is_pulled(root) and not cfg.force:
         raise UserError(f"{root} already holds a local dataset that was not pulled from the Hub; pulling would "
                         "overwrite its files. Give another root=..., or force=true to replace them with the Hub's")
@@ -422,7 +451,8 @@ def pull_dataset(cfg: PullConfig, log: Callable[[str], None] = logger.info) -> P
     info = _hub_call(f"reading {cfg.repo_id}@{revision}",
                      lambda: _api().repo_info(cfg.repo_id, repo_type=REPO_TYPE, revision=revision))
     local = [p.relative_to(root).as_posix() for p in dataset_files(root)]
-    stale = stale_files(local, {s.rfilename for s in info.siblings or []}, DATASET_DIRS + ("videos",))
+    stale = [f for f in stale_files(local, {s.rfilename for s in info.siblings or []}, DATASET_DIRS + ("videos",))
+             if is_layout_file(f)]  # only the layout's own files: a user's notes in meta/ stay
     for rel in stale:
         (root / rel).unlink()
     if stale:
@@ -483,13 +513,13 @@ def _remote_meta(repo_id: str, revision: str | None) -> Iterator[tuple[Path, str
 def dataset_info(cfg: InfoConfig) -> tuple[DatasetSummary, str]:
     """Summary of a local or remote dataset, and a line saying which copy was read."""
     if cfg.root is not None:
-        return summarize_dataset(cfg.root, cfg.repo_id), f"local dataset {cfg.root}"
+        return _summarize_local(cfg.root, cfg.repo_id), f"local dataset {cfg.root}"
     if not cfg.repo_id:
         raise UserError("give repo_id=namespace/name (a Hub or cached dataset) or root=PATH (a local folder)")
     _check_repo_id(cfg.repo_id)
     local = default_root(cfg.repo_id)
     if not cfg.remote and cfg.revision is None and (local / "meta" / "info.json").is_file():
-        return summarize_dataset(local, cfg.repo_id), f"local copy {local} (remote=true reads the Hub's)"
+        return _summarize_local(local, cfg.repo_id), f"local copy {local} (remote=true reads the Hub's)"
     with _remote_meta(cfg.repo_id, cfg.revision) as (tmp, rev, size):
         summary = summarize_dataset(tmp, cfg.repo_id)
         summary.files_bytes = size
@@ -502,6 +532,6 @@ def card_text(cfg: CardConfig) -> str:
         raise UserError("give root=PATH (a local dataset) or repo_id=namespace/name (one in the LeRobot cache)")
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id or "")
     repo_id = cfg.repo_id or f"{root.parent.name}/{root.name}"
-    summary = summarize_dataset(root, repo_id)
+    summary = _summarize_local(root, repo_id)
     return render_card(summary, repo_id, license=cfg.license, tags=cfg.tags, collection=cfg.collection,
                        template=cfg.template)

@@ -24,11 +24,11 @@ which collection workers call; the writer itself only concatenates and renames.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import logging
 import os
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,6 +38,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from val_lerobot.datasets.layout import check_metadata_paths
 from val_lerobot.datasets.stats import episode_stats
 from val_lerobot.errors import UserError
 
@@ -122,7 +123,8 @@ def pack_episode(
 
 
 def _tmp_path(path: Path) -> Path:
-    return path.with_name(f".{path.name}{TMP_SUFFIX}")
+    """A temporary name beside `path`, unique to this process (two writers never share one)."""
+    return path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
 
 
 def _replace(tmp: Path, path: Path) -> None:
@@ -130,12 +132,24 @@ def _replace(tmp: Path, path: Path) -> None:
     os.replace(tmp, path)
 
 
+def _failed_write(err: OSError, tmp: Path, path: Path, needed: int) -> UserError:
+    """Remove the partial temp file of a failed write; the one-line error to raise (full disk: the free space)."""
+    from val_lerobot.errors import os_error
+
+    with contextlib.suppress(OSError):
+        tmp.unlink()
+    return os_error(err, path, needed)
+
+
 def write_bytes_atomic(path: Path, data: bytes) -> None:
-    """Write `data` to `path` through a temp name and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write `data` to `path` through a temp name and a rename (an OSError: UserError, no temp file left)."""
     tmp = _tmp_path(path)
-    tmp.write_bytes(data)
-    _replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(data)
+        _replace(tmp, path)
+    except OSError as e:
+        raise _failed_write(e, tmp, path, len(data)) from e
 
 
 def write_json_atomic(path: Path, obj: Any) -> None:
@@ -143,10 +157,13 @@ def write_json_atomic(path: Path, obj: Any) -> None:
 
 
 def write_parquet_atomic(path: Path, table: pa.Table, **options: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _tmp_path(path)
-    pq.write_table(table, tmp, **{"compression": "snappy", "use_dictionary": True, **options})
-    _replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        pq.write_table(table, tmp, **{"compression": "snappy", "use_dictionary": True, **options})
+        _replace(tmp, path)
+    except OSError as e:
+        raise _failed_write(e, tmp, path, table.nbytes) from e
 
 
 # --------------------------------------------------------------------------- the writer
@@ -223,6 +240,7 @@ class DatasetWriter:
             info = load_info(root)
         except (OSError, json.JSONDecodeError, KeyError) as e:
             raise UserError(f"cannot resume {root}: meta/info.json is missing or unreadable ({e})") from e
+        check_metadata_paths(root, info)  # info.json must not decide to write outside the folder
         tasks_path = root / "meta" / "tasks.parquet"
         tasks = load_tasks(root) if tasks_path.exists() else None
         writer = cls(root, info, tasks, load_stats(root))
@@ -459,8 +477,11 @@ class DatasetWriter:
         if new_task:
             tasks_path = self.root / "meta" / "tasks.parquet"
             tmp = _tmp_path(tasks_path)
-            self.tasks.to_parquet(tmp)
-            _replace(tmp, tasks_path)
+            try:
+                self.tasks.to_parquet(tmp)
+                _replace(tmp, tasks_path)
+            except OSError as e:
+                raise _failed_write(e, tmp, tasks_path, 1 << 16) from e
         # Keep what stats.json holds (float64 survives JSON exactly), so that the numbers do not
         # depend on how episodes were grouped into commits or on a resume reading the file back.
         self.stats = cast_stats_to_numpy(serialize_dict(stats))
@@ -473,6 +494,8 @@ class DatasetWriter:
         return indices
 
 
-def remove_dataset(root: Path) -> None:
-    """Delete a dataset folder (used by overwrite=true)."""
-    shutil.rmtree(root)
+def remove_dataset(root: Path, why: str, protect: tuple[Path, ...] = ()) -> None:
+    """Delete a dataset folder this package wrote (meta/info.json inside) or an empty one; see datasets/remove.py."""
+    from val_lerobot.datasets.remove import remove_tree
+
+    remove_tree(root, ("meta/info.json",), why, protect)

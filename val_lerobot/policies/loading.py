@@ -35,4 +35,27 @@ def load_pretrained(path: str, expected_type: str):
     if cfg.type != expected_type:
         raise UserError(f"{path!r} holds a '{cfg.type}' checkpoint; this phase expects '{expected_type}'")
     cfg.device = "cpu"
-    return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
+    import torch
+
+    # Building the module draws initial weights from the global RNG before the saved ones replace them:
+    # a load must leave the RNG as it found it, or a resumed run would draw other numbers than an uninterrupted one.
+    try:
+        with torch.random.fork_rng(devices=[]):
+            return get_policy_class(cfg.type).from_pretrained(path, config=cfg)
+    except UserError:
+        raise
+    except Exception as e:  # a truncated weights file, a config.json that does not match its tensors, ...
+        raise UserError(_load_error(path, e)) from e
+
+
+def _load_error(path: str, e: BaseException) -> str:
+    """One line saying which file of a saved model is wrong, from the exception loading it raised."""
+    weights, config = Path(path) / "model.safetensors", Path(path) / "config.json"
+    text = " ".join(str(e).split())
+    text = text if len(text) <= 240 else text[:240] + "..."
+    kind = type(e).__name__
+    if "Safetensor" in kind or "header" in text.lower() or "deserializ" in text.lower():
+        return f"{weights} is not a readable safetensors file ({kind}: {text}); save the model again"
+    if "size mismatch" in text or "Missing key" in text or "Unexpected key" in text or "shape" in text:
+        return f"{config} does not match the tensors in {weights} ({kind}: {text})"
+    return f"the model in {path} does not load with its {config.name} ({kind}: {text})"

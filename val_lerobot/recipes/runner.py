@@ -71,8 +71,9 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         from val_lerobot.recipes.phases.evaluate import check_evaluation_tasks
 
         check_evaluation_tasks(cfg)  # before anything is written or trained
-    from val_lerobot.recipes.phases.common import check_given_models
+    from val_lerobot.recipes.phases.common import check_given_data, check_given_models
 
+    check_given_data(run)  # every input checked before the run dir is written
     check_given_models(run)
     run.prepare()
     from val_lerobot.options import to_dict

@@ -78,6 +78,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
 
     vqvae_dir = run.done("represent")["model"]  # type: ignore[index]
+    seeds.seed_at(run.cfg.seed, "afford", "init")  # the initial weights, from (seed, phase) alone
     policy = PixelCNNPolicy(
         PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
                        channels=c.channels, num_layers=c.num_layers, conditioning=c.conditioning)

@@ -170,6 +170,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     if pool is None:  # no affordance model: its share of the goals goes to hindsight
         relabel = dataclasses.replace(relabel, future=relabel.future + relabel.affordance, affordance=0.0)
     epsilon = reward_epsilon(run, art)
+    seeds.seed_at(run.cfg.seed, "offline", "init")  # the initial weights: whatever was loaded from disk before
     policy = make_awac(run, z.shape[1], goal_epsilon=float(epsilon))
     if not c.critic:
         log.info("offline: behaviour cloning without critics (offline.critic=false): every advantage weight is 1")

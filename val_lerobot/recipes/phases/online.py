@@ -106,7 +106,11 @@ def practice_policy(run: Run, art: Artifacts, space):
     """The policy practice starts from (the offline phase's, or a new one without it), with online.*'s
     settings for practice, in train mode (stochastic actions: the only exploration noise)."""
     c, off = run.cfg.online, run.cfg.offline
-    policy = awac_policy(run, art) if "offline" not in run.cfg.skip or off.path else make_awac(run, space.latent_dim)
+    if "offline" not in run.cfg.skip or off.path:
+        policy = awac_policy(run, art)
+    else:
+        seeds.seed_at(run.cfg.seed, "online", "init")  # the initial weights: whatever was loaded from disk before
+        policy = make_awac(run, space.latent_dim)
     changes: dict[str, Any] = {"exploration_scale": c.exploration_scale}
     if c.critic is not None and c.critic != policy.config.critic:
         log.info("online: practice %s (online.critic=%s)", "trains the critics" if c.critic else
@@ -171,7 +175,8 @@ def start_or_resume(run: Run, env, policy, updater: AWACUpdater, generators, spa
         if data_root.exists():
             from val_lerobot.datasets.writer import remove_dataset
 
-            remove_dataset(data_root)  # episodes written after the last checkpoint of a killed run
+            # episodes written after the last checkpoint of a killed run
+            remove_dataset(data_root, "online: starting the experience dataset again", protect=(run.dir,))
         robot_type = env.unwrapped.robot.name if is_real(env) else ROBOT_TYPE
         writer = DatasetWriter.create(data_root, features, FPS, robot_type=robot_type)
         torch.manual_seed(seeds.stream(run.cfg.seed, "online.init"))
