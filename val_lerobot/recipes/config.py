@@ -32,11 +32,6 @@ def _positive(key: str, value: float, what: str = "") -> None:
         raise ArgsError(f"{key} must be a finite number > 0{f' ({what})' if what else ''}, got {value}")
 
 
-def _fraction(key: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-        raise ArgsError(f"{key} must be in [0, 1] (a share), got {value}")
-
-
 @dataclass
 class DataConfig:
     """Prior data: an existing LeRobot dataset, or one collected by the recipe."""
@@ -195,12 +190,7 @@ class OfflineConfig:
         _at_least("offline.batch_size", self.batch_size, 1)
         _positive("offline.reward.epsilon", self.reward.epsilon, "the reward's latent-distance threshold")
         _at_least("offline.epsilon_scale", self.epsilon_scale, 0, "x the median latent step; 0: offline.reward.epsilon")
-        shares = {k: getattr(self.relabel, k) for k in ("keep", "future", "affordance", "rollout")}
-        for key, value in shares.items():
-            _fraction(f"offline.relabel.{key}", value)
-        if abs(sum(shares.values()) - 1.0) > 1e-6:
-            raise ArgsError("offline.relabel.keep + future + affordance + rollout must add up to 1 (shares of the "
-                            f"relabelled goals), got {' + '.join(f'{v:g}' for v in shares.values())}")
+        # relabel.* shares: RelabelConfig's own check (they add up to 1), one line naming offline.relabel
         if self.n_step < 1:
             raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
         if not self.beta > 0:
