@@ -8,3 +8,7 @@ if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
     _os.environ["MUJOCO_GL"] = "egl"
 
 __version__ = "0.1.0"
+
+# Registers the gymnasium ids (constants.GYM_ENV_ID, GYM_GOAL_ENV_ID): gymnasium only, no MuJoCo,
+# no torch, so `gymnasium.make("val_lerobot/SawyerAffordance-v0")` works after `import val_lerobot`.
+from val_lerobot import sim as _sim  # noqa: E402,F401

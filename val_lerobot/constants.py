@@ -49,6 +49,8 @@ ENV_OBS_ENV_STATE = "env_state"
 
 GYM_ENV_ID = "val_lerobot/SawyerAffordance-v0"
 """Registered gymnasium id of the simulated scene."""
+GYM_GOAL_ENV_ID = "val_lerobot/SawyerGoal-v0"
+"""Registered gymnasium id of the goal-conditioned task env (sim/goal_env.py; LeRobot's `--env.type=val_sawyer`)."""
 
 # --- Latent RL batches (policy val_awac, val_lerobot/rl) -----------------------------------
 # Goal and next-state keys start with "observation." so LeRobot's processor pipelines keep them.

@@ -45,16 +45,39 @@ def test_make_reset_step_per_contract():
         env.close()
 
 
-def test_gymnasium_env_checker_passes():
+def test_gymnasium_env_checker_passes_with_warnings_as_errors():
+    import warnings
+
     from gymnasium.utils.env_checker import check_env
 
-    from val_lerobot.sim.env import SawyerAffordanceEnv
+    # Made through gymnasium.make: the checker reads the spec to try the render modes.
+    for env in (gym.make(GYM_ENV_ID, scene_seed=2, render_mode="rgb_array").unwrapped, gym.make(GYM_ENV_ID).unwrapped):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                check_env(env)
+        finally:
+            env.close()
 
-    env = SawyerAffordanceEnv(scene_seed=2)
+
+def test_make_without_a_scene_draws_one_per_seeded_reset_from_its_split():
+    env = gym.make(GYM_ENV_ID, image_size=32)
+    held = gym.make(GYM_ENV_ID, image_size=32, split="heldout")
     try:
-        check_env(env, skip_render_check=True)
+        assert env.spec.max_episode_steps == 75
+        first = env.reset(seed=4)[1]["scene_seed"]
+        following = [env.reset()[1]["scene_seed"] for _ in range(3)]
+        assert env.reset(seed=4)[1]["scene_seed"] == first  # deterministic per seed
+        assert len({first, *following}) == 4  # a plain reset loop goes through new scenes
+        assert all(s < 1_000_000 for s in (first, *following))
+        h = held.reset(seed=4)[1]
+        assert h["split"] == "heldout" and h["scene_seed"] >= 1_000_000
+        assert env.reset(seed=4, options={"scene_seed": 17})[1]["scene_seed"] == 17  # the option still rules
+        with pytest.raises(ValueError, match="split"):
+            gym.make(GYM_ENV_ID, split="test")
     finally:
         env.close()
+        held.close()
 
 
 def test_close_releases_the_renderer():

@@ -21,9 +21,10 @@ class PolicyEvalConfig:
     policy: str = ""
     """A val_awac checkpoint: a folder written by save_pretrained, or a Hub repo id."""
     vqvae: str | None = None
-    """The VQ-VAE that encodes frames and goal images; default: the policy's config vqvae_path."""
+    """The VQ-VAE that encodes frames and goal images; default: the copy saved inside the policy."""
     ccvae: str | None = None
-    """A CCRIG policy: the val_ccvae checkpoint whose latents it acts on (replaces vqvae)."""
+    """A CCRIG policy: the val_ccvae checkpoint whose latents it acts on (replaces vqvae); default: the
+    copy saved inside the policy."""
     scene_seeds: list[int] = field(default_factory=lambda: [1_000_000, 1_000_001, 1_000_002, 1_000_003, 1_000_004])
     """Held-out scenes to evaluate in."""
     tasks: list[str] = field(default_factory=list)
@@ -97,8 +98,8 @@ def policy_latents(cfg: PolicyEvalConfig, policy):
     from val_lerobot.recipes.phases.common import load_pretrained
     from val_lerobot.rl.latent_space import CVAELatents, VQLatents
 
-    if cfg.ccvae:
-        path, model_type, wrap = cfg.ccvae, "val_ccvae", CVAELatents
+    if cfg.ccvae or (not cfg.vqvae and policy.config.ccvae_path):
+        path, model_type, wrap = cfg.ccvae or policy.config.ccvae_path, "val_ccvae", CVAELatents
     else:
         path, model_type, wrap = cfg.vqvae or policy.config.vqvae_path, "val_vqvae", VQLatents
         if not path:

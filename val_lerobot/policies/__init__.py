@@ -1,7 +1,9 @@
-"""LeRobot policy plugins of VAL: `val_vqvae`, `val_pixelcnn`, `val_ccvae` (and `val_awac`).
+"""LeRobot policy plugins of VAL: `val_vqvae`, `val_pixelcnn`, `val_ccvae` and `val_awac`.
 
-Load them into LeRobot's CLIs with `--policy.discover_packages_path=val_lerobot.policies`:
-LeRobot imports this package and each direct sub-package, whose `__init__` registers the
-config type. This module imports nothing itself so that one plugin's import cost or failure
-does not reach the others.
+Importing this package registers the four config types (each sub-package's `__init__` imports its
+configuration module only; the models load when LeRobot's factory asks for them). LeRobot's CLIs
+import it through the `lerobot_policy_val` plugin distribution (plugins/ in the repository), or with
+`--policy.discover_packages_path=val_lerobot.policies`.
 """
+
+from val_lerobot.policies import awac, ccvae, pixelcnn, vqvae  # noqa: F401

@@ -5,6 +5,11 @@ effector by up to ACTION_SCALE m per axis (orientation fixed, gripper pointing d
 the workspace box, and sets the finger target (-1 fully open, +1 fully closed). The target is
 moved in a few increments within the control step (smooth motion; SUBSTEPS physics steps in all).
 The env has no goal: reward is 0.0 and episodes only truncate, after max_episode_steps.
+
+Scenes: `scene_seed=s` fixes the scene (a reset stays in the scene the env is in);
+`scene_seed=None` (what `gymnasium.make(GYM_ENV_ID)` gives) draws a new scene of `split` at every
+reset from the env's random generator, so `reset(seed=k)` picks the same scene for the same k and a
+plain `reset()` loop goes through new scenes. `reset(options={"scene_seed": s})` always builds scene s.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ from val_lerobot.sim.scene import (
     home_arm_qpos,
     sample_scene,
 )
+from val_lerobot.sim.splits import HELDOUT_SEEDS, TRAIN_SEEDS
 from val_lerobot.sim.starts import MAX_HAND_OFFSET
 from val_lerobot.sim.state import ENV_STATE_DIM, IDX
 from val_lerobot.sim.tasks import possible_tasks
@@ -65,6 +71,11 @@ assert IDX["object_qz"] == _I_OBJ + 6
 assert SUBSTEPS % MOCAP_INCREMENTS == 0
 assert abs(SUBSTEPS * TIMESTEP - 1.0 / CONTROL_HZ) < 1e-9
 
+
+MAX_EPISODE_STEPS = 75
+"""Default truncation horizon (control steps); also the registered spec's `max_episode_steps`."""
+SPLITS = {"train": TRAIN_SEEDS, "heldout": HELDOUT_SEEDS}
+"""The scene-seed ranges a scene is drawn from when the env has no fixed scene (sim/splits.py)."""
 
 START_SETTLE_STEPS = 2
 """Control periods of physics that an offset start (reset's `hand_offset`) gets for the hand to arrive."""
@@ -138,27 +149,37 @@ class SawyerAffordanceEnv(gym.Env):
     """Sawyer arm, two drawers, a button, a box and an object; randomized by a scene seed.
 
     Args:
-        scene_seed: the scene (layout, colours, object) to build; `reset(options={"scene_seed": s})`
-            switches scenes, and `reset(options={"hand_offset": (dx, dy, dz)})` starts the hand that
+        scene_seed: the scene (layout, colours, object) to build and keep; None: a new scene of `split`
+            at every reset, drawn from the env's generator (`reset(seed=k)`: the same scene for the same k).
+            `reset(options={"scene_seed": s})` switches to scene s either way, and
+            `reset(options={"hand_offset": (dx, dy, dz)})` starts the hand that
             far (m) from its home position (sim/starts.py draws such offsets).
         image_size: side of the square camera image (pixels).
         max_episode_steps: truncation horizon (control steps).
         render: render a camera image per step; if False the image is all zeros (faster, for
             scripted policies that only read `privileged()`).
         render_mode: gymnasium render mode; only "rgb_array" (returns the last camera image).
+        split: with scene_seed=None, the split scenes are drawn from: "train" or "heldout" (evaluation).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": CONTROL_HZ}
 
     def __init__(
         self,
-        scene_seed: int = 0,
+        scene_seed: int | None = None,
         image_size: int = IMAGE_SIZE,
-        max_episode_steps: int = 75,
+        max_episode_steps: int = MAX_EPISODE_STEPS,
         render: bool = True,
         render_mode: str | None = None,
+        split: str = "train",
     ):
         super().__init__()
+        if split not in SPLITS:
+            raise ValueError(f"split must be one of {sorted(SPLITS)}, got {split!r}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.split = split
+        self.fixed_scene = None if scene_seed is None else int(scene_seed)
         self.image_size = int(image_size)
         self.max_episode_steps = int(max_episode_steps)
         self.render_enabled = bool(render)
@@ -179,7 +200,8 @@ class SawyerAffordanceEnv(gym.Env):
         self.data: mujoco.MjData | None = None
         self.scene: SceneSpec | None = None
         self._image = np.zeros((self.image_size, self.image_size, 3), np.uint8)
-        self._load_scene(int(scene_seed))
+        # A fixed scene is built now; a drawn one at the first reset.
+        self._load_scene(self.fixed_scene if self.fixed_scene is not None else SPLITS[split].start)
 
     # --- scene ---------------------------------------------------------------------------------
     def _load_scene(self, seed: int) -> None:
@@ -233,7 +255,10 @@ class SawyerAffordanceEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         options = options or {}
-        scene_seed = options.get("scene_seed", self.scene.seed)
+        scene_seed = options.get("scene_seed")
+        if scene_seed is None:
+            # A fixed-scene env stays in the scene it is in; one with none draws the next scene.
+            scene_seed = self.scene.seed if self.fixed_scene is not None else self.draw_scene()
         if int(scene_seed) != self.scene.seed:
             self._load_scene(int(scene_seed))
         start = start_position(options.get("hand_offset"))
@@ -255,6 +280,15 @@ class SawyerAffordanceEnv(gym.Env):
         obs = self._observe()
         self._tasks = possible_tasks(obs[ENV_OBS_ENV_STATE])
         return obs, self._info()
+
+    def draw_scene(self) -> int:
+        """A scene seed of `split` from the env's generator (reseeded by `reset(seed=...)`)."""
+        return self.draw_scene_from(self.np_random)
+
+    def draw_scene_from(self, rng: np.random.Generator) -> int:
+        """A scene seed of `split` drawn from `rng`."""
+        seeds = SPLITS[self.split]
+        return int(seeds.start + rng.integers(len(seeds)))
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64).reshape(4)

@@ -144,7 +144,12 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     """Batch key of the current camera frame, used by `select_action` when no latent is given."""
     vqvae_path: str | None = None
     """Directory (or Hub id) of a `val_vqvae` checkpoint. Needed only when `select_action` is given
-    images (current frame or goal) instead of latents."""
+    images (current frame or goal) instead of latents. A saved policy holds a copy of it in its
+    `vqvae/` sub-folder, and loading points this at that copy (so a copied or pulled model acts alone)."""
+    ccvae_path: str | None = None
+    """A CCRIG policy: directory (or Hub id) of the `val_ccvae` checkpoint whose latents it acts on (in place
+    of vqvae_path; saved inside the policy under `ccvae/` alike). Its images are encoded given the
+    episode's first frame, which `select_action` keeps from its first call after `reset()`."""
 
     normalization_mapping: dict[str, NormalizationMode] = field(default_factory=identity_normalization)
     """No normalization: latents are used as the VQ-VAE gives them, actions are already in [-1, 1]."""
@@ -176,6 +181,8 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
             raise ValueError(f"value_action must be 'sample' or 'mean', got {self.value_action!r}")
         if self.batch_size < 1:
             raise ValueError(f"batch_size must be >= 1, got {self.batch_size}")
+        if self.vqvae_path and self.ccvae_path:
+            raise ValueError("give vqvae_path (a VAL policy) or ccvae_path (a CCRIG policy), not both")
         if self.trunk not in ("mlp", "conv"):
             raise ValueError(f"trunk must be 'mlp' or 'conv', got {self.trunk!r}")
         if self.trunk == "conv":

@@ -31,9 +31,13 @@ from val_lerobot.constants import (
 from val_lerobot.errors import UserError
 from val_lerobot.policies.awac.configuration_awac import AWACConfig
 from val_lerobot.policies.common import AtomicSaveMixin, check_finite
+from val_lerobot.policies.common.checkpoint import model_folder
 from val_lerobot.policies.common.precision import bf16_autocast, use_bf16
 
 LOG_2PI = math.log(2.0 * math.pi)
+
+ENCODER_SUBDIRS = {"val_vqvae": "vqvae", "val_ccvae": "ccvae"}
+"""Sub-folder of a saved policy that holds the copy of its image encoder, per encoder type."""
 
 
 POLICY_TARGET_ACTION = "action.policy_target"
@@ -219,7 +223,9 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
     REWARD and DONE (B,), and optionally DISCOUNT (B,): the target's per-row gamma^k of an n-step
     batch (see val_lerobot.rl.TransitionSampler). `select_action` takes the current
     frame as a latent (OBS_LATENT) or an image (config.image_key) and the goal as GOAL_LATENT or
-    GOAL_IMAGE; images are encoded by the VQ-VAE at `config.vqvae_path`.
+    GOAL_IMAGE; images are encoded by the VQ-VAE at `config.vqvae_path` (a CCRIG policy: the CVAE at
+    `config.ccvae_path`). A saved policy holds a copy of that encoder and its processor files, so the
+    folder (or its Hub repo) acts on its own.
     After each optimiser step call `update()` (LeRobot's trainer does) to move the target critics.
     """
 
@@ -243,6 +249,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         if c.policy_avg_tau > 0:
             self.pi_avg = copy.deepcopy(self.pi).requires_grad_(False)
         self.set_encoder(None)  # the VQ-VAE, loaded on first use
+        self.reset()
 
     # ------------------------------------------------------------------ LeRobot API
     def get_optim_params(self) -> list[dict]:
@@ -253,7 +260,32 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         ]
 
     def reset(self) -> None:
-        pass
+        """A new episode: a CCRIG policy takes its next frame as the episode's first (the CVAE's context)."""
+        object.__setattr__(self, "_context", None)
+
+    # ------------------------------------------------------------------ checkpoints
+    def _write_extra(self, tmp_dir) -> None:
+        """Save a copy of the image encoder (if the policy has one) under ENCODER_SUBDIRS[its type]."""
+        if self._encoder is None and not (self.config.vqvae_path or self.config.ccvae_path):
+            return
+        encoder = self.encoder()
+        if getattr(encoder, "name", None) in ENCODER_SUBDIRS:  # not a stand-in set by set_encoder (tests)
+            encoder.save_pretrained(tmp_dir / ENCODER_SUBDIRS[encoder.name])
+
+    @classmethod
+    def from_pretrained(cls, pretrained_name_or_path, *, config=None, **kwargs):
+        """Load a saved folder or Hub repo (fetched whole); the encoder copy inside it replaces the path the
+        policy was trained with."""
+        from lerobot.configs.policies import PreTrainedConfig
+
+        path = model_folder(pretrained_name_or_path, **kwargs)
+        if config is None:
+            config = PreTrainedConfig.from_pretrained(path)
+        if (path / ENCODER_SUBDIRS["val_vqvae"]).is_dir():
+            config.vqvae_path, config.ccvae_path = str(path / ENCODER_SUBDIRS["val_vqvae"]), None
+        elif (path / ENCODER_SUBDIRS["val_ccvae"]).is_dir():
+            config.vqvae_path, config.ccvae_path = None, str(path / ENCODER_SUBDIRS["val_ccvae"])
+        return super().from_pretrained(path, config=config, **kwargs)
 
     def autocast(self):
         """bfloat16 autocast when config.bf16 and bf16 is native here (policies/common/precision.py)."""
@@ -364,6 +396,8 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         standard deviation scaled by `config.exploration_scale`.
         """
         c = self.config
+        if c.ccvae_path and OBS_LATENT not in batch and c.image_key in batch and self._context is None:
+            self._context = self._images(batch, c.image_key)  # the episode's first frame
         z = self._latent(batch, OBS_LATENT, c.image_key)
         z_g = self._latent(batch, GOAL_LATENT, GOAL_IMAGE)
         if z.shape[0] != z_g.shape[0]:
@@ -405,23 +439,41 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         object.__setattr__(self, "_encoder", encoder)
 
     def encoder(self):
-        """The VQ-VAE that turns images into latents, loaded from config.vqvae_path on first use."""
+        """The VQ-VAE (or a CCRIG policy's CVAE) that turns images into latents, loaded from
+        config.vqvae_path (config.ccvae_path) on first use."""
         if self._encoder is None:
-            if not self.config.vqvae_path:
+            c = self.config
+            if not (c.vqvae_path or c.ccvae_path):
                 raise UserError(
                     "val_awac was given an image but has no encoder: set policy.vqvae_path to a val_vqvae "
                     f"checkpoint, or pass latents under '{OBS_LATENT}' and '{GOAL_LATENT}'"
                 )
-            from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy
+            if c.vqvae_path:
+                from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy as cls
 
-            vqvae = VQVAEPolicy.from_pretrained(self.config.vqvae_path)
-            if vqvae.config.latent_dim != self.config.latent_dim:
+                path, width = c.vqvae_path, lambda m: m.config.latent_dim
+            else:
+                from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy as cls
+
+                path, width = c.ccvae_path, lambda m: m.config.goal_dim
+            try:
+                model = cls.from_pretrained(path)
+            except Exception as e:
+                raise UserError(f"val_awac: cannot load its encoder from {path!r} ({type(e).__name__}: {e}); "
+                                "a policy saved by this version holds a copy in its own folder") from e
+            model.to(self.pi.log_std.device).eval()
+            if width(model) != c.latent_dim:
                 raise UserError(
-                    f"VQ-VAE at {self.config.vqvae_path} gives {vqvae.config.latent_dim}-d latents; this "
-                    f"policy expects policy.latent_dim={self.config.latent_dim}"
+                    f"the {model.name} model at {path} gives {width(model)}-d latents; this "
+                    f"policy expects policy.latent_dim={c.latent_dim}"
                 )
-            self.set_encoder(vqvae)
+            self.set_encoder(model)
         return self._encoder
+
+    @staticmethod
+    def _images(batch: Mapping[str, Tensor], key: str) -> Tensor:
+        images = torch.as_tensor(batch[key])
+        return images[None] if images.ndim == 3 else images
 
     def _latent(self, batch: Mapping[str, Tensor], latent_key: str, image_key: str) -> Tensor:
         """(B, D) float32 latent from `batch[latent_key]`, else the encoded `batch[image_key]`."""
@@ -434,9 +486,16 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
                                 f"expected ({D},) or (B, {D})")
             check_finite(latent_key, z)
         elif image_key in batch:
-            images = torch.as_tensor(batch[image_key])
-            single = images.ndim == 3
-            z = self.encoder().encode(images[None] if single else images).float()
+            images = self._images(batch, image_key)
+            encoder = self.encoder()
+            if getattr(encoder, "name", None) == "val_ccvae":
+                context = self._context if self._context is not None else images
+                if context.shape[0] != images.shape[0]:
+                    raise UserError(f"the episode began with {context.shape[0]} frame(s) but the batch holds "
+                                    f"{images.shape[0]}: call reset() between episodes")
+                z = encoder.encode(images, context).float()
+            else:
+                z = encoder.encode(images).float()
         else:
             raise UserError(f"batch needs '{latent_key}' (a latent) or '{image_key}' (an image); "
                             f"it has keys {sorted(batch)}")

@@ -2,14 +2,43 @@
 
 A crash or a full disk during `save_pretrained` leaves the previous files (or nothing) in the
 target directory, never a truncated `model.safetensors` that looks complete.
+
+Every saved model also holds its processor pipelines (`policy_preprocessor.json`,
+`policy_postprocessor.json`, from the plugin's `make_<type>_pre_post_processors`), so that LeRobot's
+`make_pre_post_processors(cfg, pretrained_path=<the folder or its Hub repo>)` loads them.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 import shutil
 import tempfile
 from pathlib import Path
+
+
+def write_processors(policy, directory: Path) -> None:
+    """Save `policy`'s pre/post-processor pipelines into `directory` (the plugin's own factory, found
+    as LeRobot finds it: `processor_<x>.make_<type>_pre_post_processors` beside `modeling_<x>`)."""
+    module = importlib.import_module(type(policy).__module__.replace(".modeling_", ".processor_"))
+    make = getattr(module, f"make_{policy.name}_pre_post_processors")
+    pre, post = make(policy.config)
+    pre.save_pretrained(directory)
+    post.save_pretrained(directory)
+
+
+def model_folder(name_or_path, **kwargs) -> Path:
+    """A saved model's folder: `name_or_path` itself if it is one, else the Hub repo of that id fetched
+    whole (a model may hold sub-folders, e.g. its VQ-VAE); kwargs as `from_pretrained`'s."""
+    path = Path(os.path.expanduser(str(name_or_path)))
+    if path.is_dir():
+        return path
+    from huggingface_hub import snapshot_download
+
+    return Path(snapshot_download(
+        repo_id=str(name_or_path), revision=kwargs.get("revision"), cache_dir=kwargs.get("cache_dir"),
+        token=kwargs.get("token"), local_files_only=kwargs.get("local_files_only", False),
+    ))
 
 
 class AtomicSaveMixin:
@@ -28,6 +57,7 @@ class AtomicSaveMixin:
         tmp_dir = Path(tempfile.mkdtemp(prefix=".tmp-save-", dir=save_directory))
         try:
             super()._save_pretrained(tmp_dir)  # type: ignore[misc]  # config.json + model.safetensors
+            write_processors(self, tmp_dir)
             self._write_extra(tmp_dir)
             names = sorted(os.listdir(tmp_dir), key=lambda n: n == "model.safetensors")
             for name in names:

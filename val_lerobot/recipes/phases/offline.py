@@ -142,10 +142,13 @@ def make_awac(run: Run, latent_dim: int):
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 
     c = run.cfg.offline
-    # CCRIG's policy acts on CVAE latents: it names no VQ-VAE to encode images with.
-    vqvae_dir = (run.done("represent") or {}).get("model") if run.cfg.represent.model == "vqvae" else None
+    # The policy's image encoder (saved inside it): the VQ-VAE, or CCRIG's CVAE.
+    encoder_dir = (run.done("represent") or {}).get("model")
+    vqvae_dir = encoder_dir if run.cfg.represent.model == "vqvae" else None
+    ccvae_dir = encoder_dir if run.cfg.represent.model == "ccvae" else None
     cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
-                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau, vqvae_path=str(vqvae_dir) if vqvae_dir else None)
+                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau,
+                     vqvae_path=str(vqvae_dir) if vqvae_dir else None, ccvae_path=str(ccvae_dir) if ccvae_dir else None)
     return AWACPolicy(cfg)
 
 
