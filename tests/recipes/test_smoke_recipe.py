@@ -189,6 +189,7 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert rep["type"] == "val_ccvae" and awac["type"] == "val_awac"
     goal_dim = rep["latent_dim"] + rep["context_dim"]
     assert awac["latent_dim"] == goal_dim and awac["vqvae_path"] is None  # acts on CVAE latents
+    assert awac["ccvae_path"]
     online = open_dataset(run_dir / "online" / "experience")
     assert online.meta.features[K.GOAL_LATENT]["shape"] in ([goal_dim], (goal_dim,))
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
@@ -230,7 +231,16 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert r.returncode == 2 and "does not record one" in r.stderr and "goal_epsilon=" in r.stderr
     r = val_eval(f"policy={old_policy}", f"ccvae={cvae}", *common, "stop_at_goal=1e4", "goal_epsilon=1", f"out={out}")
     assert r.returncode == 0 and json.loads(out.read_text())["stop_within"] == 1e4
-    r = val_eval(f"policy={policy}", *common)
+    # The policy carries a copy of its CVAE: without ccvae= it acts with that one.
+    assert (policy / "ccvae" / "model.safetensors").is_file()
+    r = val_eval(f"policy={policy}", *common, f"out={out}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert json.loads(out.read_text())["ccvae"] == str(policy / "ccvae")
+    # A checkpoint that holds no encoder (saved before policies carried theirs) needs it named.
+    shutil.rmtree(old_policy / "ccvae")
+    cfg["ccvae_path"] = None
+    (old_policy / "config.json").write_text(json.dumps(cfg))
+    r = val_eval(f"policy={old_policy}", *common)
     assert r.returncode == 2 and "names no VQ-VAE" in r.stderr and "ccvae=<val_ccvae checkpoint>" in r.stderr
     r = val_eval(f"policy={policy}", f"vqvae={cvae}", *common)
     assert r.returncode == 2 and "val_vqvae" in r.stderr and "Traceback" not in r.stderr

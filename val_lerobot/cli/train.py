@@ -1,4 +1,5 @@
-"""val-train: run a recipe (recipes/<name>.yaml) end to end, e.g. `val-train recipe=quickstart`."""
+"""val-train: run a recipe (recipes/<name>.yaml) end to end, e.g. `val-train recipe=quickstart`;
+`val-train push run_dir=<run> repo_id=<namespace/name>` puts the run's models on the Hub with model cards."""
 
 from __future__ import annotations
 
@@ -21,8 +22,22 @@ def train(cfg: RecipeConfig) -> int:
     return 0
 
 
+def push(cfg) -> int:
+    from val_lerobot.recipes.push import push_run
+
+    for phase, repo_id in push_run(cfg).items():
+        print(f"  {phase:<10} -> {repo_id}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "push":
+        from val_lerobot.recipes.push import PushConfig
+
+        return run_cli(PushConfig, push, argv[1:], prog="val-train push",
+                       description="Push a finished run's models (one Hub model repo per phase, with a model card).")
     doc = f"{__doc__}\nrecipes: {', '.join(available_recipes())}\nOptions below are the defaults before the recipe's YAML is applied."
     return run_cli(RecipeConfig, train, argv, prog="val-train", description=doc, parse=load_recipe)
 
