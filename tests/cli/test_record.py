@@ -282,6 +282,9 @@ def test_expert_episodes_skip_scenes_that_do_not_afford_the_task(tmp_path, capsy
     assert rc == 0, capsys.readouterr().err
     used = int(_column(_load(root), SCENE_SEED)[0, 0])
     assert used > bad and sample_scene(used).handle_drawer is not None
+    import json  # what made the episodes, for the dataset card: the scripted teleoperator
+
+    assert json.loads((root / "meta" / "val_record.json").read_text()) == {"tool": "val-record", "teleop": "val_scripted"}
     # one fixed scene that does not afford the task: a clear refusal
     rc = main([f"dataset.root={tmp_path / 'ds2'}", "teleop.policy=open_drawer", f"scene.seed={bad}",
                "scene.new_per_episode=false", *BASE])

@@ -65,6 +65,8 @@ class HubEnv:
 
     def run(self, *args: str, env: dict[str, str] | None = None, timeout: float = 120) -> CliResult:
         """Run `val-dataset ARGS` (as `python -m val_lerobot.cli.dataset`) against the local Hub."""
+        if args and args[0] in ("push", "card") and not any(a.startswith("license=") for a in args):
+            args = (*args, "license=apache-2.0")  # the licence is the uploader's choice; these tests choose this one
         cmd = [sys.executable, "-m", "val_lerobot.cli.dataset", *args]
         proc = subprocess.run(cmd, env={**self.env, **(env or {})}, capture_output=True, text=True, timeout=timeout)
         result = CliResult(list(args), proc.returncode, proc.stdout, proc.stderr)

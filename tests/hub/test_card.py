@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
 import yaml
 
 from val_lerobot.constants import ACTION, OBS_IMAGE, OBS_STATE, SCENE_SEED, SCENE_SPLIT
+from val_lerobot.errors import UserError
 from val_lerobot.datasets.card import render_card, seed_ranges, summarize_dataset
 
 
@@ -21,7 +23,7 @@ def test_card_renders_counts_tasks_scenes_features_and_citation(tiny_dataset, re
     }
     body = card.split("---\n", 2)[2]
     for row in ("| Robot type | `val_sim_sawyer` |", "| Frames per second | 5 |", "| Episodes | 2 |",
-                "| Frames | 11 |", "| Tasks | 2 |", "| License | cc-by-4.0 |",
+                "| Frames | 11 |", "| Tasks | 2 |", "| License | cc-by-4.0 (chosen by the uploader) |",
                 "| `play` | 1 | 6 |", "| `expert:open_drawer` | 1 | 5 |",
                 "| train | 1 | 1 | 100 |", "| heldout | 1 | 1 | 9001 |",
                 f"| `{OBS_IMAGE}` | image | (48, 48, 3) | height, width, channel |",
@@ -38,11 +40,45 @@ def test_card_renders_counts_tasks_scenes_features_and_citation(tiny_dataset, re
 def test_card_without_scene_features_and_default_collection_text(tiny_dataset, repo_id):
     summary = summarize_dataset(tiny_dataset, repo_id)
     summary.scene_splits = []
-    card = render_card(summary, repo_id)
+    with pytest.raises(UserError, match="choose the dataset's licence: license=<Hub licence id>"):
+        render_card(summary, repo_id)  # no silent default
+    card = render_card(summary, repo_id, license="cc0-1.0")
     assert "## Scenes" not in card
-    assert "1 episode of scripted or teleoperated *play*" in card
+    # The synthetic dataset records no collector: the card says it does not know which.
+    assert "1 episode of scripted or teleoperated (the dataset does not record which) *play*" in card
+    assert "Collected by: unknown." in card
     assert "1 expert demonstration of `open_drawer`" in card
-    assert yaml.safe_load(card.split("---\n", 2)[1])["license"] == "apache-2.0"
+    assert yaml.safe_load(card.split("---\n", 2)[1])["license"] == "cc0-1.0"
+    assert "| License | cc0-1.0 (chosen by the uploader) |" in card
+
+
+def test_card_states_layout_units_ground_truth_links_and_the_collector(tiny_dataset, repo_id):
+    import json
+
+    from val_lerobot.constants import OBS_ENV_STATE
+    from val_lerobot.datasets.card import FeatureSummary
+
+    card = render_card(summarize_dataset(tiny_dataset, repo_id), repo_id, license="apache-2.0")
+    assert "x 0.05 m of end-effector motion per step" in card and "in metres (world frame)" in card
+    assert "https://arxiv.org/abs/2106.00671" in card and "https://github.com/huggingface/lerobot" in card
+    assert "ground truth**" not in card  # no environment-state feature, no warning
+    for manifest, expected in (
+        ({"tool": "val-collect", "options": {"policy": "play"}}, "Collected by | scripted (val-collect, policy play"),
+        ({"tool": "val-record", "teleop": "val_spacemouse"}, "teleoperated (val-record, a person at the val_spacemouse"),
+        ({"tool": "val-record", "teleop": "val_scripted"}, "scripted (val-record with the val_scripted teleoperator)"),
+    ):
+        name = "val_collect.json" if manifest["tool"] == "val-collect" else "val_record.json"
+        for old in ("val_collect.json", "val_record.json"):
+            (tiny_dataset / "meta" / old).unlink(missing_ok=True)
+        (tiny_dataset / "meta" / name).write_text(json.dumps(manifest))
+        summary = summarize_dataset(tiny_dataset, repo_id)
+        summary.features.append(FeatureSummary(OBS_ENV_STATE, "float32", [30], None))
+        card = render_card(summary, repo_id, license="apache-2.0")
+        assert expected in card, expected
+        assert "scripted or teleoperated" not in card
+        # Written by val_lerobot's own tools: the T+1 frame layout is stated, and the ground-truth warning.
+        assert "**T + 1 frames**" in card and "all-zero action that was never executed" in card
+        assert f"**`{OBS_ENV_STATE}` is simulator ground truth**" in card
 
 
 def test_seed_ranges_compress_consecutive_runs():

@@ -21,15 +21,37 @@ from typing import Any
 
 import yaml
 
-from val_lerobot.constants import SCENE_SEED, SCENE_SPLIT, SPLIT_IDS
+from val_lerobot.constants import (
+    ACTION,
+    ACTION_SCALE,
+    CONTROL_HZ,
+    DONE,
+    OBS_ENV_STATE,
+    OBS_STATE,
+    REWARD,
+    SCENE_SEED,
+    SCENE_SPLIT,
+    SPLIT_IDS,
+)
 from val_lerobot.errors import UserError
 
 CARD_TEMPLATE = Path(__file__).resolve().parents[2] / "dataset_cards" / "val_dataset_card.md.j2"
 """The card template in the source tree (dataset_cards/ at the repository root)."""
 DATA_FILES_GLOB = "data/*/*.parquet"
 """The `configs.data_files` pattern of LeRobot v3.0 cards (what the Hub's viewer reads)."""
-DEFAULT_LICENSE = "apache-2.0"
-"""LeRobot's default licence for pushed datasets (a Hub licence identifier)."""
+DEFAULT_LICENSE = None
+"""No default licence: whoever pushes or renders a card chooses one (`license=`), and the card shows it."""
+LICENSE_EXAMPLES = "apache-2.0, mit, cc-by-4.0, cc-by-sa-4.0, cc0-1.0, other"
+COLLECT_MANIFEST = "meta/val_collect.json"
+"""Written by val-collect (datasets/collect.py): its options, among them the scripted policy."""
+RECORD_MANIFEST = "meta/val_record.json"
+"""Written by val-record: the teleoperator type the episodes were recorded with."""
+SCRIPTED_TELEOPS = ("val_scripted",)
+"""Teleoperator types that are programs, not a person at a device."""
+PAPER_URL = "https://arxiv.org/abs/2106.00671"
+PROJECT_URL = "https://sites.google.com/view/val-rl"
+"""The VAL paper and its project page (videos, the authors' real-robot data)."""
+LEROBOT_URL = "https://github.com/huggingface/lerobot"
 TEMP_SUFFIXES = (".tmp", ".incomplete")
 """Names of files still being written (val_lerobot's dataset writer, huggingface_hub downloads)."""
 TASK_INDEX = "task_index"
@@ -103,6 +125,9 @@ class DatasetSummary:
     """Total size of the files on disk (None for a remote summary made from meta/ only)."""
     frames_per_task_exact: bool = True
     """False when frames per task were inferred from episode metadata (data not present)."""
+    collector: dict[str, Any] | None = None
+    """What the collecting tool recorded about itself (meta/val_collect.json or meta/val_record.json); None:
+    the dataset does not say (e.g. recorded by lerobot-record)."""
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -113,7 +138,7 @@ class DatasetSummary:
             "tasks": [{"task": t.task, "episodes": t.episodes, "frames": t.frames} for t in self.tasks],
             "scene_splits": [{"split": s.name, "episodes": s.episodes, "n_seeds": s.n_seeds,
                               "seed_ranges": [list(r) for r in s.ranges]} for s in self.scene_splits],
-            "files_bytes": self.files_bytes,
+            "files_bytes": self.files_bytes, "collected_by": collected_by(self),
         }
 
     def text(self) -> str:
@@ -244,12 +269,20 @@ def summarize_dataset(root: str | Path, repo_id: str | None = None) -> DatasetSu
     files_bytes = None
     if data_files:
         files_bytes = sum(p.stat().st_size for p in dataset_files(root))
+    collector = None
+    for name in (COLLECT_MANIFEST, RECORD_MANIFEST):
+        if (root / name).is_file():
+            try:
+                collector = json.loads((root / name).read_text())
+            except json.JSONDecodeError as e:
+                raise UserError(f"{root / name} is not valid JSON: {e}") from e
+            break
     return DatasetSummary(
         repo_id=repo_id or root.name, codebase_version=str(info["codebase_version"]),
         robot_type=info.get("robot_type"), fps=int(info["fps"]),
         total_episodes=int(info["total_episodes"]), total_frames=int(info["total_frames"]),
         features=features, tasks=tasks, scene_splits=splits, files_bytes=files_bytes,
-        frames_per_task_exact=exact,
+        frames_per_task_exact=exact, collector=collector,
     )
 
 
@@ -277,14 +310,31 @@ def dataset_files(root: Path, push_videos: bool = True) -> list[Path]:
     return out
 
 
+def collected_by(s: DatasetSummary) -> str:
+    """Who made the episodes, as far as the dataset says: "scripted (...)", "teleoperated (...)" or "unknown"."""
+    c = s.collector or {}
+    if c.get("tool") == "val-collect":
+        policy = (c.get("options") or {}).get("policy", "?")
+        return f"scripted (val-collect, policy {policy}, acting on the simulator's ground truth)"
+    if c.get("tool") == "val-record":
+        teleop = c.get("teleop", "?")
+        if teleop in SCRIPTED_TELEOPS:
+            return f"scripted (val-record with the {teleop} teleoperator)"
+        return f"teleoperated (val-record, a person at the {teleop} teleoperator)"
+    return "unknown"
+
+
 def default_collection_text(s: DatasetSummary) -> str:
-    """A 'how it was collected' paragraph inferred from the episode labels."""
+    """A 'how it was collected' paragraph from the episode labels and what the collector recorded."""
+    by = collected_by(s)
+    how = {"scripted": "scripted", "teleoperated": "teleoperated"}.get(by.split(" ", 1)[0])
     play = sum(t.episodes for t in s.tasks if t.task == "play")
     expert = [t for t in s.tasks if t.task.startswith("expert:")]
     other = [t for t in s.tasks if t.task != "play" and not t.task.startswith("expert:")]
     parts = []
     if play:
-        parts.append(f"{plural(play, 'episode')} of scripted or teleoperated *play* (task label `play`)")
+        kind = how or "scripted or teleoperated (the dataset does not record which)"
+        parts.append(f"{plural(play, 'episode')} of {kind} *play* (task label `play`)")
     if expert:
         parts.append(f"{plural(sum(t.episodes for t in expert), 'expert demonstration')} of "
                      + ", ".join(f"`{t.task.split(':', 1)[1]}`" for t in expert))
@@ -294,6 +344,7 @@ def default_collection_text(s: DatasetSummary) -> str:
     robot = f"`{s.robot_type}`" if s.robot_type else "the robot"
     text = (f"Recorded with {robot} at {s.fps} Hz: " + "; ".join(parts) + "." if parts
             else f"Recorded with {robot} at {s.fps} Hz.")
+    text += f" Collected by: {by}."
     if s.scene_splits:
         text += (" Each episode ran in a scene built from its seed, stored per frame, so the scene can be"
                  " rebuilt exactly.")
@@ -303,13 +354,18 @@ def default_collection_text(s: DatasetSummary) -> str:
 def render_card(
     summary: DatasetSummary,
     repo_id: str,
-    license: str = DEFAULT_LICENSE,
+    license: str | None = DEFAULT_LICENSE,
     tags: list[str] | None = None,
     collection: str | None = None,
     template: str | Path | None = None,
 ) -> str:
-    """The README.md (dataset card) text for `summary`, pushed as `repo_id`."""
+    """The README.md (dataset card) text for `summary`, pushed as `repo_id`; `license` must be chosen."""
     import jinja2
+
+    if not license or not str(license).strip():
+        raise UserError(f"choose the dataset's licence: license=<Hub licence id>, e.g. {LICENSE_EXAMPLES} "
+                        "(it is written into the card; there is no default)")
+    features = {f.key for f in summary.features}
 
     path = Path(template) if template is not None else CARD_TEMPLATE
     if not path.is_file():
@@ -340,4 +396,35 @@ def render_card(
         seed_key=SCENE_SEED,
         split_key=SCENE_SPLIT,
         split_codes=split_codes,
+        layout=ours_layout(summary),
+        env_state_key=OBS_ENV_STATE if OBS_ENV_STATE in features else None,
+        units=feature_units(summary),
+        collected_by=collected_by(summary),
+        paper_url=PAPER_URL,
+        project_url=PROJECT_URL,
+        lerobot_url=LEROBOT_URL,
     )
+
+
+def ours_layout(s: DatasetSummary) -> bool:
+    """Episodes written by val_lerobot's own writer (val-collect, val-record, online experience): T+1 frames."""
+    return (s.collector or {}).get("tool") in ("val-collect", "val-record") or any(
+        f.key == DONE for f in s.features)
+
+
+def feature_units(s: DatasetSummary) -> list[tuple[str, str]]:
+    """(feature, units and meaning) for the features val_lerobot writes; others are left out."""
+    known = {
+        OBS_STATE: "end-effector x, y, z in metres (world frame), gripper opening in [0, 1] (1 = open)",
+        ACTION: (f"dx, dy, dz in [-1, 1], each x {ACTION_SCALE} m of end-effector motion per step "
+                 f"({CONTROL_HZ} Hz); gripper in [-1, 1] (-1 fully open, +1 fully closed)"),
+        OBS_ENV_STATE: "simulator ground truth: positions in metres, angles in radians, flags 0/1, quaternions",
+        REWARD: "reward of the step's action (0 where the collector has no task)",
+        DONE: "true on the episode's last frame",
+        SCENE_SEED: "integer seed that rebuilds the episode's scene",
+        SCENE_SPLIT: "split of that seed (" + ", ".join(f"{v} = {k}" for k, v in SPLIT_IDS.items()) + ")",
+    }
+    out = [(f.key, known[f.key]) for f in s.features if f.key in known]
+    out += [(f.key, "RGB camera frame, uint8, height x width x channel") for f in s.features
+            if f.key.startswith("observation.images.") and f.dtype in ("image", "video")]
+    return out

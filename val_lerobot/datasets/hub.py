@@ -64,8 +64,9 @@ class PushConfig:
     """Where a new `branch` starts from (a branch, tag or commit); none = main."""
     private: bool = False
     """Create the repo as private (like LeRobot: ignored for a repo that already exists)."""
-    license: str = DEFAULT_LICENSE
-    """Licence identifier written into the card (a Hub licence id such as apache-2.0, cc-by-4.0)."""
+    license: str | None = DEFAULT_LICENSE
+    """Licence of the dataset, written into the card (a Hub licence id such as apache-2.0, cc-by-4.0):
+    required, there is no default."""
     tags: list[str] = field(default_factory=list)
     """Extra card tags (LeRobot, val_lerobot and the robot type are always added)."""
     collection: str | None = None
@@ -120,8 +121,8 @@ class CardConfig:
     """The repo id the card will name (default: <root's parent name>/<root's name>)."""
     output: Path | None = None
     """Write the card here (default: print it)."""
-    license: str = DEFAULT_LICENSE
-    """Licence identifier written into the card."""
+    license: str | None = DEFAULT_LICENSE
+    """Licence written into the card: required (a Hub licence id, e.g. apache-2.0)."""
     tags: list[str] = field(default_factory=list)
     """Extra card tags."""
     collection: str | None = None
@@ -320,6 +321,7 @@ def push_dataset(cfg: PushConfig, log: Callable[[str], None] = logger.info) -> P
     _check_repo_id(cfg.repo_id)
     root = Path(cfg.root) if cfg.root is not None else default_root(cfg.repo_id)
     summary = _check_local_dataset(root, cfg.repo_id)
+    render_card(summary, cfg.repo_id, license=cfg.license, template=cfg.template)  # a missing licence: before the network
     _check_online()
     if _token() is None:
         raise UserError("no Hugging Face token found: set HF_TOKEN or run `hf auth login` (a write token)")

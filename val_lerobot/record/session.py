@@ -232,6 +232,16 @@ class Recorder:
         self.image_keys = [k for k, ft in schema.features.items() if ft["dtype"] in ("image", "video")]
         self.vector_keys = [k for k in (ACTION, OBS_STATE) if k in schema.features]
 
+    def _note_collector(self) -> None:
+        """Write what made the episodes (the teleoperator type) beside the dataset's metadata, once the
+        dataset exists: the dataset card says from it whether they were scripted or teleoperated."""
+        from val_lerobot.datasets.card import RECORD_MANIFEST
+        from val_lerobot.datasets.writer import write_json_atomic
+
+        path = Path(self.cfg.dataset.root) / RECORD_MANIFEST
+        if not path.is_file() and path.parent.is_dir():
+            write_json_atomic(path, {"tool": "val-record", "teleop": self.cfg.teleop.type})
+
     def first_scene_seed(self) -> int:
         """scene.seed if given; else after the highest seed already in the dataset; else robot.scene_seed."""
         if self.cfg.scene.seed is not None:
@@ -340,6 +350,7 @@ class Recorder:
         t0 = time.perf_counter()
         packed = pack_episode(buffer.stacked(), self.schema.features, self.task, self.fps)
         index = self.writer.append(packed)
+        self._note_collector()
         summary.commit_s.append(time.perf_counter() - t0)
         if self.cfg.goal_image:
             images = {k.removeprefix(IMAGES_PREFIX): final[k] for k in self.image_keys}
