@@ -194,7 +194,7 @@ def write_report(run: Run) -> Path:
         lines += ["![success per task](success.png)", ""]
     if "affordance_goals" in figures:
         lines += ["## Affordance goals practised on", "",
-                  "The first image of each practised scene (top) and goals the PixelCNN imagined for it, decoded:", "",
+                  "A row per practised scene: its first frame, then goals imagined for it (decoded), labelled:", "",
                   "![affordance goals](affordance_goals.png)", ""]
     if "evaluation_episodes" in figures:
         lines += ["## Evaluation episodes", "", "`rerun evaluation_episodes.rrd` replays one episode per task and "

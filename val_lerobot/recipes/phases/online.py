@@ -112,19 +112,23 @@ def scene_goal_pools(run: Run, art: Artifacts, env) -> tuple[dict[int, torch.Ten
         first[scene] = space.encode(img, img)[0]
         pools[scene] = (expert_goal_pool(run, env, space, scene, img) if expert
                         else space.sample_goals(img, c.goal_pool, seed=run.cfg.seed * 1000 + scene % 1000))
-    _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), [pools[s] for s in pools], space)
+    _affordance_png(run.phase_dir("online") / AFFORDANCE_PNG, np.stack(initial), pools, space,
+                    "expert goals" if expert else "imagined goals")
     return pools, first
 
 
 AFFORDANCE_PNG = "affordance_goals.png"
-"""Decoded goals of each practised scene's pool (a column per scene, its first image on top)."""
+"""Decoded goals of each practised scene's pool (a labelled row per scene: its first frame, then the goals)."""
 
 
-def _affordance_png(path: Path, initial: np.ndarray, pools: list[torch.Tensor], space, n: int = 8) -> None:
-    from val_lerobot.eval.affordance import affordance_grid
+def _affordance_png(path: Path, initial: np.ndarray, pools: dict[int, torch.Tensor], space, source: str,
+                    n: int = 8) -> None:
+    from val_lerobot.viz.goal_grid import goal_grid
 
-    decoded = np.stack([(space.decode(p[:n]).permute(0, 2, 3, 1).numpy() * 255).round().astype(np.uint8) for p in pools])
-    affordance_grid(initial, {space.name: decoded}, path)
+    k = min(n, min(len(p) for p in pools.values()))
+    decoded = np.stack([(space.decode(p[:k]).permute(0, 2, 3, 1).numpy() * 255).round().astype(np.uint8)
+                        for p in pools.values()])
+    goal_grid(initial, decoded, list(pools), path, title=f"{source} ({space.name}), decoded, per practised scene")
 
 
 def online_features(run: Run, env, latent_dim: int) -> dict:
