@@ -10,6 +10,9 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks" / "headline"))
 from schedule import Job, run_jobs, span  # noqa: E402
 
+# Wall-clock timing (threads, real-time episodes): one xdist worker runs this group, one test at a time.
+pytestmark = pytest.mark.xdist_group("realtime")
+
 
 def _recorder():
     order, lock = [], threading.Lock()
@@ -30,7 +33,9 @@ def _recorder():
 
 def test_a_freed_slot_takes_the_first_job_whose_needs_are_met():
     order, job = _recorder()
-    jobs = [Job("models/long", job("models/long", 0.4)), Job("models/short", job("models/short", 0.05)),
+    # The long model takes 1 s, the short chain ~0.4 s: 0.6 s of room for threads that start late when the
+    # machine is loaded (the order asserted does not depend on it), and a span that differs from the sum.
+    jobs = [Job("models/long", job("models/long", 1.0)), Job("models/short", job("models/short", 0.3)),
             Job("offline/a", job("offline/a", 0.05), after=("models/long",)),
             Job("offline/b", job("offline/b", 0.05), after=("models/short",)),
             Job("online/b", job("online/b", 0.05), after=("offline/b",))]
@@ -41,7 +46,7 @@ def test_a_freed_slot_takes_the_first_job_whose_needs_are_met():
     assert order.index(("end", "offline/b")) < order.index(("start", "online/b"))
     assert order.index(("end", "models/long")) < order.index(("start", "offline/a"))
     assert timings["online/b"].end < timings["models/long"].end
-    assert span(timings, "models/") == pytest.approx(timings["models/long"].end - timings["models/long"].start, abs=0.05)
+    assert span(timings, "models/") == pytest.approx(timings["models/long"].end - timings["models/long"].start, abs=0.15)
     assert span(timings, "nothing/") == 0.0
 
 

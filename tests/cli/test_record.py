@@ -17,6 +17,10 @@ from val_lerobot.cli.record import main
 from val_lerobot.constants import ACTION, DONE, OBS_ENV_STATE, OBS_IMAGE, SCENE_SEED, SCENE_SPLIT
 from val_lerobot.datasets.open import open_dataset
 
+# Wall-clock timing (threads, real-time episodes): one xdist worker runs this group, one test at a time.
+pytestmark = pytest.mark.xdist_group("realtime")
+
+
 BASE = ["dataset.fps=20", "dataset.episode_time_s=0.25", "view.mode=off", "progress=false"]
 """5 actions + the final frame = 6 frames per episode."""
 FAST = [*BASE, "teleop.policy=random"]
@@ -118,23 +122,23 @@ def _wait_for_episodes(root, n, proc, timeout=90):
 
 def test_sigkill_mid_episode_loses_only_that_episode_and_resume_recovers(tmp_path):
     root = tmp_path / "ds"
-    args = [f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=1.5",
+    args = [f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=3",
             "view.mode=off", "progress=false", "teleop.policy=random"]
     proc = _spawn(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         _wait_for_episodes(root, 1, proc)
-        time.sleep(0.4)  # well inside episode 1 (1.5 s long)
+        time.sleep(0.4)  # well inside episode 1 (3 s long: room for a late poll on a loaded machine)
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
     ds = _load(root)  # LeRobot's own loader opens it as it is
-    assert ds.num_episodes == 1 and ds.num_frames == 31
+    assert ds.num_episodes == 1 and ds.num_frames == 61
     rc = main([f"dataset.root={root}", "resume=true", "dataset.num_episodes=1", *FAST])
     assert rc == 0
     ds = _load(root)
-    assert ds.num_episodes == 2 and ds.num_frames == 37
+    assert ds.num_episodes == 2 and ds.num_frames == 67
 
 
 def test_ctrl_c_keeps_finished_episodes_and_exits_130(tmp_path, capsys):
@@ -181,16 +185,16 @@ def test_keyboard_teleop_over_a_pty_moves_ends_rerecords_and_stops(tmp_path, cap
         while not root.exists():  # the dataset folder appears once robot and keyboard are connected
             assert time.monotonic() < deadline
             time.sleep(0.02)
-        time.sleep(0.5)
+        time.sleep(1.0)  # episodes are 20 s long: generous pauses cost little and survive a loaded machine
         for _ in range(6):
             os.write(master, b"w")
             time.sleep(0.1)
         os.write(master, b"\r")  # end episode 0 early
         while not (root / "meta" / "info.json").is_file():
             time.sleep(0.02)
-        time.sleep(0.3)
+        time.sleep(0.8)
         os.write(master, b"\x7f")  # Backspace: discard episode 1 and record it again, same scene
-        time.sleep(0.5)
+        time.sleep(1.0)
         os.write(master, b"q")  # stop during the re-recorded episode 1 (kept)
 
     typist = threading.Thread(target=person, daemon=True)
@@ -243,11 +247,11 @@ def test_terminal_keys_control_episodes_of_any_teleop(tmp_path, capsys, monkeypa
     def person():
         while not root.exists():
             time.sleep(0.02)
-        time.sleep(0.4)
+        time.sleep(0.8)
         os.write(master, b"\r")  # end episode 0 early
         while not (root / "meta" / "info.json").is_file():
             time.sleep(0.02)
-        time.sleep(0.5)  # through the reset period into episode 1
+        time.sleep(1.0)  # through the reset period (0.2 s) into episode 1
         os.write(master, b"q")
 
     typist = threading.Thread(target=person, daemon=True)

@@ -16,6 +16,20 @@ def val_train(*args, cwd=None):
                           timeout=600, cwd=cwd)
 
 
+def in_process(capsys):
+    """`val_train(*args)` run in this process (val_lerobot.cli.train.main): returncode, stdout, stderr."""
+    from types import SimpleNamespace
+
+    from val_lerobot.cli.train import main
+
+    def run(*args):
+        rc = main(list(args))
+        out = capsys.readouterr()
+        return SimpleNamespace(returncode=rc, stdout=out.out, stderr=out.err)
+
+    return run
+
+
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
@@ -98,7 +112,8 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert other.returncode == 2 and "different configuration (seed differ)" in other.stderr
 
 
-def test_unknown_recipe_and_key_fail_clearly(tmp_path):
+def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
+    val_train = in_process(capsys)  # refusals: the same main(), without a new interpreter per case
     r = val_train("recipe=nope")
     assert r.returncode == 2 and "unknown recipe 'nope'" in r.stderr and "smoke" in r.stderr
     r = val_train("recipe=smoke", "offline.stpes=3")
@@ -162,8 +177,8 @@ def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path):
     assert not (tmp_path / "run" / "offline" / "DONE.json").exists()
 
 
-def test_help_lists_recipes_and_keys():
-    r = val_train("--help")
+def test_help_lists_recipes_and_keys(capsys):
+    r = in_process(capsys)("--help")
     assert r.returncode == 0 and "smoke" in r.stdout and "offline.epsilon" in r.stdout
 
 

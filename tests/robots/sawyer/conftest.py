@@ -30,8 +30,9 @@ def sawyer_config(server: RosbridgeTestServer, **overrides) -> SawyerConfig:
         port=server.port,
         cameras={"front": SyntheticCameraConfig(width=64, height=48)},
         connect_timeout_s=3.0,
-        topic_timeout_s=1.0,
-        enable_timeout_s=1.0,
+        # The product's defaults (3 s): a loaded machine can take over a second to deliver the first messages.
+        topic_timeout_s=3.0,
+        enable_timeout_s=3.0,
         workspace_low=[0.2, -0.3, -0.2],
         workspace_high=[0.8, 0.5, 0.5],
     )

@@ -11,6 +11,9 @@ from val_lerobot.robots.sawyer.config_sawyer import SAWYER_NEUTRAL
 from val_lerobot.robots.sawyer.kinematics import orientation_error
 from val_lerobot.robots.sim_sawyer import SimSawyer, SimSawyerConfig
 
+# Wall-clock timing (threads, real-time episodes): one xdist worker runs this group, one test at a time.
+pytestmark = pytest.mark.xdist_group("realtime")
+
 
 def test_features_match_the_sim_robot(make_robot, h):
     robot = make_robot()
