@@ -73,6 +73,11 @@ def test_make_without_a_scene_draws_one_per_seeded_reset_from_its_split():
         h = held.reset(seed=4)[1]
         assert h["split"] == "heldout" and h["scene_seed"] >= 1_000_000
         assert env.reset(seed=4, options={"scene_seed": 17})[1]["scene_seed"] == 17  # the option still rules
+        long = gym.make(GYM_ENV_ID, scene_seed=1, render=False, max_episode_steps=80)
+        long.reset()
+        truncated = [long.step(np.zeros(4, np.float32))[3] for _ in range(80)]
+        assert long.spec.max_episode_steps == 80 and truncated.index(True) == 79  # make's horizon, not 75
+        long.close()
         with pytest.raises(ValueError, match="split"):
             gym.make(GYM_ENV_ID, split="test")
     finally:

@@ -12,9 +12,11 @@ import gymnasium as _gym
 from val_lerobot.constants import GYM_ENV_ID as _GYM_ENV_ID
 from val_lerobot.constants import GYM_GOAL_ENV_ID as _GYM_GOAL_ENV_ID
 
-# The env truncates itself (its max_episode_steps argument, default 75); the spec states the same
-# horizon so that `env.spec.max_episode_steps` tells gymnasium users (and TimeLimit agrees with it).
+# The horizon is the spec's (75 control steps), held by gymnasium's TimeLimit wrapper, so that
+# `env.spec.max_episode_steps` says it and `gym.make(..., max_episode_steps=N)` changes it; the env made
+# here does not truncate itself (max_episode_steps=None).
 if _GYM_ENV_ID not in _gym.registry:
-    _gym.register(id=_GYM_ENV_ID, entry_point="val_lerobot.sim.env:SawyerAffordanceEnv", max_episode_steps=75)
+    _gym.register(id=_GYM_ENV_ID, entry_point="val_lerobot.sim.env:SawyerAffordanceEnv", max_episode_steps=75,
+                  kwargs={"max_episode_steps": None})
 if _GYM_GOAL_ENV_ID not in _gym.registry:
     _gym.register(id=_GYM_GOAL_ENV_ID, entry_point="val_lerobot.sim.goal_env:SawyerGoalEnv", max_episode_steps=65)

@@ -155,7 +155,8 @@ class SawyerAffordanceEnv(gym.Env):
             `reset(options={"hand_offset": (dx, dy, dz)})` starts the hand that
             far (m) from its home position (sim/starts.py draws such offsets).
         image_size: side of the square camera image (pixels).
-        max_episode_steps: truncation horizon (control steps).
+        max_episode_steps: truncation horizon (control steps); None: the env never truncates itself (what
+            `gymnasium.make` builds: its TimeLimit wrapper holds the horizon, the spec's 75 or make's own).
         render: render a camera image per step; if False the image is all zeros (faster, for
             scripted policies that only read `privileged()`).
         render_mode: gymnasium render mode; only "rgb_array" (returns the last camera image).
@@ -168,7 +169,7 @@ class SawyerAffordanceEnv(gym.Env):
         self,
         scene_seed: int | None = None,
         image_size: int = IMAGE_SIZE,
-        max_episode_steps: int = MAX_EPISODE_STEPS,
+        max_episode_steps: int | None = MAX_EPISODE_STEPS,
         render: bool = True,
         render_mode: str | None = None,
         split: str = "train",
@@ -181,7 +182,7 @@ class SawyerAffordanceEnv(gym.Env):
         self.split = split
         self.fixed_scene = None if scene_seed is None else int(scene_seed)
         self.image_size = int(image_size)
-        self.max_episode_steps = int(max_episode_steps)
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         self.render_enabled = bool(render)
         self.render_mode = render_mode
         self.observation_space = gym.spaces.Dict(
@@ -321,7 +322,7 @@ class SawyerAffordanceEnv(gym.Env):
                 ctrl[self._bd_act] = DRAWER_TRAVEL
         self._steps += 1
         obs = self._observe()
-        truncated = self._steps >= self.max_episode_steps
+        truncated = self.max_episode_steps is not None and self._steps >= self.max_episode_steps
         return obs, 0.0, False, truncated, self._info()
 
     def render(self):

@@ -27,8 +27,6 @@ from val_lerobot.sim.tasks import TASK_NAMES, TASKS
 
 GOAL_CAMERA = "goal"
 """Key of the goal image under "pixels" (LeRobot: `observation.images.goal`)."""
-INNER_STEP_LIMIT = 10_000
-"""The wrapped scene env's own horizon: the expert's and the episode's lengths are set here instead."""
 SCENE_TRIES = 200
 """Scenes drawn at most per reset before giving up on finding one that affords the task."""
 EXPERT_TRIES = 3
@@ -87,7 +85,7 @@ class SawyerGoalEnv(gym.Env):
         self.render_mode = render_mode
         self.image_size = int(image_size)
         self.scene_env = SawyerAffordanceEnv(scene_seed=self.fixed_scene, image_size=self.image_size,
-                                             max_episode_steps=INNER_STEP_LIMIT, split=split)
+                                             max_episode_steps=None, split=split)
         image = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), np.uint8)
         self.observation_space = gym.spaces.Dict({
             "pixels": gym.spaces.Dict({CAMERA: image, GOAL_CAMERA: image}),
