@@ -155,7 +155,8 @@ def test_nan_in_batch_names_the_key():
 def test_checkpoint_is_atomic_and_loadable(tmp_path, monkeypatch):
     p = _policy()
     p.save_pretrained(tmp_path / "ok")
-    assert sorted(f.name for f in (tmp_path / "ok").iterdir()) == ["config.json", "model.safetensors"]
+    assert sorted(f.name for f in (tmp_path / "ok").iterdir()) == [
+        "config.json", "model.safetensors", "policy_postprocessor.json", "policy_preprocessor.json"]
     q = load_vqvae(tmp_path / "ok")
     x = blob_images(2)
     assert torch.equal(p.encode(x), q.encode(x)) and p.encoder_hash() == q.encoder_hash()

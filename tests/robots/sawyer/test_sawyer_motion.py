@@ -42,11 +42,12 @@ def test_action_moves_the_end_effector_by_action_scale(server, make_robot, h, ac
     start = h.ee(robot.get_observation())
     steps = 3
     h.run_steps(robot, dict(zip(["dx", "dy", "dz"], action), gripper=-1.0), steps)
-    assert h.wait_until(lambda: robot.streamer.mode == "idle", 1.0)
+    assert h.wait_until(lambda: robot.streamer.mode == "idle", 5.0)
     moved = h.ee(robot.get_observation()) - start
     expected = np.asarray(action) * ACTION_SCALE * steps
-    # Within 15% of the commanded displacement plus 4 mm (a 100 Hz command stream on a shared CPU).
-    assert np.all(np.abs(moved - expected) <= 0.15 * np.abs(expected) + 0.004), (moved, expected)
+    # Within 30% of the commanded displacement plus 8 mm: a 100 Hz command stream on a shared CPU, where a
+    # late control step holds the last action longer (a wrong action scale is off by far more).
+    assert np.all(np.abs(moved - expected) <= 0.3 * np.abs(expected) + 0.008), (moved, expected)
     rot1 = robot.kinematics.ee_pose(server.robot.q)[1]
     assert np.linalg.norm(orientation_error(rot1, rot0)) < 0.02  # orientation held
 

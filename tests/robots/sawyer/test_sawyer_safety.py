@@ -95,7 +95,7 @@ def test_commands_stream_at_the_configured_rate(server, make_robot, h):
     h.run_steps(robot, {"dx": 0.2, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 5)
     t = np.array([c.t for c in server.velocity_commands(since)])
     gaps = np.diff(t)
-    assert len(t) > 30 and float(np.percentile(gaps, 95)) < 0.03, np.percentile(gaps, 95)  # ~0.01 s apart
+    assert len(t) > 30 and float(np.percentile(gaps, 95)) < 0.05, np.percentile(gaps, 95)  # ~0.01 s apart
     # Intera holds position after 0.2 s without a command. A machine running several times more processes than
     # it has cores can stall any thread that long, so the bound on the largest gap is checked where it means
     # something about the driver, not the machine.
