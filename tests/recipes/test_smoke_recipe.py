@@ -16,6 +16,20 @@ def val_train(*args, cwd=None):
                           timeout=600, cwd=cwd)
 
 
+def in_process(capsys):
+    """`val_train(*args)` run in this process (val_lerobot.cli.train.main): returncode, stdout, stderr."""
+    from types import SimpleNamespace
+
+    from val_lerobot.cli.train import main
+
+    def run(*args):
+        rc = main(list(args))
+        out = capsys.readouterr()
+        return SimpleNamespace(returncode=rc, stdout=out.out, stderr=out.err)
+
+    return run
+
+
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
@@ -96,7 +110,8 @@ def test_smoke_recipe_end_to_end(tmp_path):
     assert other.returncode == 2 and "different configuration (seed differ)" in other.stderr
 
 
-def test_unknown_recipe_and_key_fail_clearly(tmp_path):
+def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
+    val_train = in_process(capsys)  # refusals: the same main(), without a new interpreter per case
     r = val_train("recipe=nope")
     assert r.returncode == 2 and "unknown recipe 'nope'" in r.stderr and "smoke" in r.stderr
     r = val_train("recipe=smoke", "offline.stpes=3")
@@ -156,8 +171,8 @@ def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path):
     assert not (tmp_path / "run" / "offline" / "DONE.json").exists()
 
 
-def test_help_lists_recipes_and_keys():
-    r = val_train("--help")
+def test_help_lists_recipes_and_keys(capsys):
+    r = in_process(capsys)("--help")
     assert r.returncode == 0 and "smoke" in r.stdout and "offline.reward.epsilon" in r.stdout
 
 
@@ -183,6 +198,7 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert rep["type"] == "val_ccvae" and awac["type"] == "val_awac"
     goal_dim = rep["latent_dim"] + rep["context_dim"]
     assert awac["latent_dim"] == goal_dim and awac["vqvae_path"] is None  # acts on CVAE latents
+    assert awac["ccvae_path"]
     online = open_dataset(run_dir / "online" / "experience")
     assert online.meta.features[K.GOAL_LATENT]["shape"] in ([goal_dim], (goal_dim,))
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
@@ -224,7 +240,16 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     assert r.returncode == 2 and "does not record one" in r.stderr and "goal_epsilon=" in r.stderr
     r = val_eval(f"policy={old_policy}", f"ccvae={cvae}", *common, "stop_at_goal=1e4", "goal_epsilon=1", f"out={out}")
     assert r.returncode == 0 and json.loads(out.read_text())["stop_within"] == 1e4
-    r = val_eval(f"policy={policy}", *common)
+    # The policy carries a copy of its CVAE: without ccvae= it acts with that one.
+    assert (policy / "ccvae" / "model.safetensors").is_file()
+    r = val_eval(f"policy={policy}", *common, f"out={out}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert json.loads(out.read_text())["ccvae"] == str(policy / "ccvae")
+    # A checkpoint that holds no encoder (saved before policies carried theirs) needs it named.
+    shutil.rmtree(old_policy / "ccvae")
+    cfg["ccvae_path"] = None
+    (old_policy / "config.json").write_text(json.dumps(cfg))
+    r = val_eval(f"policy={old_policy}", *common)
     assert r.returncode == 2 and "names no VQ-VAE" in r.stderr and "ccvae=<val_ccvae checkpoint>" in r.stderr
     r = val_eval(f"policy={policy}", f"vqvae={cvae}", *common)
     assert r.returncode == 2 and "val_vqvae" in r.stderr and "Traceback" not in r.stderr

@@ -1,11 +1,13 @@
-"""LeRobot policy plugins of VAL: `val_vqvae`, `val_pixelcnn`, `val_ccvae` (and `val_awac`).
+"""LeRobot policy plugins of VAL: `val_vqvae`, `val_pixelcnn`, `val_ccvae` and `val_awac`.
 
-Load them into LeRobot's CLIs with `--policy.discover_packages_path=val_lerobot.policies`:
-LeRobot imports this package and each direct sub-package, whose `__init__` registers the
-config type. This module imports no plugin itself so that one plugin's import cost or failure
-does not reach the others; `load_pretrained` imports them when it is called.
+Importing this package registers the four config types (each sub-package's `__init__` imports its
+configuration module only; the models load when LeRobot's factory asks for them). LeRobot's CLIs
+import it through the `lerobot_policy_val` plugin distribution (plugins/ in the repository), or with
+`--policy.discover_packages_path=val_lerobot.policies`. `load_pretrained` loads any of them from a
+folder or a Hub repo id.
 """
 
+from val_lerobot.policies import awac, ccvae, pixelcnn, vqvae  # noqa: F401
 from val_lerobot.policies.loading import MODEL_EXPECTED, load_pretrained, not_a_model
 
 __all__ = ["MODEL_EXPECTED", "load_pretrained", "not_a_model"]
