@@ -80,9 +80,12 @@ def test_every_top_level_module_has_a_layer():
 def test_no_module_imports_a_higher_layer_or_a_sibling():
     bad = []
     for path in sorted(ROOT.rglob("*.py")):
-        me = top(module_name(path) + ".x") if path.parent == ROOT else top(module_name(path))
-        if me is None:  # val_lerobot/__init__.py
-            continue
+        if path == ROOT / "__init__.py":
+            # `import val_lerobot` registers the gymnasium ids, so the package root may import `sim` (and
+            # the foundation), nothing above it
+            me = "sim"
+        else:
+            me = top(module_name(path) + ".x") if path.parent == ROOT else top(module_name(path))
         name = module_name(path)
         package = name if path.name == "__init__.py" else name.rpartition(".")[0]
         for line, target in imported(path.read_text(), package):
