@@ -1,5 +1,6 @@
 """val-eval: success of a policy on expert goal images in held-out scenes (`val-eval policy=...`),
-or representation and affordance metrics (`val-eval affordance ...`)."""
+representation and affordance metrics (`val-eval affordance ...`), or how visible each task's effect is
+(`val-eval visibility ...`)."""
 
 from __future__ import annotations
 
@@ -30,6 +31,10 @@ def main(argv: list[str] | None = None) -> int:
         from val_lerobot.cli.eval_affordance import main as affordance_main
 
         return affordance_main(argv[1:])
+    if argv and argv[0] == "visibility":
+        from val_lerobot.cli.eval_visibility import main as visibility_main
+
+        return visibility_main(argv[1:])
     return run_cli(PolicyEvalConfig, _run, argv, prog="val-eval", description=__doc__ or "")
 
 

@@ -333,6 +333,38 @@ class SawyerAffordanceEnv(gym.Env):
     def _info(self) -> dict[str, Any]:
         return {"scene_seed": self.scene.seed, "split": self.scene.split, "tasks": list(self._tasks)}
 
+    # --- item snapshots (analysis: undo a task's effect, re-render) -----------------------------
+    def item_state(self) -> dict[str, Any]:
+        """The current joint positions of every item present, plus the button latch, for `restore_items`."""
+        q, out = self._qpos, {}
+        for name, adr, n in (("handle_drawer", self._hd_q, 1), ("button_drawer", self._bd_q, 1),
+                             ("button", self._btn_q, 1), ("object", self._obj_q, 7)):
+            if adr >= 0:
+                out[name] = q[adr : adr + n].copy()
+        out["button_latched"] = self._pressed
+        out["button_drawer_ctrl"] = float(self._ctrl[self._bd_act]) if self._bd_act >= 0 else 0.0
+        return out
+
+    def restore_items(self, saved: dict[str, Any], items) -> np.ndarray:
+        """Put `items` (names of `sim/tasks.py: TASK_ITEMS`) back as in `saved` (an `item_state()`), leave
+        the arm and everything else where it is, and return the re-rendered camera image (no physics runs)."""
+        adrs = {"handle_drawer": (self._hd_q, 1), "button_drawer": (self._bd_q, 1), "button": (self._btn_q, 1),
+                "object": (self._obj_q, 7)}
+        for name in items:
+            adr, n = adrs[name]
+            if adr >= 0:
+                self._qpos[adr : adr + n] = saved[name]
+            if name == "button":
+                self._set_latch(bool(saved["button_latched"]))
+            if name == "button_drawer" and self._bd_act >= 0:
+                self._ctrl[self._bd_act] = saved["button_drawer_ctrl"]
+        mujoco.mj_kinematics(self.model, self.data)
+        self._observe()
+        return self._image.copy()
+
+    def _set_latch(self, pressed: bool) -> None:
+        self._pressed = pressed
+
     # --- ground truth for scripted policies ------------------------------------------------------
     def privileged(self) -> Privileged:
         """Ground-truth positions for scripted policies ONLY."""

@@ -23,6 +23,9 @@ from val_lerobot.sim import arm
 from val_lerobot.sim.objects import geometry, geometry_mjcf
 from val_lerobot.sim.splits import geometries_of, split_of
 
+SCENE_VERSION = 1
+"""Version of the scene's layout, camera and rendering; datasets record it, recipes refuse to mix versions."""
+
 # --- timing ----------------------------------------------------------------------------------
 TIMESTEP = 0.004
 """Physics timestep (s)."""

@@ -187,6 +187,17 @@ TASKS: dict[str, Task] = {
 
 TASK_NAMES: list[str] = list(TASKS)
 
+TASK_ITEMS: dict[str, tuple[str, ...]] = {
+    "open_drawer": ("handle_drawer",),
+    "close_drawer": ("handle_drawer",),
+    "press_button": ("button", "button_drawer"),
+    "lift_object": ("object",),
+    "place_in_box": ("object",),
+    "place_in_drawer": ("object",),
+}
+"""The items whose state a task changes (what undoing its effect puts back; env.restore_items)."""
+assert set(TASK_ITEMS) == set(TASKS)
+
 
 def possible_tasks(env_state) -> list[str]:
     """Names of the tasks that can be attempted from this state."""
