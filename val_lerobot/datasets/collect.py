@@ -165,6 +165,10 @@ def default_root(repo_id: str) -> Path:
 def manifest_of(cfg: CollectConfig, seed_start: int) -> dict[str, Any]:
     opts = {k: getattr(cfg, k) for k in RESUME_KEYS}
     opts["seed_start"] = seed_start
+    from val_lerobot.datasets.scene_version import VERSION_KEY
+    from val_lerobot.sim.scene import SCENE_VERSION
+
+    opts[VERSION_KEY] = SCENE_VERSION  # a dataset of another scene version is never resumed into
     return {"tool": "val-collect", "format": 1, "options": opts, "num_episodes": cfg.num_episodes}
 
 

@@ -28,8 +28,10 @@ from val_lerobot.constants import (
 )
 from val_lerobot.sim import arm
 from val_lerobot.sim.scene import (
+    BUTTON_CAP_GEOM,
     BUTTON_PRESS_DEPTH,
     BUTTON_TOP,
+    BUTTON_TRAVEL,
     DRAWER_FLOOR_TOP,
     DRAWER_FLOOR_X,
     DRAWER_TRAVEL,
@@ -184,7 +186,9 @@ class SawyerAffordanceEnv(gym.Env):
     # --- scene ---------------------------------------------------------------------------------
     def _load_scene(self, seed: int) -> None:
         spec = sample_scene(seed)
-        model = compile_scene(spec, framebuffer=max(256, self.image_size))
+        from val_lerobot.sim.render import SUPERSAMPLE
+
+        model = compile_scene(spec, framebuffer=max(256, self.image_size * SUPERSAMPLE))
         self.scene, self.model = spec, model
         self.data = mujoco.MjData(model)
         m = model
@@ -209,6 +213,9 @@ class SawyerAffordanceEnv(gym.Env):
         self._bd_q = qadr("button_drawer_slide") if spec.button_drawer else -1
         self._bd_act = m.actuator("button_drawer_act").id if spec.button_drawer else -1
         self._btn_q = qadr("button_slide") if spec.button else -1
+        self._btn_act = m.actuator("button_act").id if spec.button else -1
+        # The latched button's cap is drawn in its pressed colour (the renderer recolours its geom).
+        self._latched_colours = {m.geom(BUTTON_CAP_GEOM).id: spec.button_pressed_rgba} if spec.button else None
         self._obj_q = qadr("object_free") if spec.object else -1
         # Static part of the environment state (presence flags and item poses).
         s = np.zeros(ENV_STATE_DIM, dtype=np.float32)
@@ -251,7 +258,7 @@ class SawyerAffordanceEnv(gym.Env):
         mujoco.mj_kinematics(m, d)
         self._target = start.copy()
         self._steps = 0
-        self._pressed = False
+        self._set_latch(False)
         obs = self._observe()
         self._tasks = possible_tasks(obs[ENV_OBS_ENV_STATE])
         return obs, self._info()
@@ -281,8 +288,9 @@ class SawyerAffordanceEnv(gym.Env):
         mujoco.mj_kinematics(m, d)
         self._target = target
         if self._btn_q >= 0 and not self._pressed and -self._qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
-            # Note: the press latches and the drawer is driven open (docs/paper_deviations.md, "button").
-            self._pressed = True
+            # The press latches (the cap is held down and changes colour) and the drawer is driven open,
+            # as the original env's button does.
+            self._set_latch(True)
             if self._bd_act >= 0:
                 ctrl[self._bd_act] = DRAWER_TRAVEL
         self._steps += 1
@@ -324,7 +332,8 @@ class SawyerAffordanceEnv(gym.Env):
         state[:3] = self._ee_xpos
         state[3] = self.gripper_opening()
         if self._renderer is not None and self.render_enabled:
-            self._image = self._renderer.render(self.data)  # a new array each time
+            recolour = self._latched_colours if self._pressed else None
+            self._image = self._renderer.render(self.data, recolour)  # a new array each time
             image = self._image
         else:
             image = self._image.copy()
@@ -363,7 +372,10 @@ class SawyerAffordanceEnv(gym.Env):
         return self._image.copy()
 
     def _set_latch(self, pressed: bool) -> None:
+        """Latch (or release) the button: the cap's actuator holds it down (or up) and its colour follows."""
         self._pressed = pressed
+        if self._btn_act >= 0:
+            self._ctrl[self._btn_act] = -BUTTON_TRAVEL if pressed else 0.0
 
     # --- ground truth for scripted policies ------------------------------------------------------
     def privileged(self) -> Privileged:

@@ -28,7 +28,7 @@ from val_lerobot.sim.tasks import DRAWER_OPEN, TASK_NAMES, TASKS
 
 EXPERT_EPISODE_STEPS = 75
 """Steps of an expert episode (the scripts finish sooner and then hold still)."""
-LIFT_TARGET_Z = 0.16
+LIFT_TARGET_Z = 0.24
 """End-effector height at which lift_object holds the object (its bottom well above LIFT_HEIGHT)."""
 PLACE_DRAWER_MIN_OPENING = 0.105
 """place_in_drawer first pulls the handle drawer out to full travel if it is open less than this

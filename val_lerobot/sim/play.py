@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.sim.experts import LIFT_TARGET_Z
-from val_lerobot.sim.scene import DRAWER_FLOOR_X, DRAWER_TRAVEL
+from val_lerobot.sim.scene import DRAWER_FLOOR_X, DRAWER_TRAVEL, OBJECT_RANGE
 from val_lerobot.sim.skills import Skill, SkillParams, SkillRunner, drawer_drop_point, drawer_info
 from val_lerobot.sim.tasks import DRAWER_OPEN
 
@@ -36,7 +36,7 @@ DEFAULT_NOISE = 0.1
 
 WANDER_PROB = 0.15
 """Once every item has been visited, chance that the next move is a random reach instead."""
-TABLE_SPOT_RANGE = ((0.45, 0.72), (-0.28, 0.28))
+TABLE_SPOT_RANGE = OBJECT_RANGE
 """Where the object may be put down on the table (x range, y range), the range objects start in."""
 TABLE_SPOT_CLEARANCE = {"cabinet": 0.16, "button": 0.08, "box": 0.12}
 """Minimum distance of a table drop spot from each item's centre (m), so it lands on the table."""

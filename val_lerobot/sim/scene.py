@@ -1,10 +1,20 @@
 """Randomized scenes: `sample_scene(seed)` draws a `SceneSpec`; `compile_scene` turns it into MuJoCo.
 
-A scene is the Sawyer arm on a table with up to five items, each present or absent by the seed:
-a drawer opened by its handle, a second drawer opened by pressing a button, the button, a box
-(an open tray), and one graspable object from the procedural geometry set. Items are placed by
-rejection sampling of their footprints (circles on the table, including the space an opened
-drawer sweeps), so they never overlap; their colours and orientations are drawn too.
+Scene version 2. The Sawyer arm stands on a table with a structured layout, randomised within
+its structure by the seed:
+
+- a back row of three columns side by side (across the robot's view, y), near the robot, whose order
+  is drawn: the handle drawer's cabinet, the button drawer's cabinet with its latching button on
+  top, and the box (an open tray). Each is present or absent by the seed. Drawers slide out
+  towards the camera (+x), away from the robot;
+- one graspable object from the procedural geometry set, in front of the back row (towards the
+  camera), never where a drawer sweeps.
+
+Column positions, yaws and colours are jittered per seed; every scene affords at least three
+tasks (the object is always there, and at least two of the three back-row items are). The camera
+looks down at the workspace from the far side of the table (elevation about 64 degrees), so the
+hand workspace fills the 48x48 image at about 1 cm per pixel, and the arm's home pose is above the
+back row, outside the view.
 
 World frame: the robot base is at the origin facing +x, the table top is the plane z = 0.
 """
@@ -20,11 +30,13 @@ import mujoco
 import numpy as np
 
 from val_lerobot.sim import arm
-from val_lerobot.sim.objects import geometry, geometry_mjcf
+from val_lerobot.sim.objects import MAX_FOOTPRINT_RADIUS, geometry, geometry_mjcf
 from val_lerobot.sim.splits import geometries_of, split_of
 
-SCENE_VERSION = 1
-"""Version of the scene's layout, camera and rendering; datasets record it, recipes refuse to mix versions."""
+SCENE_VERSION = 2
+"""Version of the scene's layout, camera and rendering; datasets record it and recipes refuse a prior of
+another version. 1: the scene before the layout and camera were rebuilt (items anywhere on a wide
+table, a side camera at about 2 cm per pixel, no anti-aliasing); 2: this one."""
 
 # --- timing ----------------------------------------------------------------------------------
 TIMESTEP = 0.004
@@ -33,16 +45,18 @@ SUBSTEPS = 50
 """Physics steps per 5 Hz control step (50 x 4 ms = 0.2 s)."""
 
 # --- workspace -------------------------------------------------------------------------------
-WORKSPACE_LOW = np.array([0.38, -0.40, 0.02])
-"""Lower bound of the end-effector target (x, y, z in m)."""
-WORKSPACE_HIGH = np.array([0.88, 0.40, 0.30])
+WORKSPACE_LOW = np.array([0.42, -0.22, 0.02])
+"""Lower bound of the end-effector target (x, y, z in m): what the items need."""
+WORKSPACE_HIGH = np.array([0.84, 0.22, 0.28])
 """Upper bound of the end-effector target (x, y, z in m)."""
-EE_HOME = np.array([0.55, 0.0, 0.20])
-"""End-effector position at reset."""
+EE_HOME = np.array([0.44, 0.0, 0.26])
+"""End-effector position at reset: above the back row, outside the camera's view."""
 
 # --- item dimensions (fixed; only pose and colour are randomized) ---------------------------
 CABINET_HALF = 0.08
-"""Half width and half depth of a drawer cabinet (m)."""
+"""Half depth of a drawer cabinet along its drawer's slide axis (m)."""
+CABINET_HALF_WIDTH = 0.065
+"""Half width of a drawer cabinet across its slide axis (m)."""
 CABINET_HEIGHT = 0.10
 DRAWER_TRAVEL = 0.12
 """How far a drawer slides out (m)."""
@@ -50,7 +64,7 @@ DRAWER_FLOOR_X = 0.004
 """x of the drawer floor centre in the cabinet frame (local +x is the opening direction)."""
 DRAWER_FLOOR_TOP = 0.017
 """Height of the drawer floor's top surface (m)."""
-DRAWER_INNER_HALF = (0.066, 0.060)
+DRAWER_INNER_HALF = (0.066, CABINET_HALF_WIDTH - 0.02)
 """Half extents of the drawer's interior (along the slide axis, across it)."""
 DRAWER_FRONT_X = 0.088
 """Outer face of the drawer's front plate along the slide axis (cabinet frame, drawer closed)."""
@@ -60,30 +74,39 @@ HANDLE_HALF_THICKNESS = 0.01
 HANDLE_X = DRAWER_FRONT_X + HANDLE_GAP + HANDLE_HALF_THICKNESS
 """Handle bar centre along the slide axis, in the cabinet frame, drawer closed."""
 HANDLE_Z = 0.055
-BUTTON_TOP = 0.048
-"""Height of the button's top face when up (m)."""
+BUTTON_CAP_RADIUS = 0.035
+"""Radius of the button's cap (m): its top is about 30 pixels of the 48x48 image."""
+BUTTON_TOP = CABINET_HEIGHT + 0.028
+"""Height of the button's top face when up (m); the button stands on its drawer's cabinet."""
 BUTTON_TRAVEL = 0.016
 BUTTON_PRESS_DEPTH = 0.008
 """Depth (m) at which the button counts as pressed (the original env's button threshold)."""
-BOX_HALF = 0.07
+BOX_HALF = 0.06
 """Outer half size of the box (m); its walls are BOX_WALL_HEIGHT tall."""
-BOX_INNER_HALF = 0.062
+BOX_INNER_HALF = 0.052
 BOX_WALL_HEIGHT = 0.037
 
-ITEM_PROB = 0.75
-"""Probability that each item exists in a scene."""
-OBJECT_PROB = 0.8
+ITEM_PROB = 0.8
+"""Probability that each back-row item (handle drawer, button drawer with its button, box) exists."""
 DRAWER_START_OPEN_PROB = 0.3
 """Probability that the handle drawer starts (partly) open, so closing it is possible."""
 
-_FOOTPRINTS = {"cabinet": 0.12, "drawer_sweep": 0.09, "button": 0.055, "box": 0.105, "object": 0.05}
-_RANGES = {
-    # centre x range, centre y range
-    "cabinet": ((0.72, 0.82), (-0.30, 0.30)),
-    "button": ((0.45, 0.80), (-0.34, 0.34)),
-    "box": ((0.46, 0.74), (-0.30, 0.30)),
-    "object": ((0.45, 0.72), (-0.28, 0.28)),
-}
+BACK_ROW_X = (0.465, 0.49)
+"""Range of the back row's centre x (m)."""
+COLUMN_PITCH = 0.145
+"""Distance between the centres of neighbouring back-row columns (m)."""
+COLUMN_JITTER = 0.003
+"""Per-column jitter of the centre across the row (m)."""
+CABINET_YAW = 0.03
+"""Cabinets face the camera (+x) within +-this (rad)."""
+BOX_YAW = 0.1
+"""The box is square to the row within +-this (rad)."""
+OBJECT_RANGE = ((0.62, 0.77), (-0.2, 0.2))
+"""Where the object may start (centre x range, y range)."""
+SWEEP_CLEARANCE = 0.01
+"""Extra room the object keeps from a drawer's sweep band (m)."""
+
+_ITEMS = ("handle_drawer", "button_drawer", "box")
 
 
 @dataclass(frozen=True)
@@ -118,9 +141,12 @@ class SceneSpec:
     handle_drawer_opening: float
     """Initial opening of the handle drawer (m)."""
     button: ItemPose | None
+    """The button, on top of its drawer's cabinet (present exactly when button_drawer is)."""
     button_drawer: ItemPose | None
     box: ItemPose | None
     object: ObjectSpec | None
+    button_pressed_rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    """Colour of the button's cap once pressed (latched)."""
     table_rgba: tuple[float, float, float, float] = field(default=(0.55, 0.45, 0.35, 1.0))
 
     @property
@@ -138,94 +164,73 @@ def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
     return (round(r, 4), round(g, 4), round(b, 4), 1.0)
 
 
-def _circles(kind: str, x: float, y: float, yaw: float) -> list[tuple[float, float, float]]:
-    """Footprint circles (cx, cy, r) of an item."""
-    if kind == "cabinet":
-        d = np.array([math.cos(yaw), math.sin(yaw)])
-        sx, sy = np.array([x, y]) + d * (CABINET_HALF + 0.1)
-        return [(x, y, _FOOTPRINTS["cabinet"]), (float(sx), float(sy), _FOOTPRINTS["drawer_sweep"])]
-    return [(x, y, _FOOTPRINTS[kind])]
+def pressed_colour(rgba) -> tuple[float, float, float, float]:
+    """The latched button's colour: the opposite hue, with the brightness flipped (dark <-> bright)."""
+    h, s, v = colorsys.rgb_to_hsv(*rgba[:3])
+    r, g, b = colorsys.hsv_to_rgb((h + 0.5) % 1.0, max(s, 0.6), 0.3 if v > 0.7 else 1.0)
+    return (round(r, 4), round(g, 4), round(b, 4), 1.0)
 
 
-def _fits(circles, placed) -> bool:
-    for cx, cy, r in circles:
-        for px, py, pr in placed:
-            if (cx - px) ** 2 + (cy - py) ** 2 < (r + pr) ** 2:
-                return False
-    return True
-
-
-def _place(rng, kind: str, placed: list, yaw_fn, tries: int = 60):
-    (x0, x1), (y0, y1) = _RANGES[kind]
-    for _ in range(tries):
-        x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
-        yaw = float(yaw_fn())
-        c = _circles(kind, x, y, yaw)
-        if _fits(c, placed):
-            placed.extend(c)
-            return x, y, yaw
-    return None
+def _in_sweep(x: float, y: float, cabinet: ItemPose, margin: float) -> bool:
+    """Whether a point is within `margin` of the band a cabinet's drawer and handle sweep when open."""
+    c, s = math.cos(cabinet.yaw), math.sin(cabinet.yaw)
+    lx = c * (x - cabinet.x) + s * (y - cabinet.y)
+    ly = -s * (x - cabinet.x) + c * (y - cabinet.y)
+    reach = HANDLE_X + DRAWER_TRAVEL + HANDLE_HALF_THICKNESS
+    return -CABINET_HALF - margin <= lx <= reach + margin and abs(ly) <= CABINET_HALF_WIDTH + margin
 
 
 def sample_scene(seed: int) -> SceneSpec:
     """The scene of an integer seed (deterministic; no MuJoCo involved, cheap)."""
     seed = int(seed)
     split = split_of(seed)
-    rng = np.random.default_rng(np.random.SeedSequence([0x5CE4E, seed]))
+    rng = np.random.default_rng(np.random.SeedSequence([0x5CE4E2, seed]))
     # Draw every random number in a fixed order whatever exists, so one item's
     # presence never shifts another item's draw.
-    present = {k: bool(rng.uniform() < p) for k, p in
-               [("handle_drawer", ITEM_PROB), ("button", ITEM_PROB), ("button_drawer", ITEM_PROB),
-                ("box", ITEM_PROB), ("object", OBJECT_PROB)]}
-    present["button_drawer"] &= present["button"]
-    # Every scene affords a task; a button without its drawer affords none (tasks.py, press_button).
-    if not (present["handle_drawer"] or present["button_drawer"] or present["object"]):
-        present["object"] = True
+    present = {k: bool(rng.uniform() < ITEM_PROB) for k in _ITEMS}
+    # At least two back-row items, so that every scene affords three tasks (with lift_object).
+    for k in _ITEMS:
+        if sum(present.values()) < 2:
+            present[k] = True
     colours = {k: _colour(rng) for k in ["handle_drawer", "button", "button_drawer", "box", "object"]}
     geoms = geometries_of(split)
     geometry_id = int(geoms[int(rng.integers(len(geoms)))])
     start_open = bool(rng.uniform() < DRAWER_START_OPEN_PROB)
     opening = float(rng.uniform(0.08, DRAWER_TRAVEL)) if start_open else 0.0
 
-    place_rng = np.random.default_rng(np.random.SeedSequence([0x91ACE, seed]))
-    placed: list = []
-
-    def facing_robot():
-        return math.pi + place_rng.uniform(-0.35, 0.35)
-
-    def any_yaw():
-        return place_rng.uniform(-math.pi, math.pi)
-
-    out: dict = {}
-    for name, kind, yaw_fn in [
-        ("handle_drawer", "cabinet", facing_robot),
-        ("button_drawer", "cabinet", facing_robot),
-        ("box", "box", any_yaw),
-        ("button", "button", any_yaw),
-        ("object", "object", any_yaw),
-    ]:
-        pose = _place(place_rng, kind, placed, yaw_fn) if present[name] else None
-        out[name] = None if pose is None else pose
-    if out["button"] is None:
-        out["button_drawer"] = None
-    obj = None
-    if out["object"] is not None:
-        x, y, yaw = out["object"]
-        obj = ObjectSpec(geometry_id, x, y, yaw, colours["object"])
-
-    def pose(name):
-        p = out[name]
-        return None if p is None else ItemPose(p[0], p[1], p[2], colours[name])
-
+    place = np.random.default_rng(np.random.SeedSequence([0x91ACE2, seed]))
+    columns = place.permutation(3)  # column of handle drawer, button drawer, box
+    row_x = float(place.uniform(*BACK_ROW_X))
+    poses: dict[str, ItemPose | None] = {}
+    for k, col in zip(_ITEMS, columns):
+        x = row_x + float(place.uniform(-COLUMN_JITTER, COLUMN_JITTER))
+        y = (int(col) - 1) * COLUMN_PITCH + float(place.uniform(-COLUMN_JITTER, COLUMN_JITTER))
+        yaw = float(place.uniform(-BOX_YAW, BOX_YAW) if k == "box" else place.uniform(-CABINET_YAW, CABINET_YAW))
+        poses[k] = ItemPose(x, y, yaw, colours[k]) if present[k] else None
+    cabinets = [p for p in (poses["handle_drawer"], poses["button_drawer"]) if p is not None]
+    (x0, x1), (y0, y1) = OBJECT_RANGE
+    margin = MAX_FOOTPRINT_RADIUS + SWEEP_CLEARANCE
+    obj_xy = None
+    for _ in range(100):
+        x, y = float(place.uniform(x0, x1)), float(place.uniform(y0, y1))
+        if not any(_in_sweep(x, y, c, margin) for c in cabinets):
+            obj_xy = (x, y)
+            break
+    if obj_xy is None:  # cannot happen with at most two cabinets in three columns; kept as a guard
+        raise RuntimeError(f"scene {seed}: no room for the object")
+    obj = ObjectSpec(geometry_id, obj_xy[0], obj_xy[1], float(place.uniform(-math.pi, math.pi)), colours["object"])
+    bd = poses["button_drawer"]
+    button = None if bd is None else ItemPose(bd.x, bd.y, bd.yaw, colours["button"])
     return SceneSpec(
         seed=seed,
         split=split,
-        handle_drawer=pose("handle_drawer"),
-        handle_drawer_opening=opening if out["handle_drawer"] is not None else 0.0,
-        button=pose("button"),
-        button_drawer=pose("button_drawer"),
-        box=pose("box"),
+        handle_drawer=poses["handle_drawer"],
+        handle_drawer_opening=opening if poses["handle_drawer"] is not None else 0.0,
+        button=button,
+        button_drawer=bd,
+        box=poses["box"],
         object=obj,
+        button_pressed_rgba=pressed_colour(colours["button"]),
     )
 
 
@@ -250,52 +255,59 @@ def _box(pos, half, rgba, extra="") -> str:
 
 def _cabinet(name: str, p: ItemPose, with_handle: bool) -> str:
     """A cabinet shell (static) with a drawer on a slide joint along local +x."""
-    h, c = CABINET_HALF, p.rgba
+    h, w, c = CABINET_HALF, CABINET_HALF_WIDTH, p.rgba
     shade = tuple(0.8 * v for v in c[:3]) + (1.0,)
     g = [
         f'<body name="{name}" pos="{p.x:.6g} {p.y:.6g} 0" quat="{_yaw_quat(p.yaw)}">',
-        _box((0, 0, 0.005), (h, h, 0.005), shade),
-        _box((0, 0, CABINET_HEIGHT - 0.005), (h, h, 0.005), shade),
-        _box((0, h - 0.004, 0.05), (h, 0.004, 0.04), shade),
-        _box((0, -(h - 0.004), 0.05), (h, 0.004, 0.04), shade),
-        _box((-(h - 0.004), 0, 0.05), (0.004, h - 0.008, 0.04), shade),
+        _box((0, 0, 0.005), (h, w, 0.005), shade),
+        _box((0, 0, CABINET_HEIGHT - 0.005), (h, w, 0.005), shade),
+        _box((0, w - 0.004, 0.05), (h, 0.004, 0.04), shade),
+        _box((0, -(w - 0.004), 0.05), (h, 0.004, 0.04), shade),
+        _box((-(h - 0.004), 0, 0.05), (0.004, w - 0.008, 0.04), shade),
         f'<body name="{name}_drawer">',
         '<inertial pos="0 0 0.04" mass="0.4" diaginertia="0.002 0.002 0.002"/>',
         f'<joint name="{name}_slide" type="slide" axis="1 0 0" range="0 {DRAWER_TRAVEL}" damping="4" '
         f'frictionloss="0.3" armature="0.05" solreflimit="0.008 1" solimplimit="0.99 0.999 0.001"/>',
-        _box((DRAWER_FLOOR_X, 0, 0.014), (0.072, 0.066, 0.003), c),
-        _box((DRAWER_FLOOR_X, 0.064, 0.04), (0.072, 0.003, 0.023), c),
-        _box((DRAWER_FLOOR_X, -0.064, 0.04), (0.072, 0.003, 0.023), c),
-        _box((-0.066, 0, 0.04), (0.003, 0.061, 0.023), c),
-        _box((0.083, 0, 0.05), (0.005, 0.078, 0.042), c),
+        _box((DRAWER_FLOOR_X, 0, 0.014), (0.072, w - 0.014, 0.003), c),
+        _box((DRAWER_FLOOR_X, w - 0.016, 0.04), (0.072, 0.003, 0.023), c),
+        _box((DRAWER_FLOOR_X, -(w - 0.016), 0.04), (0.072, 0.003, 0.023), c),
+        _box((-0.066, 0, 0.04), (0.003, w - 0.019, 0.023), c),
+        _box((0.083, 0, 0.05), (0.005, w - 0.002, 0.042), c),
     ]
     if with_handle:
         post_len = (HANDLE_X - DRAWER_FRONT_X) / 2
         post_x = DRAWER_FRONT_X + post_len
         dark = (0.2, 0.2, 0.22, 1.0)
         g += [
-            _box((post_x, 0.04, HANDLE_Z), (post_len, 0.005, 0.005), dark),
-            _box((post_x, -0.04, HANDLE_Z), (post_len, 0.005, 0.005), dark),
-            f'<geom name="{name}_handle" type="box" pos="{HANDLE_X:.6g} 0 {HANDLE_Z}" size="{HANDLE_HALF_THICKNESS} 0.05 0.008" '
+            _box((post_x, w - 0.03, HANDLE_Z), (post_len, 0.005, 0.005), dark),
+            _box((post_x, -(w - 0.03), HANDLE_Z), (post_len, 0.005, 0.005), dark),
+            f'<geom name="{name}_handle" type="box" pos="{HANDLE_X:.6g} 0 {HANDLE_Z}" size="{HANDLE_HALF_THICKNESS} {w - 0.02:.6g} 0.008" '
             f'rgba="{_rgba(dark)}" friction="1.2 0.02 0.001"/>',
         ]
     g += ["</body>", "</body>"]
     return "\n".join(g)
 
 
+BUTTON_CAP_GEOM = "button_cap"
+"""Name of the cap's geom (the renderer recolours it once the button latches)."""
+
+
 def _button(p: ItemPose) -> str:
-    base_h = 0.015
-    cap_half = 0.008
-    cap_z0 = BUTTON_TOP - 2 * cap_half  # cap body origin at the cap's bottom face
-    base_rgba = (0.25, 0.25, 0.28, 1.0)
+    """A latching push button standing on its drawer's cabinet: a dark collar and a wide cap on a slide
+    joint held up by a position actuator (a spring); the env moves the actuator's target down once the
+    cap is pressed BUTTON_PRESS_DEPTH deep, so the cap stays down (the latch)."""
+    base_h = 0.004
+    cap_half = 0.01
+    cap_z0 = BUTTON_TOP - CABINET_HEIGHT - 2 * cap_half  # cap body origin at the cap's bottom face
+    base_rgba = (0.2, 0.2, 0.22, 1.0)
     return f"""
-    <body name="button" pos="{p.x:.6g} {p.y:.6g} 0" quat="{_yaw_quat(p.yaw)}">
-      {_box((0, 0, base_h), (0.035, 0.035, base_h), base_rgba)}
+    <body name="button" pos="{p.x:.6g} {p.y:.6g} {CABINET_HEIGHT}" quat="{_yaw_quat(p.yaw)}">
+      <geom type="cylinder" pos="0 0 {base_h}" size="{BUTTON_CAP_RADIUS + 0.008} {base_h}" rgba="{_rgba(base_rgba)}"/>
       <body name="button_cap" pos="0 0 {cap_z0:.6g}" gravcomp="1">
         <inertial pos="0 0 {cap_half}" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-        <joint name="button_slide" type="slide" axis="0 0 1" range="-{BUTTON_TRAVEL} 0" stiffness="300"
-               springref="0" damping="3"/>
-        <geom type="cylinder" pos="0 0 {cap_half}" size="0.022 {cap_half}" rgba="{_rgba(p.rgba)}"/>
+        <joint name="button_slide" type="slide" axis="0 0 1" range="-{BUTTON_TRAVEL} 0" damping="3"/>
+        <geom name="{BUTTON_CAP_GEOM}" type="cylinder" pos="0 0 {cap_half}" size="{BUTTON_CAP_RADIUS} {cap_half}"
+              rgba="{_rgba(p.rgba)}"/>
       </body>
     </body>"""
 
@@ -334,11 +346,20 @@ def _camera_xyaxes(pos, target) -> str:
     return _f(np.concatenate([right, up]))
 
 
-# Note: not the original scene's viewpoint (docs/paper_deviations.md, "camera").
-CAMERA_POS = (0.63, -0.62, 0.85)
-"""Scene camera: from the robot's right side, looking across the table (drawers slide sideways in view)."""
-CAMERA_TARGET = (0.63, 0.03, 0.0)
-CAMERA_FOVY = 48.0
+CAMERA_TARGET = (0.57, 0.0, 0.0)
+"""Point the scene camera looks at: the workspace centre on the table."""
+CAMERA_ELEVATION = 64.0
+"""Angle of the camera's view below the horizon (degrees); it looks from the far side of the table (+x)
+back towards the robot, so the arm reaches into the image from its top edge."""
+CAMERA_DISTANCE = 0.54
+"""Distance from the camera to its target (m)."""
+CAMERA_FOVY = 47.0
+"""Vertical field of view (degrees): about 1 cm per pixel at the target in a 48x48 image."""
+CAMERA_POS = (
+    CAMERA_TARGET[0] + CAMERA_DISTANCE * math.cos(math.radians(CAMERA_ELEVATION)),
+    CAMERA_TARGET[1],
+    CAMERA_TARGET[2] + CAMERA_DISTANCE * math.sin(math.radians(CAMERA_ELEVATION)),
+)
 
 
 def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
@@ -360,7 +381,8 @@ def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
     if spec.button_drawer is not None:
         actuators = (
             '<actuator><position name="button_drawer_act" joint="button_drawer_slide" kp="60" '
-            f'ctrlrange="0 {DRAWER_TRAVEL}" forcerange="-8 8"/></actuator>'
+            f'ctrlrange="0 {DRAWER_TRAVEL}" forcerange="-8 8"/>'
+            f'<position name="button_act" joint="button_slide" kp="300" ctrlrange="-{BUTTON_TRAVEL} 0"/></actuator>'
         )
     # Cabinets are static (welded to the world), so MuJoCo's parent-child filter does not
     # apply to them and their own drawers: exclude those pairs explicitly.

@@ -27,6 +27,7 @@ from val_lerobot.sim.scene import (
     CABINET_HALF,
     DRAWER_TRAVEL,
     DRAWER_FLOOR_X,
+    DRAWER_INNER_HALF,
     HANDLE_GAP,
     HANDLE_HALF_THICKNESS,
     HANDLE_Z,
@@ -43,8 +44,9 @@ GRIP_OPEN = -1.0
 GRIP_CLOSE = 1.0
 """Gripper action component that closes the fingers fully."""
 
-TRAVEL_Z = 0.14
-"""End-effector height for moves across the table (clears cabinets, walls and a held object)."""
+TRAVEL_Z = 0.17
+"""End-effector height for moves across the table (clears cabinets, the button on its cabinet, walls and
+a held object)."""
 FINGER_HALF_THICKNESS = 0.012
 """Half thickness of a finger along the hand's x axis (world x) (m)."""
 HOOK_Z = HANDLE_Z - 0.008
@@ -78,7 +80,7 @@ def drawer_drop_point(p, drawer: str) -> np.ndarray:
     # interior spans floor centre +- 0.066 along the axis; the cabinet front covers the part
     # behind CABINET_HALF from the cabinet centre (= interior - axis * (0.004 + opening)).
     cabinet_front = interior - axis * (interior_offset(opening) - CABINET_HALF)
-    drawer_front = interior + axis * 0.066
+    drawer_front = interior + axis * DRAWER_INNER_HALF[0]
     return (cabinet_front + drawer_front) / 2
 
 

@@ -6,6 +6,7 @@ import logging
 from pathlib import Path
 from typing import Any
 
+from val_lerobot.datasets.scene_version import check_scene_version
 from val_lerobot.errors import UserError
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.phases.common import Artifacts
@@ -43,5 +44,7 @@ def phase_collect(run: Run, art: Artifacts) -> dict[str, Any]:
                 image_size=d.image_size,
             )
         )
+    if run.cfg.env == "sim":
+        check_scene_version(root)
     art.prior_root = root
     return {"root": str(root)}
