@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from val_lerobot.constants import ACTION_SCALE, ENV_OBS_ENV_STATE, ENV_OBS_IMAGE, ENV_OBS_STATE, GYM_ENV_ID
-from val_lerobot.sim.scene import DRAWER_TRAVEL, EE_HOME, WORKSPACE_HIGH, WORKSPACE_LOW, sample_scene
+from val_lerobot.sim.scene import BUTTON_PRESS_DEPTH, DRAWER_TRAVEL, EE_HOME, WORKSPACE_HIGH, WORKSPACE_LOW, sample_scene
 from val_lerobot.sim.state import ENV_STATE_DIM, IDX
 from val_lerobot.sim.tasks import TASKS
 
@@ -68,7 +68,8 @@ def test_close_releases_the_renderer():
 
 
 def test_action_moves_the_end_effector_by_action_scale(env):
-    env.reset(options={"scene_seed": _seed_with(lambda s: True)})
+    # start mid-workspace (home is near the top of the workspace box), so that no move is clipped
+    env.reset(options={"scene_seed": _seed_with(lambda s: True), "hand_offset": (0.08, 0.0, -0.08)})
     rest = np.array([0, 0, 0, -1], np.float32)
     for axis in range(3):
         for sign in (1.0, -1.0):
@@ -149,8 +150,8 @@ def test_handle_drawer_opens_by_pulling_its_handle(blind_env, servo):
         assert s[IDX["handle_drawer_opening"]] < 0.02, f"seed {seed}: closed only to {s[4]:.3f} m"
 
 
-def test_pressing_the_button_opens_the_button_drawer(blind_env, servo):
-    seed = _seed_with(lambda s: s.button is not None and s.button_drawer is not None)
+def test_pressing_the_button_latches_it_down_and_opens_the_button_drawer(blind_env, servo):
+    seed = _seed_with(lambda s: s.button is not None)
     env = blind_env
     obs, info = env.reset(options={"scene_seed": seed})
     assert "press_button" in info["tasks"]
@@ -160,16 +161,30 @@ def test_pressing_the_button_opens_the_button_drawer(blind_env, servo):
     servo(env, lambda: env.privileged().button_pos + [0, 0, 0.1], 1.0, 6)
     s = env.env_state()
     assert s[IDX["button_pressed"]] == 1.0
-    assert s[IDX["button_depth"]] < 0.003  # springs back up
+    assert s[IDX["button_depth"]] >= BUTTON_PRESS_DEPTH  # the latch holds the cap down, the hand gone
     assert s[IDX["button_drawer_opening"]] > 0.8 * DRAWER_TRAVEL
     assert TASKS["press_button"].success(s, s)
+    env.reset()
+    assert env.env_state()[IDX["button_depth"]] < 0.002 and not env.privileged().button_pressed  # reset releases it
 
 
-def test_a_button_without_its_drawer_offers_no_press(blind_env):
-    """The button springs back after a press: without its drawer nothing in an image shows the press."""
-    seed = _seed_with(lambda s: s.button is not None and s.button_drawer is None)
-    _, info = blind_env.reset(options={"scene_seed": seed})
-    assert "press_button" not in info["tasks"]
+def test_the_latched_button_shows_its_pressed_colour_on_a_large_top(env):
+    """At 48x48 the pressed cap's colour change covers at least 20 pixels, around where the camera model puts the cap."""
+    from val_lerobot.sim.camera import CameraView
+    from val_lerobot.sim.scene import BUTTON_TOP
+
+    seed = _seed_with(lambda s: s.button is not None)
+    obs, _ = env.reset(options={"scene_seed": seed})
+    saved = env.item_state()
+    env._set_latch(True)
+    pressed = env.restore_items(saved, ())  # re-render only: the latch changed, nothing moved
+    changed = (np.abs(pressed.astype(int) - obs[ENV_OBS_IMAGE].astype(int)) > 8).any(-1)
+    assert changed.sum() >= 20, changed.sum()
+    u, v = CameraView(env.model).project([(env.scene.button.x, env.scene.button.y, BUTTON_TOP)])[0]
+    vs, us = np.nonzero(changed)
+    assert abs(us.mean() - u) < 3 and abs(vs.mean() - v) < 3, (us.mean(), vs.mean(), u, v)
+    env._set_latch(False)
+    assert np.array_equal(env.restore_items(saved, ()), obs[ENV_OBS_IMAGE])
 
 
 def test_object_can_be_grasped_and_lifted(blind_env, servo):
@@ -278,3 +293,36 @@ def test_start_offsets_are_seeded_per_episode_and_bounded():
     np.testing.assert_allclose(a.std(0), 0.03 / np.sqrt(3), rtol=0.05)
     np.testing.assert_array_equal(hand_offset(0.03, 1_000_002, 4), hand_offset(0.03, 1_000_002, 4))
     assert not np.allclose(hand_offset(0.03, 1_000_002, 4), hand_offset(0.03, 1_000_002, 5))
+
+
+def test_camera_frames_the_workspace_at_about_a_centimetre_per_pixel_and_home_is_out_of_view():
+    from val_lerobot.sim.camera import CameraView
+    from val_lerobot.sim.scene import CAMERA_TARGET, compile_scene
+
+    view = CameraView(compile_scene(sample_scene(1_000_000)))
+    assert max(view.pixel_size(CAMERA_TARGET)) <= 1.1
+    assert view.coverage(WORKSPACE_LOW, WORKSPACE_HIGH) >= 0.7
+    table = (*WORKSPACE_LOW[:2], 0.0), (*WORKSPACE_HIGH[:2], 0.0)
+    assert view.coverage(*table) >= 0.7  # the workspace's own table area, not only the box above it
+    u, v = view.project([EE_HOME])[0]
+    assert v < 0  # the hand at home is above the image's top edge: it hides no item
+
+
+def test_rendering_is_anti_aliased_by_area_downsampling():
+    """The 48x48 frame is the 2x2 block mean of a 96x96 render: edges get intermediate values."""
+    from val_lerobot.sim.env import SawyerAffordanceEnv
+    from val_lerobot.sim.render import SUPERSAMPLE, SceneRenderer
+
+    env = SawyerAffordanceEnv(scene_seed=1_000_000)
+    try:
+        obs, _ = env.reset()
+        big = SceneRenderer(env.model, 48 * SUPERSAMPLE, 48 * SUPERSAMPLE, "front", supersample=1)
+        try:
+            hi = big.render(env.data).astype(np.int64)
+        finally:
+            big.close()
+        blocks = hi.reshape(48, SUPERSAMPLE, 48, SUPERSAMPLE, 3).mean(axis=(1, 3))
+        assert np.abs(blocks - obs[ENV_OBS_IMAGE]).max() <= 1
+        assert SUPERSAMPLE >= 2
+    finally:
+        env.close()

@@ -9,7 +9,17 @@ import pytest
 from val_lerobot.constants import ENV_OBS_ENV_STATE, ENV_OBS_IMAGE, ENV_OBS_STATE
 from val_lerobot.sim import splits
 from val_lerobot.sim.objects import MAX_FOOTPRINT_RADIUS, MAX_HEIGHT, MIN_HEIGHT, N_GEOMETRIES, geometry
-from val_lerobot.sim.scene import _circles, sample_scene
+from val_lerobot.sim.scene import (
+    BOX_HALF,
+    CABINET_HALF,
+    CABINET_HALF_WIDTH,
+    COLUMN_JITTER,
+    COLUMN_PITCH,
+    WORKSPACE_HIGH,
+    WORKSPACE_LOW,
+    _in_sweep,
+    sample_scene,
+)
 from val_lerobot.sim.state import IDX
 
 # 40 training and 20 held-out seeds, spread over the ranges.
@@ -96,24 +106,37 @@ def test_sample_scene_is_deterministic_and_varied():
     assert len(hues) > 100
 
 
-def test_items_never_overlap():
-    for seed in range(300):
+def _footprint(p, half_x, half_y):
+    """Corners of an item's rectangle on the table."""
+    c, s_ = math.cos(p.yaw), math.sin(p.yaw)
+    return [(p.x + c * dx - s_ * dy, p.y + s_ * dx + c * dy) for dx, dy in
+            [(-half_x, -half_y), (half_x, -half_y), (half_x, half_y), (-half_x, half_y)]]
+
+
+def test_back_row_items_stand_side_by_side_and_the_object_clear_of_every_drawer():
+    for seed in list(range(300)) + list(range(1_000_000, 1_000_100)):
         s = sample_scene(seed)
-        circles = []
-        for name, kind in [("handle_drawer", "cabinet"), ("button_drawer", "cabinet"), ("box", "box"),
-                           ("button", "button")]:
-            p = getattr(s, name)
-            if p is not None:
-                circles.append((name, _circles(kind, p.x, p.y, p.yaw)))
-        if s.object:
-            circles.append(("object", _circles("object", s.object.x, s.object.y, s.object.yaw)))
-        for i in range(len(circles)):
-            for j in range(i + 1, len(circles)):
-                for cx, cy, r in circles[i][1]:
-                    for dx, dy, q in circles[j][1]:
-                        assert math.hypot(cx - dx, cy - dy) >= r + q - 1e-9, (
-                            f"seed {seed}: {circles[i][0]} overlaps {circles[j][0]}"
-                        )
+        row = [(n, getattr(s, n)) for n in ("handle_drawer", "button_drawer", "box") if getattr(s, n) is not None]
+        assert len(row) >= 2, seed
+        ys = sorted(p.y for _, p in row)
+        assert all(b - a >= COLUMN_PITCH - 2 * COLUMN_JITTER - 1e-9 for a, b in zip(ys, ys[1:])), seed
+        for name, p in row:
+            half = (BOX_HALF, BOX_HALF) if name == "box" else (CABINET_HALF, CABINET_HALF_WIDTH)
+            for x, y in _footprint(p, *half):
+                assert WORKSPACE_LOW[0] - 0.04 <= x <= WORKSPACE_HIGH[0] and abs(y) <= 0.23, (seed, name, x, y)
+        assert (s.button is None) == (s.button_drawer is None), seed
+        if s.button is not None:
+            assert (s.button.x, s.button.y) == (s.button_drawer.x, s.button_drawer.y)  # on its drawer's cabinet
+        assert s.object is not None
+        for cab in (s.handle_drawer, s.button_drawer):
+            if cab is not None:
+                assert not _in_sweep(s.object.x, s.object.y, cab, MAX_FOOTPRINT_RADIUS), seed
+
+
+def test_every_heldout_scene_affords_three_tasks(env):
+    for seed in range(1_000_000, 1_000_060):
+        _, info = env.reset(options={"scene_seed": seed})
+        assert len(info["tasks"]) >= 3, (seed, info["tasks"])
 
 
 def test_most_scenes_afford_several_tasks(env):

@@ -391,6 +391,10 @@ def scene_mjcf(spec: SceneSpec, framebuffer: int = 256) -> str:
         for n in ("handle_drawer", "button_drawer")
         if getattr(spec, n) is not None
     )
+    if spec.button is not None:
+        # The cap sinks into its collar and the cabinet's top when pressed: neither may hold it up.
+        excludes += '<exclude body1="button" body2="button_cap"/><exclude body1="button_drawer" body2="button_cap"/>'
+
     fb = max(int(framebuffer), 64)
     return f"""<mujoco model="val_sawyer_scene_{spec.seed}">
   <compiler angle="radian" autolimits="true"/>
