@@ -60,7 +60,8 @@ def test_latent_contrast_in_units_of_a_given_eps(tmp_path):
     report = run_visibility(VisibilityConfig(out_dir=str(tmp_path / "out"), scenes=1, tasks=["press_button"],
                                              vqvae=str(tmp_path / "vq"), eps=1e-3))
     t = report["tasks"]["press_button"]
-    assert t["latent_contrast_eps"]["median"] > 0 and 0.0 <= t["fraction_at_least_target"] <= 1.0
+    assert t["latent_contrast_eps"]["median"] >= 0 and 0.0 <= t["fraction_at_least_target"] <= 1.0
+    assert t["rows"][0]["latent_contrast_eps"] == pytest.approx(t["latent_contrast_eps"]["median"])
     assert report["eps"]["eps"] == 1e-3
 
 

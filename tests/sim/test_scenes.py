@@ -94,11 +94,11 @@ def test_different_seeds_differ(env):
 def test_sample_scene_is_deterministic_and_varied():
     assert sample_scene(123) == sample_scene(123)
     specs = [sample_scene(s) for s in range(400)]
-    for name in ["handle_drawer", "button", "button_drawer", "box", "object"]:
+    for name in ["handle_drawer", "button", "button_drawer", "box"]:
         frac = np.mean([getattr(s, name) is not None for s in specs])
-        assert 0.4 < frac < 0.95, f"{name} present in {frac:.0%} of scenes"
-    for s in specs:
-        assert s.handle_drawer or s.button or s.object, f"seed {s.seed} has no interactive item"
+        assert 0.6 < frac < 0.95, f"{name} present in {frac:.0%} of scenes"
+    assert all(s.object is not None for s in specs)  # lift_object is always possible
+    assert len({tuple(sorted(s.items)) for s in specs}) >= 4  # which items exist varies
         if s.button_drawer is not None:
             assert s.button is not None, f"seed {s.seed}: button drawer without its button"
     assert len({s.object.geometry_id for s in specs if s.object}) > 50

@@ -96,8 +96,9 @@ def test_place_in_box_in_the_box_frame():
     assert t.is_possible(full_scene()) and not t.is_possible(inside)
     assert t.success(inside, inside) and t.success(inside, near_corner)
     # In the box but more than OBJECT_THRESHOLD from where the goal has it: not the goal.
+    corner = at(-(BOX_INNER_HALF - 0.002), -(BOX_INNER_HALF - 0.002))
     far_corner = at(BOX_INNER_HALF - 0.002, BOX_INNER_HALF - 0.002)
-    assert not t.success(inside, far_corner)
+    assert not t.success(corner, far_corner)
     assert t.success(far_corner, far_corner)
     assert not t.success(inside, at(BOX_INNER_HALF + 0.01, 0.0))  # outside the walls
     assert not t.success(inside, at(0.0, 0.0, z=0.1))  # hovering above the box

@@ -101,7 +101,7 @@ CABINET_YAW = 0.03
 """Cabinets face the camera (+x) within +-this (rad)."""
 BOX_YAW = 0.1
 """The box is square to the row within +-this (rad)."""
-OBJECT_RANGE = ((0.62, 0.77), (-0.2, 0.2))
+OBJECT_RANGE = ((0.62, 0.75), (-0.16, 0.16))
 """Where the object may start (centre x range, y range)."""
 SWEEP_CLEARANCE = 0.01
 """Extra room the object keeps from a drawer's sweep band (m)."""
