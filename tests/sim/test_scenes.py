@@ -99,6 +99,7 @@ def test_sample_scene_is_deterministic_and_varied():
         assert 0.6 < frac < 0.95, f"{name} present in {frac:.0%} of scenes"
     assert all(s.object is not None for s in specs)  # lift_object is always possible
     assert len({tuple(sorted(s.items)) for s in specs}) >= 4  # which items exist varies
+    for s in specs:
         if s.button_drawer is not None:
             assert s.button is not None, f"seed {s.seed}: button drawer without its button"
     assert len({s.object.geometry_id for s in specs if s.object}) > 50
