@@ -159,7 +159,8 @@ def test_expert_outcomes_with_the_hand_at_the_object_are_the_evaluation_goal_fra
     assert set(at_object.outcomes) == set(home.outcomes) == set(goals)
     for task, frames in at_object.outcomes.items():
         assert np.array_equal(frames[0], goals[task])  # the same expert run as val-eval's first goal
-        assert not np.array_equal(frames[0], home.outcomes[task][0])  # the hand is elsewhere
+        if task != "lift_object":  # lift_object keeps holding the object up in both
+            assert not np.array_equal(frames[0], home.outcomes[task][0]), task  # the hand is elsewhere
 
 
 def test_one_command_writes_the_report_and_grids(tmp_path, capsys):

@@ -17,7 +17,7 @@ from val_lerobot.recipes.run import Run
 from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.latent_space import VQLatents
 
-SCENE = 1_000_002  # affords open_drawer among others
+SCENE = 1_000_000  # affords open_drawer among others (scene v2)
 
 
 def test_the_pool_is_the_experts_final_frames_of_every_task(tmp_path):
@@ -58,7 +58,7 @@ def test_expert_goals_need_no_affordance_model_and_a_positive_count(tmp_path):
 def test_unknown_practice_tasks_and_real_robots_are_refused_before_anything_runs(tmp_path):
     cfg = RecipeConfig(run_dir=tmp_path, online=OnlineConfig(goal_source="expert", scene_seeds=[SCENE],
                                                              expert_goal_tasks=["open_drawer", "open_drawr"]))
-    with pytest.raises(UserError, match=r"open_drawr is possible in none of the online scenes \[1000002\]"):
+    with pytest.raises(UserError, match=r"open_drawr is possible in none of the online scenes \[1000000\]"):
         check_practice_tasks(cfg)
     cfg.online.expert_goal_tasks = ["open_drawer"]
     check_practice_tasks(cfg)
