@@ -111,8 +111,8 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path):
     r = val_train("recipe=smoke", "offline.trunk=conv", "represent.model=ccvae", "afford.model=ccvae")
     assert r.returncode == 2 and "offline.trunk=conv reads the VQ-VAE's code grid" in r.stderr
     # A task the evaluation scenes cannot show is refused before anything trains or is written.
-    r = val_train("recipe=smoke", f"run_dir={tmp_path / 'no_drawer'}", "evaluate.tasks=[open_drawer]")
-    assert r.returncode == 2 and "open_drawer is possible in none of the practised evaluation scenes [1000000]" in r.stderr
+    r = val_train("recipe=smoke", f"run_dir={tmp_path / 'no_drawer'}", "evaluate.tasks=[close_drawer]")
+    assert r.returncode == 2 and "close_drawer is possible in none of the practised evaluation scenes [1000000]" in r.stderr
     assert "evaluate.scene_seeds" in r.stderr and not (tmp_path / "no_drawer").exists()
     # A given model that is not there: refused before the run dir pins the wrong path in its config.yaml.
     r = val_train("recipe=smoke", f"run_dir={tmp_path / 'typo'}", f"represent.path={tmp_path / 'no_such_model'}")
@@ -207,7 +207,7 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     # val-eval evaluates a CCRIG checkpoint given its CVAE; without it, or with the wrong model, it says so.
     policy, cvae = run_dir / "online" / "model", run_dir / "represent" / "model"
     out = tmp_path / "eval.json"
-    common = ["scene_seeds=[1000002]", "tasks=[open_drawer]", "episodes_per_task=2", "episode_steps=4"]
+    common = ["scene_seeds=[1000000]", "tasks=[open_drawer]", "episodes_per_task=2", "episode_steps=4"]
     r = val_eval(f"policy={policy}", f"ccvae={cvae}", *common, f"out={out}")
     assert r.returncode == 0, r.stderr[-3000:]
     report = json.loads(out.read_text())

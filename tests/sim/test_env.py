@@ -103,8 +103,9 @@ def test_workspace_bounds_hold(blind_env):
             target = blind_env.privileged().ee_target
             assert np.all(target >= WORKSPACE_LOW - 1e-9) and np.all(target <= WORKSPACE_HIGH + 1e-9)
             ee = obs[ENV_OBS_STATE][:3]
-            # the welded hand lags a fast move, and the back-row items it runs into push it, by up to ~2 cm
-            assert np.all(ee >= WORKSPACE_LOW - 0.02) and np.all(ee <= WORKSPACE_HIGH + 0.02), ee
+            # The welded hand lags a fast move, and at table height the back-row items it runs into push it
+            # sideways (the target itself stays inside, asserted above): up to ~2.5 cm here.
+            assert np.all(ee >= WORKSPACE_LOW - 0.03) and np.all(ee <= WORKSPACE_HIGH + 0.03), ee
 
 
 def test_actions_are_clipped_to_unit_box(blind_env):
