@@ -217,7 +217,6 @@ def run_visibility(cfg: VisibilityConfig) -> dict:
 
         from val_lerobot.policies.vqvae.modeling_vqvae import load_vqvae
 
-        torch.set_num_threads(max(1, torch.get_num_threads()))
         vqvae = load_vqvae(cfg.vqvae).eval()
         size = vqvae.config.image_size
         eps_info = {"eps": cfg.eps, "given": True} if cfg.eps > 0 else calibrate_eps(
