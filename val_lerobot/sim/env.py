@@ -33,8 +33,10 @@ from val_lerobot.constants import (
 )
 from val_lerobot.sim import arm
 from val_lerobot.sim.scene import (
+    BUTTON_CAP_GEOM,
     BUTTON_PRESS_DEPTH,
     BUTTON_TOP,
+    BUTTON_TRAVEL,
     DRAWER_FLOOR_TOP,
     DRAWER_FLOOR_X,
     DRAWER_TRAVEL,
@@ -207,7 +209,9 @@ class SawyerAffordanceEnv(gym.Env):
     # --- scene ---------------------------------------------------------------------------------
     def _load_scene(self, seed: int) -> None:
         spec = sample_scene(seed)
-        model = compile_scene(spec, framebuffer=max(256, self.image_size))
+        from val_lerobot.sim.render import SUPERSAMPLE
+
+        model = compile_scene(spec, framebuffer=max(256, self.image_size * SUPERSAMPLE))
         self.scene, self.model = spec, model
         self.data = mujoco.MjData(model)
         m = model
@@ -232,6 +236,9 @@ class SawyerAffordanceEnv(gym.Env):
         self._bd_q = qadr("button_drawer_slide") if spec.button_drawer else -1
         self._bd_act = m.actuator("button_drawer_act").id if spec.button_drawer else -1
         self._btn_q = qadr("button_slide") if spec.button else -1
+        self._btn_act = m.actuator("button_act").id if spec.button else -1
+        # The latched button's cap is drawn in its pressed colour (the renderer recolours its geom).
+        self._latched_colours = {m.geom(BUTTON_CAP_GEOM).id: spec.button_pressed_rgba} if spec.button else None
         self._obj_q = qadr("object_free") if spec.object else -1
         # Static part of the environment state (presence flags and item poses).
         s = np.zeros(ENV_STATE_DIM, dtype=np.float32)
@@ -277,7 +284,7 @@ class SawyerAffordanceEnv(gym.Env):
         mujoco.mj_kinematics(m, d)
         self._target = start.copy()
         self._steps = 0
-        self._pressed = False
+        self._set_latch(False)
         obs = self._observe()
         self._tasks = possible_tasks(obs[ENV_OBS_ENV_STATE])
         return obs, self._info()
@@ -316,8 +323,9 @@ class SawyerAffordanceEnv(gym.Env):
         mujoco.mj_kinematics(m, d)
         self._target = target
         if self._btn_q >= 0 and not self._pressed and -self._qpos[self._btn_q] >= BUTTON_PRESS_DEPTH:
-            # Note: the press latches and the drawer is driven open (docs/paper_deviations.md, "button").
-            self._pressed = True
+            # The press latches (the cap is held down and changes colour) and the drawer is driven open,
+            # as the original env's button does.
+            self._set_latch(True)
             if self._bd_act >= 0:
                 ctrl[self._bd_act] = DRAWER_TRAVEL
         self._steps += 1
@@ -359,7 +367,8 @@ class SawyerAffordanceEnv(gym.Env):
         state[:3] = self._ee_xpos
         state[3] = self.gripper_opening()
         if self._renderer is not None and self.render_enabled:
-            self._image = self._renderer.render(self.data)  # a new array each time
+            recolour = self._latched_colours if self._pressed else None
+            self._image = self._renderer.render(self.data, recolour)  # a new array each time
             image = self._image
         else:
             image = self._image.copy()
@@ -367,6 +376,41 @@ class SawyerAffordanceEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         return {"scene_seed": self.scene.seed, "split": self.scene.split, "tasks": list(self._tasks)}
+
+    # --- item snapshots (analysis: undo a task's effect, re-render) -----------------------------
+    def item_state(self) -> dict[str, Any]:
+        """The current joint positions of every item present, plus the button latch, for `restore_items`."""
+        q, out = self._qpos, {}
+        for name, adr, n in (("handle_drawer", self._hd_q, 1), ("button_drawer", self._bd_q, 1),
+                             ("button", self._btn_q, 1), ("object", self._obj_q, 7)):
+            if adr >= 0:
+                out[name] = q[adr : adr + n].copy()
+        out["button_latched"] = self._pressed
+        out["button_drawer_ctrl"] = float(self._ctrl[self._bd_act]) if self._bd_act >= 0 else 0.0
+        return out
+
+    def restore_items(self, saved: dict[str, Any], items) -> np.ndarray:
+        """Put `items` (names of `sim/tasks.py: TASK_ITEMS`) back as in `saved` (an `item_state()`), leave
+        the arm and everything else where it is, and return the re-rendered camera image (no physics runs)."""
+        adrs = {"handle_drawer": (self._hd_q, 1), "button_drawer": (self._bd_q, 1), "button": (self._btn_q, 1),
+                "object": (self._obj_q, 7)}
+        for name in items:
+            adr, n = adrs[name]
+            if adr >= 0:
+                self._qpos[adr : adr + n] = saved[name]
+            if name == "button":
+                self._set_latch(bool(saved["button_latched"]))
+            if name == "button_drawer" and self._bd_act >= 0:
+                self._ctrl[self._bd_act] = saved["button_drawer_ctrl"]
+        mujoco.mj_kinematics(self.model, self.data)
+        self._observe()
+        return self._image.copy()
+
+    def _set_latch(self, pressed: bool) -> None:
+        """Latch (or release) the button: the cap's actuator holds it down (or up) and its colour follows."""
+        self._pressed = pressed
+        if self._btn_act >= 0:
+            self._ctrl[self._btn_act] = -BUTTON_TRAVEL if pressed else 0.0
 
     # --- ground truth for scripted policies ------------------------------------------------------
     def privileged(self) -> Privileged:
