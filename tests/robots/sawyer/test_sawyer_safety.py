@@ -158,7 +158,7 @@ def test_socket_cut_stops_the_arm_and_is_reported(server, make_robot, h):
 
 
 def test_stale_joint_states_stop_the_arm(server, make_robot, h):
-    robot = make_robot(state_stale_s=0.5)  # the default: a publisher stalled 0.2 s by a loaded machine is not stale
+    robot = make_robot(state_stale_s=0.2)
     robot.send_action({"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0})
     server.silence(robot.config.topics.joint_states)
     assert h.wait_until(lambda: robot.streamer.fault is not None, WAIT)
