@@ -101,7 +101,7 @@ def test_val_eval_evaluates_a_copied_policy(tmp_path, monkeypatch):
     shutil.rmtree(tmp_path / "run")
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "eval.json"
-    assert main([f"policy={copy}", "scene_seeds=[1000002]", "tasks=[open_drawer]", "episodes_per_task=1",
+    assert main([f"policy={copy}", "scene_seeds=[1000000]", "tasks=[open_drawer]", "episodes_per_task=1",
                  "episode_steps=2", f"out={out}"]) == 0
     report = json.loads(out.read_text())
     assert report["vqvae"] == str(copy / "vqvae") and report["summary"]["open_drawer"]["episodes"] == 1

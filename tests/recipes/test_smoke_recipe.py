@@ -164,8 +164,9 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
 
 
 def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path):
-    # three steps of VQ-VAE training map the smoke's neighbouring frames to the same codes: median step 0
-    r = val_train("recipe=smoke", "seed=3", f"run_dir={tmp_path / 'run'}", "offline.epsilon_scale=0.5", "threads=1")
+    # the untrained VQ-VAE of seed 0 maps every smoke frame to the same codes: median step 0
+    r = val_train("recipe=smoke", "seed=0", "represent.steps=0", f"run_dir={tmp_path / 'run'}",
+                  "offline.epsilon_scale=0.5", "threads=1")
     assert r.returncode == 2 and "it is 0 in these vqvae latents" in r.stderr
     assert "offline.epsilon_scale=0 offline.reward.epsilon=E" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "run" / "offline" / "DONE.json").exists()

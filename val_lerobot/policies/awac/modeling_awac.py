@@ -457,7 +457,10 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
 
                 path, width = c.ccvae_path, lambda m: m.config.goal_dim
             try:
-                model = cls.from_pretrained(path)
+                # Loaded on first use, which may be mid-training (the first checkpoint saves a copy): building
+                # the module must not draw from the global RNG, or a resumed run would draw other numbers.
+                with torch.random.fork_rng(devices=[]):
+                    model = cls.from_pretrained(path)
             except Exception as e:
                 raise UserError(f"val_awac: cannot load its encoder from {path!r} ({type(e).__name__}: {e}); "
                                 "a policy saved by this version holds a copy in its own folder") from e

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -78,7 +79,11 @@ def check_given_data(run: Run) -> None:
         return
     root = Path(d.root).expanduser()
     if (root / "meta" / "info.json").is_file():
+        from val_lerobot.datasets.scene_version import check_scene_version
         from val_lerobot.datasets.validate import validate_dataset
+
+        if run.cfg.env == "sim":
+            check_scene_version(root)  # a prior of another scene version: the plainer message first
 
         try:
             validate_dataset(root)
