@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from val_lerobot import constants as K
+from val_lerobot.viz.figure import save_figure
 from val_lerobot.viz.episode import EpisodeView
 
 
@@ -51,11 +52,4 @@ def contact_sheet(episodes: list[EpisodeView], path: Path, max_frames: int = 12,
         )
     action_names = " ".join(K.ACTION_NAMES)
     fig.suptitle(f"frames over time; caption: t and action ({action_names})", fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path)

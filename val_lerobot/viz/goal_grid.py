@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from val_lerobot.viz.figure import save_figure
+
 
 def goal_grid(initial: np.ndarray, goals: np.ndarray, scenes: list[int], path: str | Path, title: str = "",
               scale: float = 1.2) -> Path:
@@ -35,11 +37,4 @@ def goal_grid(initial: np.ndarray, goals: np.ndarray, scenes: list[int], path: s
             axes[r][0].spines[side].set_linewidth(2.0)
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path)
