@@ -1,4 +1,4 @@
-"""One command for the representation and affordance metrics of issue 6, section 3.
+"""One command for the representation and affordance metrics (reconstruction, likelihood, goal precision and coverage).
 
 Runs the scripted experts in held-out scenes (held-out objects) and in a few training scenes,
 then writes `report.json` (reconstruction MSE train vs held-out, codebook perplexity, PixelCNN

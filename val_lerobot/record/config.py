@@ -35,7 +35,7 @@ class DatasetOptions:
     root: Path = Path("data/recorded")
     """Folder of the LeRobotDataset v3.0 to create (or to append to with resume=true)."""
     num_episodes: int = 2
-    """Episodes to record in this session (re-recorded ones do not count twice)."""
+    """Episodes to record in this run of val-record (re-recorded ones do not count twice)."""
     fps: int = CONTROL_HZ
     """Control and recording rate in frames per second."""
     episode_time_s: float = 15.0
@@ -53,7 +53,7 @@ class DatasetOptions:
 @dataclass
 class SceneOptions:
     seed: int | None = None
-    """Scene seed of the first episode of this session; None = the robot's robot.scene_seed (or, when
+    """Scene seed of the first episode this run records; None = the robot's robot.scene_seed (or, when
     resuming, the seed after the dataset's last recorded one)."""
     new_per_episode: bool = True
     """Each episode in a new scene (seed, seed+1, ...); false = every episode in the same scene."""

@@ -46,7 +46,7 @@ class RecordSummary:
 
     root: Path
     episodes: list[int] = field(default_factory=list)
-    """Indices of the episodes committed in this session."""
+    """Indices of the episodes committed by this recording."""
     scene_seeds: list[int] = field(default_factory=list)
     rerecorded: int = 0
     discarded_frames: int = 0
@@ -136,17 +136,17 @@ def _comparable(features: dict[str, dict]) -> dict[str, dict]:
 
 
 def check_resume_compatible(info: dict, root: Path, schema: FrameSchema, fps: int, robot_type: str) -> None:
-    """UserError naming the first difference between an existing dataset and this session."""
+    """UserError naming the first difference between an existing dataset and this recording."""
     if info.get("fps") != fps:
-        raise UserError(f"cannot resume {root}: it was recorded at fps={info.get('fps')}, this session uses dataset.fps={fps}")
+        raise UserError(f"cannot resume {root}: it was recorded at fps={info.get('fps')}, this recording uses dataset.fps={fps}")
     if info.get("robot_type") != robot_type:
-        raise UserError(f"cannot resume {root}: it holds robot type {info.get('robot_type')!r}, this session records {robot_type!r}")
+        raise UserError(f"cannot resume {root}: it holds robot type {info.get('robot_type')!r}, this recording records {robot_type!r}")
     have, want = _comparable(info["features"]), _comparable(schema.features)
     for key in sorted(set(have) | set(want)):
         if key not in want:
             raise UserError(f"cannot resume {root}: it has feature '{key}' that this robot does not record")
         if key not in have:
-            raise UserError(f"cannot resume {root}: this session records feature '{key}' that the dataset lacks")
+            raise UserError(f"cannot resume {root}: this recording records feature '{key}' that the dataset lacks")
         if have[key] != want[key]:
             raise UserError(f"cannot resume {root}: feature '{key}' is {have[key]} in the dataset but {want[key]} now")
 
