@@ -21,8 +21,8 @@ def val_train(run_dir: Path, *extra: str) -> subprocess.CompletedProcess:
     return r
 
 
-def test_raising_offline_steps_continues_a_finished_run_to_the_longer_runs_result(tmp_path):
-    ref, grown = tmp_path / "ref", tmp_path / "grown"
+def test_raising_offline_steps_continues_a_finished_run_to_the_longer_runs_result(tmp_path, smoke_prior):
+    ref, grown = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "grown")  # collect done, same data
     val_train(ref, "offline.steps=8")
     val_train(grown, "offline.steps=4")
     short = load_file(grown / "offline" / "model" / "model.safetensors")

@@ -18,8 +18,8 @@ def _sha(run_dir, phase):
     return hashlib.sha256((run_dir / phase / "model" / "model.safetensors").read_bytes()).hexdigest()
 
 
-def test_a_full_disk_while_checkpointing_is_one_line_and_the_rerun_resumes(tmp_path, monkeypatch, capsys):
-    ref, run = tmp_path / "ref", tmp_path / "run"
+def test_a_full_disk_while_checkpointing_is_one_line_and_the_rerun_resumes(tmp_path, monkeypatch, capsys, smoke_prior):
+    ref, run = smoke_prior(2, tmp_path / "ref"), smoke_prior(2, tmp_path / "run")  # collect done, same data
     assert train_main([*ARGS, f"run_dir={ref}"]) == 0
     capsys.readouterr()
 

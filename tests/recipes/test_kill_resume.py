@@ -47,8 +47,8 @@ def weights(path: Path) -> dict:
     return load_file(path / "model" / "model.safetensors")
 
 
-def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path):
-    ref, killed = tmp_path / "ref", tmp_path / "killed"
+def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior):
+    ref, killed = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "killed")  # the same prior data
     run_to_end(ref)
 
     kill_when(killed, lambda: (killed / "offline" / "checkpoint").is_dir())
@@ -72,7 +72,7 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path):
     assert learning_curve(ref) == learning_curve(killed) and len(learning_curve(ref)) >= 3
 
 
-def test_parallel_rollout_workers_resume_exactly(tmp_path):
+def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior):
     """online.workers=2: rounds of two episodes from two env processes; a kill mid-practice and a
     rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
@@ -80,7 +80,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     is behaviour cloning without critics (online.critic=false), so the critics stay the offline phase's."""
     extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.reward.epsilon=0.01",
              "sim.start_noise=0.02", "online.critic=false"]
-    ref, killed = tmp_path / "ref", tmp_path / "killed"
+    ref, killed = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "killed")
 
     def cmd(d):
         return [*command(d), *extra]
