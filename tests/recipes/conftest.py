@@ -76,3 +76,42 @@ def smoke_prior(tmp_path_factory):
         return run_dir
 
     return give
+
+
+@pytest.fixture
+def in_process(capsys, monkeypatch):
+    """in_process(cli="train")(*args, stdin=None): val-<cli>'s main(args) run in this process, as the
+    console script runs it (its log lines on stderr at INFO, as its logging.basicConfig puts them;
+    stdin from `stdin` when given): returncode, stdout, stderr. No new interpreter per command."""
+    import io
+    import logging
+    import sys
+    from importlib import import_module
+    from types import SimpleNamespace
+
+    formats = {"train": "%(asctime)s %(levelname)s %(name)s: %(message)s", "eval": "%(levelname)s %(name)s: %(message)s"}
+
+    def make(cli: str = "train"):
+        main = import_module(f"val_lerobot.cli.{cli}").main
+
+        def run(*args, stdin: str | None = None):
+            capsys.readouterr()  # what ran before is not this command's output
+            if stdin is not None:
+                monkeypatch.setattr(sys, "stdin", io.StringIO(stdin))
+            root = logging.getLogger()
+            handler = logging.StreamHandler(sys.stderr)  # sys.stderr is capsys's now
+            handler.setFormatter(logging.Formatter(formats.get(cli, formats["train"])))
+            level = root.level
+            root.addHandler(handler)
+            root.setLevel(logging.INFO)
+            try:
+                rc = main(list(args))
+            finally:
+                root.removeHandler(handler)
+                root.setLevel(level)
+            out = capsys.readouterr()
+            return SimpleNamespace(returncode=rc, stdout=out.out, stderr=out.err)
+
+        return run
+
+    return make

@@ -16,32 +16,7 @@ def val_train(*args, cwd=None):
                           timeout=600, cwd=cwd)
 
 
-def in_process(capsys, cli="train"):
-    """`val_train(*args)` (or val-eval's, cli="eval") run in this process (val_lerobot.cli.<cli>.main):
-    returncode, stdout, stderr. For refusals and results on disk; log lines go to caplog, not stderr."""
-    from importlib import import_module
-    from types import SimpleNamespace
-
-    main = import_module(f"val_lerobot.cli.{cli}").main
-    capsys.readouterr()  # what the test printed before is not this command's
-
-    def run(*args):
-        import logging
-
-        root = logging.getLogger()
-        level = root.level
-        root.setLevel(logging.INFO)  # what the CLI's logging.basicConfig sets in a process of its own (run.log)
-        try:
-            rc = main(list(args))
-        finally:
-            root.setLevel(level)
-        out = capsys.readouterr()
-        return SimpleNamespace(returncode=rc, stdout=out.out, stderr=out.err)
-
-    return run
-
-
-def test_smoke_recipe_end_to_end(tmp_path, capsys):
+def test_smoke_recipe_end_to_end(tmp_path, capsys, in_process):
     run_dir = tmp_path / "run"
     # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
     # with another temperature and half of each batch from the online episodes for practice, acting
@@ -113,16 +88,16 @@ def test_smoke_recipe_end_to_end(tmp_path, capsys):
     assert tasks and all(f"| {t} |" in summary for t in tasks)
 
     # A rerun of the same command finds every phase done.
-    again = val_train(*args)
+    again = in_process()(*args)  # main() in this process: the same command, its log on stderr
     assert again.returncode == 0 and again.stderr.count("already done, skipping") == 6
 
     # The same run dir with another configuration is refused, naming what differs.
-    other = in_process(capsys)(*["seed=2" if a == "seed=1" else a for a in args])  # refused before any phase
+    other = in_process()(*["seed=2" if a == "seed=1" else a for a in args])  # refused before any phase
     assert other.returncode == 2 and "different configuration (seed differ)" in other.stderr
 
 
-def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
-    val_train = in_process(capsys)  # refusals: the same main(), without a new interpreter per case
+def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys, in_process):
+    val_train = in_process()  # refusals: the same main(), without a new interpreter per case
     r = val_train("recipe=nope")
     assert r.returncode == 2 and "unknown recipe 'nope'" in r.stderr and "smoke" in r.stderr
     r = val_train("recipe=smoke", "offline.stpes=3")
@@ -174,25 +149,25 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
     assert r.returncode == 2 and "online.missed_goals" in r.stderr and "hindsight" in r.stderr
 
 
-def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path, capsys, smoke_prior):
+def test_a_zero_calibrated_epsilon_is_refused_with_the_way_out(tmp_path, capsys, smoke_prior, in_process):
     # the untrained VQ-VAE of seed 0 maps every smoke frame to the same codes: median step 0
-    r = in_process(capsys)("recipe=smoke", "seed=0", "represent.steps=0", f"run_dir={smoke_prior(0, tmp_path / 'run')}",
+    r = in_process()("recipe=smoke", "seed=0", "represent.steps=0", f"run_dir={smoke_prior(0, tmp_path / 'run')}",
                   "offline.epsilon_scale=0.5", "threads=1")
     assert r.returncode == 2 and "it is 0 in these vqvae latents" in r.stderr
     assert "offline.epsilon_scale=0 offline.reward.epsilon=E" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "run" / "offline" / "DONE.json").exists()
 
 
-def test_help_lists_recipes_and_keys(capsys):
-    r = in_process(capsys)("--help")
+def test_help_lists_recipes_and_keys(capsys, in_process):
+    r = in_process()("--help")
     assert r.returncode == 0 and "smoke" in r.stdout and "offline.reward.epsilon" in r.stdout
 
 
-def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path, capsys, smoke_prior):
+def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path, capsys, smoke_prior, in_process):
     run_dir = smoke_prior(0, tmp_path / "ccrig")  # the prior data of seed 0, collected once; every later phase runs
-    val_eval = in_process(capsys, "eval")  # val-eval's main() in this process: each case without a new interpreter
+    val_eval = in_process("eval")  # val-eval's main() in this process: each case without a new interpreter
     # The agent stops at its goal in practice and in evaluation; at 1e4 x eps every goal is "reached" at once.
-    r = in_process(capsys)("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae",
+    r = in_process()("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae",
                   "offline.epsilon_scale=1.0", "offline.n_step=3", "online.stop_at_goal=1e4", "evaluate.stop_at_goal=1e4")
     assert r.returncode == 0, r.stderr[-3000:]
     # eps calibrated to the CVAE latent once, and the same eps used online
@@ -274,9 +249,9 @@ QUICKSTART_REDUCED = [
 the other-scenes evaluation, checkpointing) is the quickstart recipe's own."""
 
 
-def test_quickstart_recipe_in_reduced_form(tmp_path):
+def test_quickstart_recipe_in_reduced_form(tmp_path, in_process):
     run_dir = tmp_path / "qs"
-    r = val_train("recipe=quickstart", f"run_dir={run_dir}", *QUICKSTART_REDUCED)
+    r = in_process()("recipe=quickstart", f"run_dir={run_dir}", *QUICKSTART_REDUCED)
     assert r.returncode == 0, r.stderr[-3000:]
     resolved = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert resolved["name"] == "quickstart" and resolved["data"]["workers"] == 2
