@@ -33,6 +33,9 @@ def sawyer_config(server: RosbridgeTestServer, **overrides) -> SawyerConfig:
         # The product's defaults (3 s): a loaded machine can take over a second to deliver the first messages.
         topic_timeout_s=3.0,
         enable_timeout_s=3.0,
+        # Stale joint states stop the arm after 0.5 s by default; the test server's publisher thread can stall that
+        # long on a loaded machine. The staleness test sets its own limit.
+        state_stale_s=3.0,
         workspace_low=[0.2, -0.3, -0.2],
         workspace_high=[0.8, 0.5, 0.5],
     )

@@ -48,8 +48,11 @@ def test_workspace_box_allows_moving_back_in(server, make_robot, h):
     robot = make_robot(workspace_high=[home[0] - 0.02, 0.5, 0.5])  # the arm starts outside in +x
     h.run_steps(robot, {"dx": 1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 2)
     assert h.server_ee(server)[0] <= home[0] + 0.002  # further out: refused
-    h.run_steps(robot, {"dx": -1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 2)
-    assert h.server_ee(server)[0] < home[0] - 0.05  # back in: allowed
+    # Back in: allowed. Four periods of 0.05 m (0.2 m unhindered; a loaded machine starves the streamer of some)
+    # must get it 0.05 m in.
+    h.run_steps(robot, {"dx": -1.0, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 4)
+    assert h.wait_until(lambda: robot.streamer.mode == "idle", WAIT)
+    assert h.server_ee(server)[0] < home[0] - 0.05
 
 
 def test_end_effector_speed_limit(server, make_robot, h):
@@ -90,19 +93,31 @@ def test_joint_speed_limit(server, make_robot, h):
 
 
 def test_commands_stream_at_the_configured_rate(server, make_robot, h):
+    import threading
+
     robot = make_robot()
+    # A probe thread that wakes every 5 ms measures how long this machine stalls a thread meanwhile: a loaded
+    # machine can stall any thread, the driver's too, for longer than Intera's 0.2 s command timeout.
+    wakes, done = [], threading.Event()
+
+    def probe():
+        while not done.is_set():
+            wakes.append(time.monotonic())
+            time.sleep(0.005)
+
+    prober = threading.Thread(target=probe, daemon=True)
+    prober.start()
     since = time.monotonic()
     h.run_steps(robot, {"dx": 0.2, "dy": 0.0, "dz": 0.0, "gripper": -1.0}, 5)
+    done.set()
+    prober.join()
     t = np.array([c.t for c in server.velocity_commands(since)])
     gaps = np.diff(t)
     assert len(t) > 30 and float(np.percentile(gaps, 95)) < 0.05, np.percentile(gaps, 95)  # ~0.01 s apart
-    # Intera holds position after 0.2 s without a command. A machine running several times more processes than
-    # it has cores can stall any thread that long, so the bound on the largest gap is checked where it means
-    # something about the driver, not the machine.
-    import os
-
-    if os.getloadavg()[0] <= 2 * (os.cpu_count() or 1):
-        assert float(np.max(gaps)) < 0.15, float(np.max(gaps))
+    # Intera holds position after 0.2 s without a command: the driver's largest gap stays under 0.15 s beyond
+    # the longest stall the machine dealt the probe in the same seconds.
+    stall = float(np.max(np.diff(wakes))) - 0.005
+    assert float(np.max(gaps)) < 0.15 + stall, (float(np.max(gaps)), stall)
 
 
 def test_arm_stops_when_actions_stop(server, make_robot, h):
