@@ -16,3 +16,42 @@ os.environ.setdefault("HF_HOME", tempfile.mkdtemp(prefix="val_lerobot_test_hf_")
 os.environ.setdefault("HF_HUB_DISABLE_TELEMETRY", "1")
 os.environ.setdefault("WANDB_MODE", "disabled")
 os.environ.setdefault("TOKENIZERS_PARALLELISM", "false")
+
+# The slowest tests first (measured with --durations), the rest in file order. pytest-xdist hands each worker
+# its next test as it frees up, so starting the long ones first lets the two workers end together; a long test
+# handed out last would leave the other worker idle while it runs. Only the order changes: every test still
+# runs, and each builds or copies what it needs.
+SLOWEST_FIRST = (
+    "tests/recipes/test_kill_resume.py::test_parallel_rollout_workers_resume_exactly",
+    "tests/recipes/test_kill_resume.py::test_sigkill_twice_then_rerun_equals_uninterrupted",
+    "tests/recipes/test_smoke_recipe.py::test_smoke_recipe_end_to_end",
+    "tests/recipes/test_continue_run.py::",
+    "tests/recipes/test_real_recipe.py::test_real_recipe_failures_are_clear",
+    "tests/recipes/test_smoke_recipe.py::test_ccrig_baseline_runs_every_phase_on_cvae_latents",
+    "tests/recipes/test_real_recipe.py::test_offline_then_online_on_the_bridge_robot",
+    "tests/recipes/test_real_recipe.py::test_operator_stop_then_the_same_command_resumes",
+    "tests/recipes/test_smoke_recipe.py::test_quickstart_recipe_in_reduced_form",
+    "tests/recipes/test_run_dir.py::test_a_second_process_in_a_run_dir_in_use_is_refused",
+    "tests/recipes/test_kill_every_phase.py::",
+    "tests/robots/sawyer/test_sawyer_cli.py::test_lerobot_record_with_the_robot_type",
+    "tests/recipes/test_smoke_recipe.py::test_a_zero_calibrated_epsilon_is_refused_with_the_way_out",
+    "tests/policies/test_accelerate.py::test_two_cpu_processes_train_val_vqvae_under_accelerate",
+    "tests/sim/test_lerobot_env.py::test_lerobot_eval_runs_a_copied_awac_policy_on_held_out_scenes",
+    "tests/robots/test_sim_sawyer.py::test_lerobot_record_records_our_robot_and_teleop_headless",
+    "tests/recipes/test_disk_full.py::",
+    "tests/robots/sawyer/test_sawyer_cli.py::test_ctrl_c_stops_the_arm",
+    "tests/cli/test_collect.py::test_interrupted_collection_opens_and_resumes_to_the_same_dataset",
+    "tests/hub/test_push_pull.py::test_push_pull_round_trip_is_byte_identical_and_loads_same_frames",
+    "tests/test_plugins.py::test_lerobot_discovers_every_plugin_type_by_distribution_name",
+    "tests/recipes/test_push.py::test_push_puts_each_finished_model_on_the_hub_with_a_card",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    def rank(item):
+        for i, prefix in enumerate(SLOWEST_FIRST):
+            if item.nodeid.startswith(prefix):
+                return i
+        return len(SLOWEST_FIRST)
+
+    items[:] = sorted(items, key=rank)  # stable: the same order on every worker, file order within a rank

@@ -22,6 +22,9 @@ import torch
 
 from val_lerobot.constants import OBS_IMAGE
 
+# The module fixture is built once: every test of this file goes to the same xdist worker.
+pytestmark = pytest.mark.xdist_group("lerobot_train")
+
 SMALL_ARGS = {
     "val_vqvae": ["--policy.first_channels=16", "--policy.hidden_channels=32", "--policy.residual_channels=16"],
     "val_pixelcnn": ["--policy.channels=16", "--policy.num_layers=3", "--policy.head_channels=32"],

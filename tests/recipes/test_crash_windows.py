@@ -13,6 +13,9 @@ import pytest
 from val_lerobot.cli.train import main as train_main
 from val_lerobot.constants import OBS_IMAGE
 
+# The module fixture is built once: every test of this file goes to the same xdist worker.
+pytestmark = pytest.mark.xdist_group("crash_windows")
+
 ARGS = ["recipe=smoke", "seed=4", "threads=1", "skip=online,evaluate"]
 
 

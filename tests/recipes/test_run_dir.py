@@ -108,13 +108,29 @@ def test_a_second_process_in_a_run_dir_in_use_is_refused(tmp_path):
     cfg, _ = _started(tmp_path)
     holder = Run(cfg)
     holder.prepare()  # this process holds the run dir now
-    code = ("from val_lerobot.recipes.config import RecipeConfig; from val_lerobot.recipes.run import Run\n"
-            f"Run(RecipeConfig(run_dir={str(tmp_path / 'run')!r})).prepare()")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode != 0 and f"is in use by another val-train (pid {os.getpid()})" in r.stderr
-    holder.close()  # released: the same command goes on
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr[-2000:]
+    # One other process (one interpreter start) tries twice: now, and again once told the holder let go.
+    code = ("import sys\nfrom val_lerobot.errors import UserError\n"
+            "from val_lerobot.recipes.config import RecipeConfig; from val_lerobot.recipes.run import Run\n"
+            "def attempt():\n"
+            "    try:\n"
+            f"        Run(RecipeConfig(run_dir={str(tmp_path / 'run')!r})).prepare()\n"
+            "    except UserError as e:\n"
+            "        print('refused:', e, flush=True)\n"
+            "    else:\n"
+            "        print('prepared', flush=True)\n"
+            "attempt()\nsys.stdin.readline()\nattempt()\n")
+    other = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        first = other.stdout.readline()
+        assert first.startswith("refused:") and f"is in use by another val-train (pid {os.getpid()})" in first, first
+        holder.close()  # released: the same command goes on
+        out, err = other.communicate("go\n", timeout=120)
+    finally:
+        if other.poll() is None:
+            other.kill()
+            other.wait()
+    assert other.returncode == 0 and out == "prepared\n", err[-2000:]
 
 
 def _finished(tmp_path, phases: dict[str, bool], **offline) -> RecipeConfig:
