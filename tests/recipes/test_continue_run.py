@@ -5,8 +5,6 @@ ends as one given the longer training from the start."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 from safetensors.torch import load_file
@@ -14,14 +12,14 @@ from safetensors.torch import load_file
 ARGS = ["recipe=smoke", "seed=3", "checkpoint_every=2", "threads=1", "skip=online"]
 
 
-def val_train(run_dir: Path, *extra: str) -> subprocess.CompletedProcess:
-    r = subprocess.run([sys.executable, "-m", "val_lerobot.cli.train", *ARGS, f"run_dir={run_dir}", *extra],
-                       capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
-    return r
+def test_raising_offline_steps_continues_a_finished_run_to_the_longer_runs_result(tmp_path, smoke_prior, in_process):
+    main = in_process("train")  # val-train's main() in this process, its log on stderr: each run in a fresh Run
 
+    def val_train(run_dir: Path, *extra: str):
+        r = main(*ARGS, f"run_dir={run_dir}", *extra)
+        assert r.returncode == 0, r.stderr[-3000:]
+        return r
 
-def test_raising_offline_steps_continues_a_finished_run_to_the_longer_runs_result(tmp_path, smoke_prior):
     ref, grown = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "grown")  # collect done, same data
     val_train(ref, "offline.steps=8")
     val_train(grown, "offline.steps=4")
