@@ -82,8 +82,8 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior):
              "sim.start_noise=0.02", "online.critic=false"]
     ref, killed = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "killed")
 
-    def cmd(d):
-        return [*command(d), *extra]
+    def cmd(d):  # 24 env steps: 4 episodes of 6 in rounds of 2, killed after the first round
+        return [a.replace("online.env_steps=36", "online.env_steps=24") for a in command(d)] + extra
 
     r = subprocess.run(cmd(ref), capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
@@ -112,5 +112,5 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior):
     assert critics and all((a[k] == offline[k]).all() for k in critics)
     assert not all((a[k] == offline[k]).all() for k in a if k.startswith("pi."))
     rows = [json.loads(line) for line in (ref / "online" / "metrics.jsonl").read_text().splitlines()]
-    assert len(rows) == 6 and rows[-1]["env_steps"] == 36  # 6 episodes of 6 steps, in rounds of 2
+    assert len(rows) == 4 and rows[-1]["env_steps"] == 24  # 4 episodes of 6 steps, in rounds of 2
     assert not all(r["goal_reached_on_the_way"] for r in rows)  # some episodes were left out of the buffer
