@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import sys
 
-from val_lerobot.cli.args import run_cli
+from val_lerobot.options import run_cli
 from val_lerobot.eval.visibility import VisibilityConfig, run_visibility
 
 

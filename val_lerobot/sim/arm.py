@@ -36,6 +36,16 @@ MOCAP_BODY = "ee_target"
 
 HAND_BODY = "right_hand"
 
+CAMERA_HIDDEN_GROUP = 3
+"""Geom group of the arm's links, joints and base and the hand's top disc. MuJoCo's renderers draw
+groups 0-2 by default, so the scene camera shows the hand (its bridge and fingers) and not the arm
+reaching towards it: the links' motion would otherwise be most of what a control step changes in the
+image (docs/scene.md, "Visibility"). A geom's group decides only whether it is drawn: physics is unchanged."""
+
+HAND_RGBA = "0.34 0.34 0.36 1"
+"""Colour of the hand's bridge and fingers: a mid grey, plain against the dark table yet far less
+contrasted than the items, so moving the hand changes the image less than a task's effect does."""
+
 
 @dataclass(frozen=True)
 class _Joint:
@@ -107,14 +117,14 @@ def arm_defaults() -> str:
     <default class="arm">
       <joint damping="2.0" armature="0.1" stiffness="2.0" limited="true"/>
       <default class="arm_visual">
-        <geom contype="0" conaffinity="0" group="1" density="0"/>
+        <geom contype="0" conaffinity="0" group="%(hidden)d" density="0"/>
       </default>
       <default class="finger">
         <joint type="slide" damping="2.0" armature="0.01" stiffness="0" limited="true" range="0 %(travel)g"/>
-        <geom type="box" friction="1.5 0.02 0.001" condim="4" solref="0.01 1" rgba="0.15 0.15 0.15 1"/>
+        <geom type="box" friction="1.5 0.02 0.001" condim="4" solref="0.01 1" rgba="%(hand)s"/>
       </default>
     </default>
-    """ % {"travel": FINGER_TRAVEL}
+    """ % {"travel": FINGER_TRAVEL, "hidden": CAMERA_HIDDEN_GROUP, "hand": HAND_RGBA}
 
 
 def arm_body(base_pos=(0.0, 0.0, 0.0)) -> str:
@@ -148,8 +158,9 @@ def _gripper() -> str:
     # The ee site is turned 180 degrees about x so that it is world-aligned when the hand points down.
     return f"""
       <inertial pos="0 0 0.04" mass="0.6" diaginertia="0.001 0.001 0.001"/>
-      <geom type="cylinder" pos="0 0 0.01" size="0.04 0.01" rgba="0.15 0.15 0.15 1" friction="1 0.02 0.001"/>
-      <geom type="box" pos="0 0 0.035" size="0.02 0.055 0.015" rgba="0.25 0.25 0.28 1" friction="1 0.02 0.001"/>
+      <geom type="cylinder" pos="0 0 0.01" size="0.04 0.01" rgba="{HAND_RGBA}" group="{CAMERA_HIDDEN_GROUP}"
+            friction="1 0.02 0.001"/>
+      <geom type="box" pos="0 0 0.035" size="0.02 0.055 0.015" rgba="{HAND_RGBA}" friction="1 0.02 0.001"/>
       <site name="{EE_SITE}" pos="0 0 0.1" quat="0 1 0 0" size="0.005" rgba="1 0 0 0" group="5"/>
       <body name="finger_l_link" pos="0 0.0 0.05" gravcomp="1">
         <inertial pos="0 0.006 0.03" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>

@@ -33,10 +33,12 @@ from val_lerobot.sim import arm
 from val_lerobot.sim.objects import MAX_FOOTPRINT_RADIUS, geometry, geometry_mjcf
 from val_lerobot.sim.splits import geometries_of, split_of
 
-SCENE_VERSION = 2
+SCENE_VERSION = 3
 """Version of the scene's layout, camera and rendering; datasets record it and recipes refuse a prior of
 another version. 1: the scene before the layout and camera were rebuilt (items anywhere on a wide
-table, a side camera at about 2 cm per pixel, no anti-aliasing); 2: this one."""
+table, a side camera at about 2 cm per pixel, no anti-aliasing); 2: this layout and camera on a brown
+table, the whole arm drawn in red and dark grey; 3: this one (dark table, brighter items, the camera
+drawing only the hand, in mid grey: a control step's motion changes the image less than a task does)."""
 
 # --- timing ----------------------------------------------------------------------------------
 TIMESTEP = 0.004
@@ -147,7 +149,7 @@ class SceneSpec:
     object: ObjectSpec | None
     button_pressed_rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     """Colour of the button's cap once pressed (latched)."""
-    table_rgba: tuple[float, float, float, float] = field(default=(0.55, 0.45, 0.35, 1.0))
+    table_rgba: tuple[float, float, float, float] = field(default=(0.22, 0.22, 0.24, 1.0))
 
     @property
     def items(self) -> list[str]:
@@ -158,8 +160,8 @@ class SceneSpec:
 
 def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
     h = float(rng.uniform(0, 1))
-    s = float(rng.uniform(0.45, 0.9))
-    v = float(rng.uniform(0.45, 0.95))
+    s = float(rng.uniform(0.6, 1.0))
+    v = float(rng.uniform(0.65, 1.0))  # bright items on a dark table: their changes stand out
     r, g, b = colorsys.hsv_to_rgb(h, s, v)
     return (round(r, 4), round(g, 4), round(b, 4), 1.0)
 
