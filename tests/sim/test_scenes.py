@@ -234,3 +234,26 @@ def test_same_seed_renders_identically_in_another_process(env):
     obs = env.step(np.array([0.5, -0.5, -0.5, 1.0], np.float32))[0]
     here = hashlib.sha256(obs[ENV_OBS_IMAGE].tobytes() + obs[ENV_OBS_ENV_STATE].tobytes()).hexdigest()
     assert out.stdout.strip().splitlines()[-1] == here
+
+
+def test_the_camera_draws_the_hand_but_not_the_arm_links(env):
+    """The links are in a geom group the camera leaves undrawn; drawing that group would change the image."""
+    from val_lerobot.sim.arm import CAMERA_HIDDEN_GROUP, HAND_BODY
+
+    obs, _ = env.reset(options={"scene_seed": 31})
+    for _ in range(3):  # bring the hand down and forward, into view
+        obs = env.step(np.array([1.0, 0.0, -1.0, 0.0], np.float32))[0]
+    model, renderer = env.model, env._renderer
+    hand = model.body(HAND_BODY).id
+    arm_links = [g for g in range(model.ngeom) if model.geom_bodyid[g] < hand and model.body_rootid[model.geom_bodyid[g]]
+                 == model.body_rootid[hand]]
+    assert arm_links and all(model.geom_group[g] == CAMERA_HIDDEN_GROUP for g in arm_links)
+    assert renderer._opt.geomgroup[CAMERA_HIDDEN_GROUP] == 0
+    default = renderer.render(env.data)
+    assert np.array_equal(default, obs[ENV_OBS_IMAGE])
+    renderer._opt.geomgroup[CAMERA_HIDDEN_GROUP] = 1
+    try:
+        with_links = renderer.render(env.data)
+    finally:
+        renderer._opt.geomgroup[CAMERA_HIDDEN_GROUP] = 0
+    assert (np.abs(with_links.astype(int) - default.astype(int)) > 8).any(-1).sum() > 20
