@@ -17,7 +17,9 @@ afford:
 offline:
   steps: 20000
   epsilon_scale: 1.0
-  beta: 1000000.0
+  policy:
+    beta: 1000000.0
+    critic: true  # practice weights by the critics (online.policy.beta); false clones ~3.6x cheaper without them
   relabel:
     keep: 0.2
     future: 0.8
@@ -25,8 +27,10 @@ offline:
 online:
   env_steps: 1500
   scene_seeds: [1000000]
-  beta: 3.0
-  exploration_scale: 0.3
+  updates_per_env_step: 1.0  # the paper's; 0.25 is 2.5x faster and learns less (docs/findings.md)
+  policy:
+    beta: 3.0
+    exploration_scale: 0.3
   stop_at_goal: 1.0
   missed_goals: hindsight
   eval_every: 375

@@ -229,6 +229,22 @@ def _is_free_group(tp: Any) -> bool:
     return inner is dict or typing.get_origin(inner) is dict
 
 
+def retired(cls: type, key: str) -> str | None:
+    """The line for a key that `cls` or one of its sections declares moved or removed (a class attribute
+    `RETIRED_KEYS = {"old_name": "is now section.new_name", ...}`, relative to that class), else None."""
+    parts, node = key.split("."), cls
+    for i, part in enumerate(parts):
+        text = getattr(node, "RETIRED_KEYS", {}).get(".".join(parts[i:]))
+        if text is not None:
+            return f"option '{key}' {text}"
+        hints = _hints(node) if _is_dataclass_type(node) else {}
+        inner = _strip_optional(hints[part])[0] if part in hints else None
+        if not _is_dataclass_type(inner):
+            return None
+        node = inner
+    return None
+
+
 def _unknown(key: str, known: list[str]) -> ArgsError:
     close = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
     hint = f"; did you mean {' or '.join(close)}?" if close else ""
@@ -260,7 +276,8 @@ def from_dict(cls: type[T], values: dict[str, Any], prefix: str = "") -> T:
     for name, raw in values.items():
         key = prefix + name
         if name not in fields:
-            raise _unknown(key, known)
+            moved = retired(cls, name)
+            raise ArgsError(moved.replace(f"'{name}'", f"'{key}'", 1)) if moved else _unknown(key, known)
         tp = hints[name]
         inner, optional = _strip_optional(tp)
         if _is_dataclass_type(inner) and isinstance(raw, dict):
@@ -354,7 +371,8 @@ def parse_args(cls: type[T], argv: list[str], base: dict[str, Any] | None = None
     for key in flat:
         if key not in known and not any(key.startswith(g + ".") for g in groups):
             # A key may address a whole nested group given as YAML-ish: not supported on the CLI.
-            raise _unknown(key, list(known))
+            moved = retired(cls, key)
+            raise ArgsError(moved) if moved else _unknown(key, list(known))
     tree = nest(flat)
     if base:
         tree = _merge(base, tree)

@@ -142,7 +142,7 @@ def learner_text(a: dict) -> str:
     beta = float(a.get("offline_beta", 0.3))
     parts = [f"offline temperature beta {beta:g}" + (" (goal-conditioned behaviour cloning; paper 0.3)" if beta >= 1e5 else "")]
     if a.get("no_critic") == "True":
-        parts.append("no critics (offline.critic=false: the policy loss alone, -log pi, as beta -> inf)")
+        parts.append("no critics (offline.policy.critic=false: the policy loss alone, -log pi, as beta -> inf)")
     elif beta >= 1e5:
         parts.append("twin critics trained beside the cloned policy (their weights, exp(A/beta), are ~1 at this beta)")
     if a.get("online_beta") not in (None, "None"):

@@ -261,12 +261,11 @@ def report_args(opts: BenchOptions, cfg) -> dict[str, str]:
         "offline_steps": off.steps, "online_steps": on.env_steps,
         "curve_points": on.env_steps // on.eval_every if on.eval_every else 0, "eval_episodes": ev.episodes_per_task,
         "curve_episodes": on.eval_episodes_per_task, "epsilon_scale": off.epsilon_scale, "goal_frame": ev.goal_frame,
-        "batch_size": off.batch_size, "offline_beta": off.beta, "online_beta": on.beta,
-        "online_fraction": on.online_fraction, "exploration_scale": on.exploration_scale,
-        "relabel": f"{r.keep:g},{r.future:g},{r.affordance:g}", "policy_avg_tau": off.policy_avg_tau,
+        "batch_size": off.batch_size, "offline_beta": off.policy.beta, "online_beta": on.policy.beta,
+        "exploration_scale": on.policy.exploration_scale, "relabel": f"{r.keep:g},{r.future:g},{r.affordance:g}",
         "stop_at_goal": ev.stop_at_goal, "practice_stop_at_goal": on.stop_at_goal,
         "updates_per_env_step": on.updates_per_env_step, "start_noise": cfg.sim.start_noise,
-        "missed_goals": on.missed_goals, "no_critic": not off.critic, "json": opts.json,
+        "missed_goals": on.missed_goals, "no_critic": not off.policy.critic, "json": opts.json,
     }
     return {k: str(v) for k, v in values.items()}
 

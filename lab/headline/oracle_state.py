@@ -207,7 +207,6 @@ def main() -> int:
                     help="fraction of goals drawn from any stored frame (stands in for affordance samples)")
     ap.add_argument("--beta", type=float, default=0.3, help="AWAC temperature; 1e6: goal-conditioned BC")
     ap.add_argument("--tau", type=float, default=5e-3)
-    ap.add_argument("--n-step", type=int, default=1, help="n-step Bellman targets (1: the paper's)")
     ap.add_argument("--batch-size", type=int, default=1024)
     ap.add_argument("--goal-frame", default="at_object", choices=("at_object", "home"))
     ap.add_argument("--observe", default="state", choices=("state", "vqvae"), help="what the policy and critics see")
@@ -262,10 +261,8 @@ def main() -> int:
     buffer = LatentReplayBuffer.from_arrays(z, episode_index, actions, capacity=len(z))
     generator = torch.Generator().manual_seed(args.seed)
     sampler = TransitionSampler(buffer, args.batch_size, relabel, RewardConfig(epsilon=epsilon),
-                                generator=generator, n_step=args.n_step)
+                                generator=generator)  # n-step targets (--n-step) were removed after they measured worse
     if split:
-        if args.n_step != 1:
-            raise SystemExit("--n-step > 1 needs --reward == --observe and no --standardize")
         sampler = SplitRewardSampler(sampler, z_obs.shape[1], epsilon)
     torch.manual_seed(args.seed)
     policy = AWACPolicy(AWACConfig(device="cpu", latent_dim=z_obs.shape[1], batch_size=args.batch_size,

@@ -11,7 +11,6 @@ from lerobot.policies.factory import get_policy_class, make_policy_config, make_
 
 from val_lerobot.constants import (
     ACTION,
-    DISCOUNT,
     DONE,
     GOAL_IMAGE,
     GOAL_LATENT,
@@ -156,10 +155,6 @@ def test_target_uses_min_of_twins():
     assert (q_next[0] < q_next[1]).all()
     expected = (b[REWARD] + 0.99 * (1 - b[DONE]) * q_next[0]).mean()
     torch.testing.assert_close(stats["target_mean"], expected)
-    # An n-step batch's per-row discount gamma^k replaces the config's gamma.
-    b[DISCOUNT] = torch.linspace(0.5, 0.9, b[REWARD].shape[0])
-    _, stats = policy.loss_terms(b)
-    torch.testing.assert_close(stats["target_mean"], (b[REWARD] + b[DISCOUNT] * (1 - b[DONE]) * q_next[0]).mean())
 
 
 # ------------------------------------------------------------------ the plugin contract

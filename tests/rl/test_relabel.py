@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from val_lerobot.constants import ACTION, DISCOUNT, DONE, GOAL_LATENT, NEXT_OBS_LATENT, OBS_LATENT, REWARD
+from val_lerobot.constants import ACTION, DONE, GOAL_LATENT, NEXT_OBS_LATENT, OBS_LATENT, REWARD
 from val_lerobot.errors import UserError
 from val_lerobot.rl import LatentReplayBuffer, RelabelConfig, RewardConfig, TransitionSampler
 
@@ -115,72 +115,3 @@ def test_affordance_goals_need_a_sampler(tagged):
     bad = TransitionSampler(tagged.buffer([5]), 8, affordance=lambda z0: z0[:, :2])
     with pytest.raises(UserError, match="shape"):
         bad.sample()
-
-
-def _by_hand(episode_lengths, z, goal, n, eps, gamma, terminate_on_goal=False):
-    """n-step reward, done, next frame index and discount of one row, by a plain loop."""
-    ep, t = int(z[0]), int(z[1])
-    last = episode_lengths[ep] - 1
-    total, k, done = 0.0, 0, False
-    while k < n and t + k < last and not done:
-        nxt = torch.tensor([ep, t + k + 1, 0.0, 0.0])
-        r = 0.0 if torch.linalg.vector_norm(nxt - goal) <= eps else -1.0
-        total += gamma**k * r
-        done = terminate_on_goal and r == 0.0
-        k += 1
-    return total, float(done), t + k, gamma**k
-
-
-@pytest.mark.parametrize("terminate_on_goal", [False, True])
-def test_n_step_rows_sum_the_relabelled_rewards_up_to_the_episode_end(tagged, terminate_on_goal):
-    lengths = [2, 3, 7, 12, 25]
-    buf = tagged.buffer(lengths)
-    n, eps, gamma = 5, 0.5, 0.9
-    sampler = TransitionSampler(buf, 300, RelabelConfig(keep=0, future=0.7, affordance=0, rollout=0.3),
-                                RewardConfig(epsilon=eps, terminate_on_goal=terminate_on_goal),
-                                generator=torch.Generator().manual_seed(0), n_step=n, discount=gamma)
-    b = sampler.sample()
-    ks = set()
-    for i in range(300):
-        r, d, t_next, disc = _by_hand(lengths, b[OBS_LATENT][i], b[GOAL_LATENT][i], n, eps, gamma, terminate_on_goal)
-        assert b[REWARD][i].item() == pytest.approx(r, abs=1e-6)
-        assert b[DONE][i].item() == d
-        assert b[NEXT_OBS_LATENT][i, :2].tolist() == [b[OBS_LATENT][i, 0].item(), t_next]
-        assert b[DISCOUNT][i].item() == pytest.approx(disc, rel=1e-6)
-        ks.add(t_next - int(b[OBS_LATENT][i, 1]))
-    assert ks == {1, 2, 3, 4, 5}  # truncated at episode ends (and, with termination, at the goal)
-    assert (b[REWARD] < -1).any() and (b[REWARD] == 0).any()
-
-
-def test_one_step_batches_have_no_discount_key_and_n_step_must_be_positive(tagged):
-    buf = tagged.buffer([6, 9])
-    b = TransitionSampler(buf, 16, RelabelConfig(keep=0, future=1.0, affordance=0)).sample()
-    assert DISCOUNT not in b
-    with pytest.raises(UserError, match="n_step"):
-        TransitionSampler(buf, 16, RelabelConfig(keep=0, future=1.0, affordance=0), n_step=0)
-
-
-def test_recent_fraction_draws_that_share_of_each_batch_from_the_online_episodes(tagged):
-    buf = tagged.buffer([20] * 50, capacity=2000)  # prior data: 50 episodes, 950 transitions
-    first_online = buf.next_episode_id
-    mix = RelabelConfig(keep=0.0, future=1.0, affordance=0.0, rollout=0.0)
-    sampler = TransitionSampler(buf, 400, mix, generator=torch.Generator().manual_seed(0),
-                                recent_fraction=0.5, recent_from=first_online)
-    before = sampler.sample()[OBS_LATENT][:, 0]  # no online episode yet: uniform over the prior data
-    assert before.max() < 50 and before.unique().numel() > 30
-    for e in range(2):  # 2 online episodes: 38 of 988 transitions (~4% of a uniform batch)
-        buf.add_episode(tagged.episode(100 + e, 20), torch.zeros(20, 2))
-    shares = []
-    for _ in range(20):
-        z = sampler.sample()[OBS_LATENT]
-        online = z[:, 0] >= 100
-        shares.append(online.float().mean())
-        # the online rows are spread over the batch, not stacked at one end
-        assert online[:200].any() and online[200:].any()
-    share = torch.stack(shares).mean()
-    assert abs(share - (0.5 + 0.5 * 38 / 988)) < 0.02
-    only_online = TransitionSampler(buf, 64, mix, generator=torch.Generator().manual_seed(1),
-                                    recent_fraction=1.0, recent_from=first_online)
-    assert (only_online.sample()[OBS_LATENT][:, 0] >= 100).all()  # every row from the online episodes
-    with pytest.raises(UserError, match="recent_fraction must be in"):
-        TransitionSampler(buf, 8, mix, recent_fraction=1.5)

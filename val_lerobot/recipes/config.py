@@ -9,10 +9,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from val_lerobot.errors import ArgsError
 from val_lerobot.eval.goals import GoalFrame
+from val_lerobot.policies.awac.knobs import AWACKnobs, PracticeKnobs
 from val_lerobot.rl.relabel import RelabelConfig
 from val_lerobot.rl.reward import RewardConfig
 
@@ -165,39 +166,33 @@ class OfflineConfig:
     relabel.future (hindsight), relabel.affordance (the affordance model's), relabel.rollout (any stored
     frame), summing to 1 (paper text: 0.2, 0.4, 0.4, 0). Offline without an affordance model, its share
     goes to future."""
-    n_step: int = 1
-    """Bellman targets over this many steps of relabelled reward (rl/relabel.py), offline and online;
-    1 = the paper's one-step targets."""
-    bf16: bool = True
-    """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
-    beta: float = 0.3
-    """AWAC temperature of the advantage weights softmax(A / beta) (paper: 0.3); larger is closer to
-    goal-conditioned behaviour cloning (lab/notes/headline-history.md, "What fails")."""
-    critic: bool = True
-    """Train AWAC's twin critics (the paper). false: goal-conditioned behaviour cloning without them,
-    every advantage weight 1 as with beta -> inf, about 3.6x fewer FLOPs per update, offline and online
-    (policy.critic; offline.beta and online.beta then have nothing to weight by)."""
-    policy_avg_tau: float = 0.0
-    """> 0: act with an average of the policy's weights, moved this far towards the trained ones after
-    every update, offline and online (1e-3: the last ~1,000 updates; policy.policy_avg_tau); 0: the
-    trained weights, as the paper."""
-    trunk: Literal["mlp", "conv"] = "mlp"
-    """AWAC's first layers over (z, z_g): "mlp" (the paper's flat MLP) or "conv" (convolutions over the
-    VQ-VAE's 12x12 code grids, policy.trunk; docs/rl.md "Input layers"); "conv" needs represent.model=vqvae."""
+    policy: AWACKnobs = field(default_factory=AWACKnobs)
+    """The AWAC policy trained (policies/awac/knobs.py): policy.beta, policy.critic, policy.bf16; online
+    practice starts from it, changed only where online.policy.* says."""
+
+    RETIRED_KEYS: ClassVar[dict[str, str]] = {
+        "epsilon": "is now offline.reward.epsilon",
+        "keep": "is now offline.relabel.keep",
+        "future": "is now offline.relabel.future",
+        "affordance": "is now offline.relabel.affordance",
+        "rollout": "is now offline.relabel.rollout",
+        "beta": "is now offline.policy.beta",
+        "critic": "is now offline.policy.critic",
+        "bf16": "is now offline.policy.bf16",
+        "n_step": "was removed: the learner's Bellman targets are one-step (n-step measured worse, docs/findings.md)",
+        "policy_avg_tau": "was removed: the recipe's policy acts with its trained weights (policy.policy_avg_tau "
+                          "of the val_awac plugin remains)",
+        "trunk": "was removed: the recipe's policy reads (z, z_g) with the paper's MLP (policy.trunk of the "
+                 "val_awac plugin remains)",
+    }
+    """Keys of this section that moved or went, with the one line a user who gives one reads."""
 
     def __post_init__(self) -> None:
         _at_least("offline.steps", self.steps, 0, "gradient updates")
         _at_least("offline.batch_size", self.batch_size, 1)
         _positive("offline.reward.epsilon", self.reward.epsilon, "the reward's latent-distance threshold")
         _at_least("offline.epsilon_scale", self.epsilon_scale, 0, "x the median latent step; 0: offline.reward.epsilon")
-        # relabel.* shares: RelabelConfig's own check (they add up to 1), one line naming offline.relabel
-        if self.n_step < 1:
-            raise ArgsError(f"offline.n_step must be >= 1 (1: the paper's one-step targets), got {self.n_step}")
-        if not self.beta > 0:
-            raise ArgsError(f"offline.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
-        if not 0.0 <= self.policy_avg_tau < 1.0:
-            raise ArgsError(f"offline.policy_avg_tau must be in [0, 1) (0: no weight average; 1e-3: ~1,000 updates), "
-                            f"got {self.policy_avg_tau}")
+        # relabel.* and policy.*: RelabelConfig's and AWACKnobs' own checks, one line naming the section
 
 
 @dataclass
@@ -211,7 +206,7 @@ class OnlineConfig:
     episode_steps: int = 65
     """Control steps per online episode (authors' code: 65)."""
     updates_per_env_step: float = 1.0
-    """Gradient updates per collected transition (paper: 1)."""
+    """Gradient updates per collected transition (paper: 1; 0.25 is 2.5x faster and learns less, docs/findings.md)."""
     goal_pool: int = 256
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
     prior_in_buffer: bool = True
@@ -225,22 +220,9 @@ class OnlineConfig:
     learning curve of the report; 0 = off."""
     eval_episodes_per_task: int = 5
     """Episodes per task of each learning-curve point (the first goals of evaluate's practised set)."""
-    online_fraction: float = 0.0
-    """Share of each update's batch drawn from this phase's own episodes once there are any, the rest
-    uniformly from the whole buffer; 0 = uniform over the buffer, prior data included (the paper's)."""
-    beta: float | None = None
-    """AWAC temperature during practice; default: keep the offline policy's (offline.beta, or the one
-    saved with offline.path). E.g. offline.beta=1e6 (behaviour cloning) then online.beta=3."""
-    critic: bool | None = None
-    """Train the critics during practice; default: as the offline policy did (offline.critic, or the
-    setting saved with offline.path). false practises by behaviour cloning without them (about 3.6x fewer FLOPs
-    per update; a policy cloned with offline.beta=1e6 loses nothing by it)."""
-    policy_lr: float | None = None
-    """Adam learning rate of the policy during practice (the critics keep theirs); default: the offline
-    policy's (paper: 3e-4). Smaller moves a cloned start less per practice update."""
-    exploration_scale: float = 1.0
-    """Practice actions are mu + this x sigma x noise, sigma the policy's learned standard deviation:
-    1 samples the policy (the paper's), smaller practises closer to the mean action that evaluation uses."""
+    policy: PracticeKnobs = field(default_factory=PracticeKnobs)
+    """What practice changes in the policy it starts from (policies/awac/knobs.py): policy.beta and policy.critic
+    (unset: the offline policy's), policy.exploration_scale."""
     stop_at_goal: float = 0.0
     """> 0: a practice episode ends at its first frame within this x eps of its goal's latent (the agent's
     own judgement, as evaluate.stop_at_goal); 0: every episode runs episode_steps (the paper's)."""
@@ -250,6 +232,16 @@ class OnlineConfig:
     missed it; hindsight: stored without it, so its "keep" rows take future goals as prior data's do; drop:
     not stored (it is still written to the online dataset). Episodes that reached their goal are stored as
     with keep in every mode."""
+
+    RETIRED_KEYS: ClassVar[dict[str, str]] = {
+        "beta": "is now online.policy.beta",
+        "critic": "is now online.policy.critic",
+        "exploration_scale": "is now online.policy.exploration_scale",
+        "online_fraction": "was removed: practice batches are uniform over the replay buffer, prior data included "
+                           "(the paper's)",
+        "policy_lr": "was removed: practice keeps the offline policy's learning rate",
+    }
+    """Keys of this section that moved or went, with the one line a user who gives one reads."""
 
     def __post_init__(self) -> None:
         _at_least("online.env_steps", self.env_steps, 0, "environment steps of practice")
@@ -263,18 +255,7 @@ class OnlineConfig:
             raise ArgsError("online.scene_seeds must name at least one scene to practise in")
         if not self.stop_at_goal >= 0:
             raise ArgsError(f"online.stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
-        if not 0.0 <= self.online_fraction <= 1.0:
-            raise ArgsError(f"online.online_fraction must be in [0, 1] (a share of each batch), got {self.online_fraction}")
-        if self.beta is not None and not self.beta > 0:
-            raise ArgsError(f"online.beta must be > 0 (the AWAC temperature; paper: 0.3), got {self.beta}")
-        if not self.exploration_scale >= 0:
-            raise ArgsError(f"online.exploration_scale must be >= 0 (1: sample the policy; 0: its mean action), "
-                            f"got {self.exploration_scale}")
-        if self.critic is False and self.beta is not None:
-            raise ArgsError(f"online.beta={self.beta} weights practice by AWAC's advantages, but online.critic=false "
-                            "trains no critics: drop one of the two")
-        if self.policy_lr is not None and not self.policy_lr > 0:
-            raise ArgsError(f"online.policy_lr must be > 0 (Adam's learning rate; paper: 3e-4), got {self.policy_lr}")
+        # policy.*: PracticeKnobs' own checks, one line naming online.policy
 
 
 @dataclass
@@ -414,14 +395,8 @@ class RecipeConfig:
         if self.afford.model == "none" and "online" not in self.skip:
             raise ArgsError("afford.model=none leaves online practice without goals to practise: use "
                             "afford.model=pixelcnn (or ccvae with represent.model=ccvae), or skip=online")
-        if self.offline.trunk == "conv" and self.represent.model != "vqvae":
-            raise ArgsError(f"offline.trunk=conv reads the VQ-VAE's code grid; represent.model={self.represent.model} "
-                            "gives a flat latent: use offline.trunk=mlp")
-        if (not self.offline.critic and self.offline.path is None and self.online.critic is None
-                and self.online.beta is not None):
-            raise ArgsError(f"online.beta={self.online.beta} weights practice by AWAC's advantages, but offline.critic=false "
-                            "trains no critics: leave online.beta unset (practice by behaviour cloning) or drop "
-                            "offline.critic=false")
+        if self.offline.path is None:  # practice starts from a policy of offline.policy's settings
+            self.online.policy.resolve(self.offline.policy)
         if self.env == "real" and not isinstance(self.robot.get("type"), str):
             raise ArgsError("env=real needs robot.type=<registered LeRobot robot type>, e.g. robot.type=val_sawyer")
         if self.env == "real" and self.data.root is None and self.data.repo_id is None and "collect" not in self.skip:

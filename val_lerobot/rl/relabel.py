@@ -10,14 +10,6 @@ Each batch of B transitions is split by `RelabelConfig` into (rounded) fixed cou
 - rollout:    a state some rollout reached: a frame drawn uniformly from the whole buffer.
 
 The reward is recomputed for the new goal. Everything is vectorised: no Python loop per transition.
-
-n-step targets (`n_step` > 1; the paper uses 1): a row starting at frame t sums the relabelled
-rewards of k = min(n, frames left in the episode, steps up to the first done) transitions,
-R = sum_{j<k} gamma^j r_{t+j}, and its next latent is z_{t+k}; the batch then also holds DISCOUNT =
-gamma^k per row for the Bellman target. With a sparse -1 reward a goal n steps away is worth
--(1 - gamma^n)/(1 - gamma) after one backup instead of n, so values propagate n times faster. The
-returns are those of the behaviour that collected the data (uncorrected off-policy), so they
-underestimate what a better policy could do: a bias towards the data's own speed.
 """
 
 from __future__ import annotations
@@ -29,7 +21,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from val_lerobot.constants import ACTION, DISCOUNT, DONE, GOAL_LATENT, NEXT_OBS_LATENT, OBS_LATENT, REWARD
+from val_lerobot.constants import ACTION, DONE, GOAL_LATENT, NEXT_OBS_LATENT, OBS_LATENT, REWARD
 from val_lerobot.errors import UserError
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
 from val_lerobot.rl.reward import RewardConfig, episode_done, latent_reward
@@ -84,23 +76,13 @@ class TransitionSampler:
     The returned tensors are preallocated and overwritten by the next `sample()` call (the update
     consumes a batch before the next one is drawn); clone them to keep a batch.
 
-    Transitions are drawn uniformly from the buffer; with `recent_fraction` > 0 that share of each
-    batch comes from the episodes with id >= `recent_from` (online practice's, after the prior data's)
-    as soon as one is stored.
+    Transitions are drawn uniformly from the buffer.
     """
 
     def __init__(self, buffer: LatentReplayBuffer, batch_size: int, relabel: RelabelConfig | None = None,
                  reward: RewardConfig | None = None, affordance: AffordanceSampler | None = None,
-                 generator: torch.Generator | None = None, n_step: int = 1, discount: float = 0.99,
-                 recent_fraction: float = 0.0, recent_from: int = 0):
-        if n_step < 1:
-            raise UserError(f"n_step must be >= 1 (1: one-step Bellman targets, the paper's), got {n_step}")
-        if not 0.0 <= recent_fraction <= 1.0:
-            raise UserError(f"recent_fraction must be in [0, 1], got {recent_fraction}")
+                 generator: torch.Generator | None = None):
         self.buffer, self.batch_size = buffer, batch_size
-        self.recent_count, self.recent_from = round(recent_fraction * batch_size), int(recent_from)
-        """Transitions per batch drawn from episodes with id >= recent_from (the online ones), once any exist."""
-        self.n_step, self.discount = int(n_step), float(discount)
         self.relabel = relabel or RelabelConfig()
         self.reward = reward or RewardConfig()
         self.affordance = affordance
@@ -119,18 +101,14 @@ class TransitionSampler:
             OBS_LATENT: torch.empty(B, D), NEXT_OBS_LATENT: torch.empty(B, D), GOAL_LATENT: torch.empty(B, D),
             ACTION: torch.empty(B, A), REWARD: torch.empty(B), DONE: torch.empty(B),
         }
-        if self.n_step > 1:
-            self._out[DISCOUNT] = torch.empty(B)
-            self._gamma_powers = self.discount ** torch.arange(self.n_step + 1, dtype=torch.float32)
         self._goal_slot = torch.empty(B, dtype=torch.int64)
         self._z0 = torch.empty(self.counts["affordance"], D)
         self._diff = torch.empty(B, D)
 
     def sample(self) -> dict[str, Tensor]:
-        """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,),
-        and with n_step > 1 DISCOUNT (B,)."""
+        """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,)."""
         buf, gen, out, rows = self.buffer, self.generator, self._out, self.rows
-        idx = self._transitions()
+        idx = buf.sample_transitions(self.batch_size, gen)
         self.last_slots = idx  # which stored transitions the batch's rows are (for callers' own per-row data)
         torch.index_select(buf.z, 0, idx, out=out[OBS_LATENT])
         torch.index_select(buf.z, 0, buf.next_slots(idx), out=out[NEXT_OBS_LATENT])
@@ -150,43 +128,9 @@ class TransitionSampler:
             z0 = torch.index_select(buf.z, 0, buf.first_slots(idx[rows["affordance"]]), out=self._z0)
             goal[rows["affordance"]] = self._affordance_goals(z0)
 
-        if self.n_step > 1:
-            self._n_step_returns(idx, goal)
-            return out
         reward = latent_reward(out[NEXT_OBS_LATENT], goal, self.reward.epsilon, out=out[REWARD], work=self._diff)
         out[DONE].copy_(episode_done(reward, buf.terminal[idx], self.reward.terminate_on_goal))
         return out
-
-    def _transitions(self) -> Tensor:
-        """Slots of the batch: uniform over the buffer, or `recent_count` of them from the recent episodes
-        (the rest uniform over all), shuffled so that each goal source sees both alike."""
-        buf, gen, n = self.buffer, self.generator, self.recent_count
-        if n == 0 or buf.num_transitions_from(self.recent_from) == 0:
-            return buf.sample_transitions(self.batch_size, gen)
-        idx = torch.cat([buf.sample_transitions_from(n, self.recent_from, gen),
-                         buf.sample_transitions(self.batch_size - n, gen)])
-        return idx[torch.randperm(self.batch_size, generator=gen)]
-
-    def _n_step_returns(self, idx: Tensor, goal: Tensor) -> None:
-        """REWARD, DONE, NEXT_OBS_LATENT and DISCOUNT of n-step rows starting at slots idx (module doc)."""
-        buf, out, n = self.buffer, self._out, self.n_step
-        j = torch.arange(n)
-        slots = (idx[:, None] + j) % buf.capacity  # (B, n): frames t .. t+n-1, where transition j starts
-        valid = j[None, :] < buf.steps_left[idx][:, None]  # transition t+j lies inside the episode
-        reward_steps = torch.empty(n, idx.shape[0])
-        for step in range(n):  # one (B, D) distance per step; NEXT_OBS_LATENT serves as scratch
-            z_next = torch.index_select(buf.z, 0, buf.next_slots(slots[:, step]), out=out[NEXT_OBS_LATENT])
-            latent_reward(z_next, goal, self.reward.epsilon, out=reward_steps[step], work=self._diff)
-        reward = reward_steps.T  # (B, n)
-        done = episode_done(reward, buf.terminal[slots], self.reward.terminate_on_goal).bool() & valid
-        # Step j counts if it is inside the episode and no earlier step ended it.
-        ended_before = torch.cumsum(done.int(), dim=1) - done.int() > 0
-        counted = valid & ~ended_before
-        k = counted.sum(dim=1)  # (B,) >= 1: sampled transitions have a next frame
-        torch.sum(reward * counted * self._gamma_powers[:n], dim=1, out=out[REWARD])
-        out[DONE].copy_((done & counted).any(dim=1).float())
-        torch.index_select(self._gamma_powers, 0, k, out=out[DISCOUNT])
-        torch.index_select(buf.z, 0, (idx + k) % buf.capacity, out=out[NEXT_OBS_LATENT])
 
     def _affordance_goals(self, z0: Tensor) -> Tensor:
         g = torch.as_tensor(self.affordance(z0)).float()

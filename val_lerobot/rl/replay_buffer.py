@@ -58,7 +58,6 @@ class LatentReplayBuffer:
         self.next_episode_id = 0
         self.num_frames = 0
         self.num_transitions = 0
-        self._from_count: tuple[tuple[int, int, int], int] = ((-1, -1, -1), 0)  # num_transitions_from's last answer
 
     # ------------------------------------------------------------------ filling
     @classmethod
@@ -185,24 +184,6 @@ class LatentReplayBuffer:
             raise UserError("the replay buffer holds no transitions (add episodes of >= 2 frames first)")
         return self._rejection_sample(n, lambda s: self.steps_left[s] >= 1,
                                       self.num_transitions / self.high_water, generator)
-
-    def num_transitions_from(self, first_episode: int) -> int:
-        """Stored transitions of episodes with id >= first_episode (e.g. the online ones).
-
-        A scan of the buffer, redone only when its contents change: every write adds an episode
-        (a new next_episode_id) and every eviction changes num_transitions."""
-        key = (first_episode, self.next_episode_id, self.num_transitions)
-        if self._from_count[0] != key:
-            self._from_count = (key, int(((self.episode >= first_episode) & (self.steps_left >= 1)).sum()))
-        return self._from_count[1]
-
-    def sample_transitions_from(self, n: int, first_episode: int, generator: torch.Generator | None = None) -> Tensor:
-        """Slots of n transitions drawn uniformly from episodes with id >= first_episode."""
-        have = self.num_transitions_from(first_episode)
-        if have == 0:
-            raise UserError(f"the replay buffer holds no transitions of episodes >= {first_episode}")
-        return self._rejection_sample(n, lambda s: (self.steps_left[s] >= 1) & (self.episode[s] >= first_episode),
-                                      have / self.high_water, generator)
 
     def sample_frames(self, n: int, generator: torch.Generator | None = None) -> Tensor:
         """Slots of n stored frames drawn uniformly: states some rollout reached."""

@@ -49,8 +49,8 @@ class AWACUpdater:
 
     def load_moments(self, optimizer_state: dict) -> None:
         """Go on from a saved Adam state (moments, step counts) under this policy's learning rates and
-        weight decays: `torch.optim` would restore the saved ones, so an `online.policy_lr` set for
-        practice would silently be the offline phase's."""
+        weight decays: `torch.optim` would restore the saved ones, so a policy configured with other rates
+        than the saved optimizer's would silently train at the old ones."""
         self.optimizer.load_state_dict(optimizer_state)
         for group, wanted in zip(self.optimizer.param_groups, self.policy.get_optim_params()):
             group["lr"], group["weight_decay"] = wanted["lr"], wanted["weight_decay"]

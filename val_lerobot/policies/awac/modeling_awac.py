@@ -20,7 +20,6 @@ from lerobot.policies.pretrained import PreTrainedPolicy
 
 from val_lerobot.constants import (
     ACTION,
-    DISCOUNT,
     DONE,
     GOAL_IMAGE,
     GOAL_LATENT,
@@ -63,7 +62,7 @@ def sample_gaussian(mu: Tensor, log_std: Tensor) -> Tensor:
     return mu + torch.randn_like(mu) * log_std.exp()
 
 
-def bellman_target(reward: Tensor, done: Tensor, min_q_next_target: Tensor, discount: float | Tensor) -> Tensor:
+def bellman_target(reward: Tensor, done: Tensor, min_q_next_target: Tensor, discount: float) -> Tensor:
     """y = r + gamma (1 - d) min_j Qbar_j(s', a'). Call under no_grad."""
     return reward + discount * (1.0 - done) * min_q_next_target
 
@@ -220,8 +219,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
     """Goal-conditioned AWAC on latents: `forward(batch) -> (loss, stats)`, `select_action(batch)`.
 
     Training batches hold OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A),
-    REWARD and DONE (B,), and optionally DISCOUNT (B,): the target's per-row gamma^k of an n-step
-    batch (see val_lerobot.rl.TransitionSampler). `select_action` takes the current
+    REWARD and DONE (B,) (see val_lerobot.rl.TransitionSampler). `select_action` takes the current
     frame as a latent (OBS_LATENT) or an image (config.image_key) and the goal as GOAL_LATENT or
     GOAL_IMAGE; images are encoded by the VQ-VAE at `config.vqvae_path` (a CCRIG policy: the CVAE at
     `config.ccvae_path`). A saved policy holds a copy of that encoder and its processor files, so the
@@ -311,9 +309,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             a_next = mu_next if c.target_action == "mean" else sample_gaussian(mu_next, log_std_next)
             q1_next_target, q2_next_target = self.q_target(s_next, a_next)
             min_q_next_target = torch.min(q1_next_target, q2_next_target)
-            # An n-step batch carries gamma^k per row (k steps of reward summed into r).
-            discount = batch[DISCOUNT].float() if DISCOUNT in batch else c.discount
-            y = bellman_target(r, d, min_q_next_target, discount)  # (B,)
+            y = bellman_target(r, d, min_q_next_target, c.discount)  # (B,)
         with self.autocast():
             # --- critic: both twins regress on y --------------------------------------------------
             s_features = self.q.obs_features(s)  # (B, 2H), shared with V(s) below

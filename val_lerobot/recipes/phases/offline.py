@@ -140,8 +140,8 @@ def offline_optimizer_state(run: Run, policy) -> dict | None:
 
 
 def make_awac(run: Run, latent_dim: int, **settings):
-    """A new AWAC policy of the recipe's offline.* settings (and `settings`, further AWACConfig fields)."""
-    from val_lerobot.policies.awac.configuration_awac import AWACConfig
+    """A new AWAC policy of the recipe's offline.policy.* settings (and `settings`, further AWACConfig fields)."""
+    from val_lerobot.policies.awac.knobs import config
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 
     c = run.cfg.offline
@@ -149,11 +149,9 @@ def make_awac(run: Run, latent_dim: int, **settings):
     encoder_dir = (run.done("represent") or {}).get("model")
     vqvae_dir = encoder_dir if run.cfg.represent.model == "vqvae" else None
     ccvae_dir = encoder_dir if run.cfg.represent.model == "ccvae" else None
-    cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
-                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau,
-                     vqvae_path=str(vqvae_dir) if vqvae_dir else None, ccvae_path=str(ccvae_dir) if ccvae_dir else None,
-                     **settings)
-    return AWACPolicy(cfg)
+    return AWACPolicy(config(c.policy, latent_dim=latent_dim, batch_size=c.batch_size,
+                             vqvae_path=str(vqvae_dir) if vqvae_dir else None,
+                             ccvae_path=str(ccvae_dir) if ccvae_dir else None, **settings))
 
 
 def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
@@ -175,10 +173,10 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     epsilon = reward_epsilon(run, art)
     seeds.seed_at(run.cfg.seed, "offline", "init")  # the initial weights: whatever was loaded from disk before
     policy = make_awac(run, z.shape[1], goal_epsilon=float(epsilon))
-    if not c.critic:
-        log.info("offline: behaviour cloning without critics (offline.critic=false): every advantage weight is 1")
+    if not c.policy.critic:
+        log.info("offline: behaviour cloning without critics (offline.policy.critic=false): every advantage weight is 1")
     sampler = TransitionSampler(buffer, c.batch_size, relabel, dataclasses.replace(c.reward, epsilon=epsilon), affordance=pool,
-                                generator=generator, n_step=c.n_step, discount=policy.config.discount)
+                                generator=generator)
     updater = AWACUpdater(policy)
     ckpt = out / "checkpoint"
     generators = training_generators(policy, generator)
@@ -199,8 +197,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     policy.save_pretrained(out / "model")
     art.policy = policy
     return {"model": str(out / "model"), "trained": True, "updates": updater.num_updates, "final": last,
-            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions(), "epsilon": epsilon,
-            "n_step": c.n_step}
+            "transitions": int(buffer.num_transitions), "relabel": relabel.fractions(), "epsilon": epsilon}
 
 
 def awac_policy(run: Run, art: Artifacts, phase: str = "offline"):

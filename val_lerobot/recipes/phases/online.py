@@ -106,30 +106,20 @@ def practice_buffer(run: Run, art: Artifacts, space) -> LatentReplayBuffer:
 
 
 def practice_policy(run: Run, art: Artifacts, space):
-    """The policy practice starts from (the offline phase's, or a new one without it), with online.*'s
-    settings for practice, in train mode (stochastic actions: the only exploration noise)."""
-    c, off = run.cfg.online, run.cfg.offline
+    """The policy practice starts from (the offline phase's, or a new one without it), with online.policy.*'s
+    changes for practice, in train mode (stochastic actions: the only exploration noise)."""
+    off = run.cfg.offline
     if "offline" not in run.cfg.skip or off.path:
         policy = awac_policy(run, art)
     else:
         seeds.seed_at(run.cfg.seed, "online", "init")  # the initial weights: whatever was loaded from disk before
         policy = make_awac(run, space.latent_dim)
-    changes: dict[str, Any] = {"exploration_scale": c.exploration_scale}
-    if c.critic is not None and c.critic != policy.config.critic:
-        log.info("online: practice %s (online.critic=%s)", "trains the critics" if c.critic else
-                 "by behaviour cloning without critics", str(c.critic).lower())
-        changes["critic"] = c.critic
-    if c.beta is not None:
-        if not changes.get("critic", policy.config.critic):
-            raise UserError(f"online.beta={c.beta} weights practice by AWAC's advantages, but the offline policy was "
-                            "trained without critics (offline.critic=false): leave online.beta unset to practise "
-                            "by behaviour cloning, or give online.critic=true (critics trained from scratch "
-                            "in practice)")
-        log.info("online: AWAC temperature %g (the offline policy's: %g)", c.beta, policy.config.beta)
-        changes["beta"] = c.beta
-    if c.policy_lr is not None:
-        log.info("online: policy learning rate %g (the offline policy's: %g)", c.policy_lr, policy.config.policy_lr)
-        changes["policy_lr"] = c.policy_lr
+    changes = run.cfg.online.policy.resolve(policy.config)  # a saved policy without critics: refused here
+    if changes.get("critic", policy.config.critic) != policy.config.critic:
+        log.info("online: practice %s (online.policy.critic=%s)", "trains the critics" if changes["critic"] else
+                 "by behaviour cloning without critics", str(changes["critic"]).lower())
+    if "beta" in changes:
+        log.info("online: AWAC temperature %g (the offline policy's: %g)", changes["beta"], policy.config.beta)
     reconfigure(policy, **changes)
     policy.train()  # stochastic actions: the only exploration noise
     return policy
@@ -209,9 +199,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         epsilon = reward_epsilon(run, art)
         stop_within = reward_stop_within(c.stop_at_goal, epsilon)
         reward = dataclasses.replace(off.reward, epsilon=epsilon)
-        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, reward, affordance=pool, generator=generator,
-                                    n_step=off.n_step, discount=policy.config.discount,
-                                    recent_fraction=c.online_fraction, recent_from=buffer.next_episode_id)
+        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, reward, affordance=pool, generator=generator)
         data_root, ckpt = out / "experience", out / "checkpoint"
         features = online_features(run, env, space.latent_dim)
         generators = training_generators(policy, generator)
