@@ -90,3 +90,27 @@ def test_run_cli_exit_codes(capsys):
     assert "dataset /x already exists" in capsys.readouterr().err
     assert run_cli(Cfg, seen.append, ["--help"], prog="p") == 0
     assert "usage: p" in capsys.readouterr().out
+
+
+@dataclass
+class Section:
+    new: float = 1.0
+    """The new home."""
+
+    RETIRED_KEYS = {"old": "is now sec.new", "gone": "was removed"}
+
+
+@dataclass
+class WithRetired:
+    sec: Section = field(default_factory=Section)
+    """A section that renamed a key."""
+
+
+def test_a_retired_key_names_its_new_home_on_the_command_line_and_in_a_base():
+    with pytest.raises(ArgsError, match=r"^option 'sec\.old' is now sec\.new$"):
+        parse_args(WithRetired, ["sec.old=2"])
+    with pytest.raises(ArgsError, match=r"^option 'sec\.gone' was removed$"):
+        parse_args(WithRetired, [], base={"sec": {"gone": 1}})  # e.g. a recipe YAML
+    with pytest.raises(ArgsError, match="unknown option 'sec.nwe'; did you mean sec.new"):
+        parse_args(WithRetired, ["sec.nwe=2"])  # any other key: the did-you-mean, as before
+    assert parse_args(WithRetired, ["sec.new=2"]).sec.new == 2.0

@@ -77,9 +77,9 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path):
     rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
     hand at its own offset from home, drawn in the worker that runs it. Practice
-    is behaviour cloning without critics (online.critic=false), so the critics stay the offline phase's."""
+    is behaviour cloning without critics (online.policy.critic=false), so the critics stay the offline phase's."""
     extra = ["online.workers=2", "skip=evaluate", "online.missed_goals=drop", "offline.reward.epsilon=0.01",
-             "sim.start_noise=0.02", "online.critic=false"]
+             "sim.start_noise=0.02", "online.policy.critic=false"]
     ref, killed = tmp_path / "ref", tmp_path / "killed"
 
     def cmd(d):

@@ -9,6 +9,7 @@ from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 from val_lerobot.recipes.checkpoint import checkpoint, training_generators
 from val_lerobot.recipes.config import OfflineConfig, RecipeConfig
 from val_lerobot.policies import load_pretrained
+from val_lerobot.policies.common.config import reconfigure
 from val_lerobot.recipes.phases.offline import offline_optimizer_state
 from val_lerobot.recipes.run import Run
 from val_lerobot.rl.update import AWACUpdater
@@ -73,11 +74,10 @@ def _step_sizes(policy: AWACPolicy, optimizer_state: dict) -> torch.Tensor:
 
 
 def test_practice_learning_rate_replaces_the_saved_one_and_keeps_the_moments(tmp_path):
-    """torch's Adam.load_state_dict restores the saved lr; online.policy_lr must win over it."""
+    """torch's Adam.load_state_dict restores the saved lr; the policy's configured policy_lr must win over it."""
     offline, updater = _trained_offline_run(tmp_path)
     saved = updater.optimizer.state_dict()
-    slow = load_pretrained(str(offline / "model"), "val_awac")
-    slow.config.policy_lr = 3e-5  # what online.policy_lr=3e-5 sets before the handover
+    slow = reconfigure(load_pretrained(str(offline / "model"), "val_awac"), policy_lr=3e-5)
     fresh = AWACUpdater(slow)
     fresh.load_moments(saved)
     assert [g["lr"] for g in fresh.optimizer.param_groups] == [3e-5, slow.config.q_lr]

@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 from val_lerobot.errors import UserError
+from val_lerobot.policies.awac.knobs import PracticeKnobs
 from val_lerobot.recipes.config import OnlineConfig, RecipeConfig
 from val_lerobot.recipes.run import Run
 
@@ -43,18 +44,18 @@ def test_the_same_config_goes_on_and_a_changed_one_is_named(tmp_path):
 
 def test_a_setting_added_since_the_run_started_is_no_difference_at_its_default(tmp_path):
     cfg, saved = _started(tmp_path)
-    del saved["online"]["policy_lr"]  # the run's config.yaml predates online.policy_lr
+    del saved["online"]["policy"]["beta"]  # the run's config.yaml predates online.policy.beta
     _rewrite(tmp_path, saved)
     Run(cfg).prepare()
-    assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["online"]["policy_lr"] is None  # recorded now
+    assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["online"]["policy"]["beta"] is None  # recorded now
 
 
 def test_a_setting_added_since_but_set_is_a_difference_and_is_named(tmp_path):
     _, saved = _started(tmp_path)
-    del saved["online"]["policy_lr"]
+    del saved["online"]["policy"]["beta"]
     _rewrite(tmp_path, saved)
-    with pytest.raises(UserError, match=r"\(online\.policy_lr \(new since this run\) differ\)"):
-        Run(RecipeConfig(run_dir=tmp_path / "run", online=OnlineConfig(policy_lr=1e-5))).prepare()
+    with pytest.raises(UserError, match=r"\(online\.policy\.beta \(new since this run\) differ\)"):
+        Run(RecipeConfig(run_dir=tmp_path / "run", online=OnlineConfig(policy=PracticeKnobs(beta=3.0)))).prepare()
 
 
 def test_a_setting_that_no_longer_exists_is_named(tmp_path):

@@ -32,18 +32,21 @@ def in_process(capsys):
 
 def test_smoke_recipe_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
-    # The conv trunk and a softer AWAC temperature, through every phase that acts (online, evaluate),
-    # with another temperature and half of each batch from the online episodes for practice, acting
-    # with an average of the policy's weights, a smaller policy learning rate and less exploration noise;
-    # the PixelCNN conditioned per position and validated on the last prior episode; every online and
-    # evaluation episode starts the hand at its own offset from home.
-    args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.trunk=conv", "offline.beta=3.0", "online.beta=10",
-            "online.online_fraction=0.5", "offline.policy_avg_tau=0.01", "online.policy_lr=1e-4",
-            "online.exploration_scale=0.5", "afford.conditioning=spatial",
+    # A softer AWAC temperature offline, another one and less exploration noise for practice, half an
+    # update per env step; the PixelCNN conditioned per position and validated on the last prior episode;
+    # every online and evaluation episode starts the hand at its own offset from home.
+    args = ("recipe=smoke", f"run_dir={run_dir}", "seed=1", "offline.policy.beta=3.0", "online.policy.beta=10",
+            "online.policy.exploration_scale=0.5", "online.updates_per_env_step=0.5", "afford.conditioning=spatial",
             "afford.val_episodes=1", "sim.start_noise=0.03")
     r = val_train(*args)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "the optimizer goes on from the offline phase's" in r.stderr  # one run from offline to online
+    # offline.policy.* made the offline policy; online.policy.* changed practice's, and only what it names
+    offline_cfg = json.loads((run_dir / "offline" / "model" / "config.json").read_text())
+    online_cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
+    assert (offline_cfg["beta"], offline_cfg["exploration_scale"], offline_cfg["critic"]) == (3.0, 1.0, True)
+    assert (online_cfg["beta"], online_cfg["exploration_scale"], online_cfg["critic"]) == (10.0, 0.5, True)
+    assert "online: AWAC temperature 10 (the offline policy's: 3)" in r.stderr
     for phase in ("collect", "represent", "afford", "offline", "online", "evaluate"):
         assert (run_dir / phase / "DONE.json").is_file(), phase
     resolved = yaml.safe_load((run_dir / "config.yaml").read_text())
@@ -118,11 +121,18 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
     assert r.returncode == 2 and "unknown option 'offline.stpes'; did you mean offline.steps" in r.stderr
     r = val_train("recipe=smoke", "skip=represent,teleport")
     assert r.returncode == 2 and "unknown phase(s) teleport" in r.stderr
-    r = val_train("recipe=smoke", "offline.n_step=0")  # refused before any phase runs
-    assert r.returncode == 2 and "offline.n_step must be >= 1" in r.stderr
+    # A key that moved names its new home; one that went says so (one line, exit 2, before any phase runs).
+    r = val_train("recipe=smoke", "offline.beta=1e6")
+    assert r.returncode == 2 and "option 'offline.beta' is now offline.policy.beta" in r.stderr
     assert "Traceback" not in r.stderr
-    r = val_train("recipe=smoke", "offline.trunk=conv", "represent.model=ccvae", "afford.model=ccvae")
-    assert r.returncode == 2 and "offline.trunk=conv reads the VQ-VAE's code grid" in r.stderr
+    for old, new in (("online.beta", "online.policy.beta"), ("offline.critic", "offline.policy.critic"),
+                     ("online.critic", "online.policy.critic"), ("offline.bf16", "offline.policy.bf16"),
+                     ("online.exploration_scale", "online.policy.exploration_scale"), ("offline.keep", "offline.relabel.keep")):
+        r = val_train("recipe=smoke", f"--{old}=1")
+        assert r.returncode == 2 and f"option '{old}' is now {new}" in r.stderr, old
+    for gone in ("offline.n_step", "offline.trunk", "offline.policy_avg_tau", "online.online_fraction", "online.policy_lr"):
+        r = val_train("recipe=smoke", f"{gone}=1")
+        assert r.returncode == 2 and f"option '{gone}' was removed" in r.stderr, gone
     # A task the evaluation scenes cannot show is refused before anything trains or is written.
     r = val_train("recipe=smoke", f"run_dir={tmp_path / 'no_drawer'}", "evaluate.tasks=[close_drawer]")
     assert r.returncode == 2 and "close_drawer is possible in none of the practised evaluation scenes [1000000]" in r.stderr
@@ -133,32 +143,24 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys):
     assert not (tmp_path / "typo").exists()
     r = val_train("recipe=smoke", "afford.model=none")  # online practice would have no goals
     assert r.returncode == 2 and "afford.model=none leaves online practice without goals" in r.stderr
-    r = val_train("recipe=smoke", "offline.beta=0")
-    assert r.returncode == 2 and "offline.beta must be > 0" in r.stderr
-    r = val_train("recipe=smoke", "online.beta=-1")
-    assert r.returncode == 2 and "online.beta must be > 0" in r.stderr
-    r = val_train("recipe=smoke", "online.policy_lr=0")
-    assert r.returncode == 2 and "online.policy_lr must be > 0" in r.stderr
+    r = val_train("recipe=smoke", "offline.policy.beta=0")
+    assert r.returncode == 2 and "for offline.policy: beta must be > 0" in r.stderr
+    r = val_train("recipe=smoke", "online.policy.beta=-1")
+    assert r.returncode == 2 and "for online.policy: beta must be > 0" in r.stderr
     r = val_train("recipe=smoke", "evaluate.stop_at_goal=-1")
     assert r.returncode == 2 and "evaluate.stop_at_goal must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "online.stop_at_goal=-1")
     assert r.returncode == 2 and "online.stop_at_goal must be >= 0" in r.stderr
-    r = val_train("recipe=smoke", "online.exploration_scale=-1")
-    assert r.returncode == 2 and "online.exploration_scale must be >= 0" in r.stderr
-    r = val_train("recipe=smoke", "online.online_fraction=2")
-    assert r.returncode == 2 and "online.online_fraction must be in [0, 1]" in r.stderr
-    r = val_train("recipe=smoke", "offline.policy_avg_tau=1")
-    assert r.returncode == 2 and "offline.policy_avg_tau must be in [0, 1)" in r.stderr
-    r = val_train("recipe=smoke", "offline.trunk=cnn")
-    assert r.returncode == 2 and "offline.trunk" in r.stderr and "conv" in r.stderr
+    r = val_train("recipe=smoke", "online.policy.exploration_scale=-1")
+    assert r.returncode == 2 and "for online.policy: exploration_scale must be >= 0" in r.stderr
     r = val_train("recipe=smoke", "sim.start_noise=0.5")
     assert r.returncode == 2 and "sim.start_noise must be within 0..0.1 m" in r.stderr
     r = val_train("recipe=smoke", "env=real", "sim.start_noise=0.02")
     assert r.returncode == 2 and "a real robot starts where its reset puts it" in r.stderr
-    r = val_train("recipe=smoke", "offline.critic=false", "online.beta=3")
-    assert r.returncode == 2 and "offline.critic=false trains no critics" in r.stderr
-    r = val_train("recipe=smoke", "online.critic=false", "online.beta=3")
-    assert r.returncode == 2 and "online.critic=false trains no critics" in r.stderr
+    r = val_train("recipe=smoke", "offline.policy.critic=false", "online.policy.beta=3")
+    assert r.returncode == 2 and "but offline.policy.critic=false trains none" in r.stderr
+    r = val_train("recipe=smoke", "online.policy.critic=false", "online.policy.beta=3")
+    assert r.returncode == 2 and "but online.policy.critic=false trains none" in r.stderr
     r = val_train("recipe=smoke", "online.missed_goals=forget")
     assert r.returncode == 2 and "online.missed_goals" in r.stderr and "hindsight" in r.stderr
 
@@ -186,12 +188,11 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path):
     run_dir = tmp_path / "ccrig"
     # The agent stops at its goal in practice and in evaluation; at 1e4 x eps every goal is "reached" at once.
     r = val_train("recipe=smoke", f"run_dir={run_dir}", "represent.model=ccvae", "afford.model=ccvae",
-                  "offline.epsilon_scale=1.0", "offline.n_step=3", "online.stop_at_goal=1e4", "evaluate.stop_at_goal=1e4")
+                  "offline.epsilon_scale=1.0", "online.stop_at_goal=1e4", "evaluate.stop_at_goal=1e4")
     assert r.returncode == 0, r.stderr[-3000:]
     # eps calibrated to the CVAE latent once, and the same eps used online
     offline_done = json.loads((run_dir / "offline" / "DONE.json").read_text())
     eps = offline_done["epsilon"]
-    assert offline_done["n_step"] == 3  # n-step targets, offline and (same sampler settings) online
     assert eps > 0 and eps != 1.0 and json.loads((run_dir / "online" / "DONE.json").read_text())["epsilon"] == eps
     assert "reward eps = " in (run_dir / "run.log").read_text()
     rep = json.loads((run_dir / "represent" / "model" / "config.json").read_text())
