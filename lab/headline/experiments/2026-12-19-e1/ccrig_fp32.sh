@@ -11,8 +11,8 @@ date -u +"start %T"
 date -u +"cvae %T"
 .venv/bin/val-train threads=2 checkpoint_every=500 recipe=offline_only run_dir=$D/offline-ccrig-seed0 seed=0 data.root=$P \
   represent.model=ccvae represent.path=$D/ccrig/represent/model afford.model=ccvae offline.epsilon_scale=1.0 \
-  offline.batch_size=1024 offline.steps=5000 offline.beta=1e6 offline.critic=false offline.keep=0.2 offline.future=0.8 \
-  offline.affordance=0.0 skip=online,evaluate || exit 1
+  offline.batch_size=1024 offline.steps=5000 offline.policy.beta=1e6 offline.policy.critic=false offline.relabel.keep=0.2 offline.relabel.future=0.8 \
+  offline.relabel.affordance=0.0 skip=online,evaluate || exit 1
 date -u +"offline %T"
 .venv/bin/python lab/headline/start_sweep.py --cvae $D/ccrig/represent/model \
   --policy ccrig5k_fp32cvae=$D/offline-ccrig-seed0/offline/model --task open_drawer --scenes 1000002 --noises 0.03 \

@@ -1,6 +1,6 @@
 #!/bin/bash
 # The headline with E1's learner (2026-12-19, ninth session): critics trained 20k updates offline beside the
-# cloned policy (beta 1e6), AWAC-weighted practice (online.beta 3); the 2026-12-19 table's prior and models.
+# cloned policy (beta 1e6), AWAC-weighted practice (online.policy.beta 3); the 2026-12-19 table's prior and models.
 # METHODS=val|ccrig|scratch runs a part (one slot each); without it, every part and the table.
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
 date -u +"start %FT%TZ ${METHODS:-all}"

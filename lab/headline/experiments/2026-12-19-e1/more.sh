@@ -1,5 +1,5 @@
 #!/bin/bash
-# E1 over more drawer scenes: AWAC-weighted practice (online.beta=3) from the 20k-update policy with critics.
+# E1 over more drawer scenes: AWAC-weighted practice (online.policy.beta=3) from the 20k-update policy with critics.
 HERE=$(cd "$(dirname "$0")" && pwd)
 cd "$(git -C "$HERE" rev-parse --show-toplevel)"
 mkdir -p runs/e1

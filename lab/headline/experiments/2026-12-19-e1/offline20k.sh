@@ -7,7 +7,7 @@ SEED=${SEED:?}
 D=runs/e1/critic-seed$SEED
 .venv/bin/val-train threads=1 checkpoint_every=500 recipe=offline_only seed=$SEED data.root=$M/val/prior \
   represent.path=$M/vqvae/represent/model afford.model=none offline.epsilon_scale=1.0 offline.batch_size=1024 \
-  offline.beta=1e6 offline.keep=0.2 offline.future=0.8 offline.affordance=0 skip=online,evaluate \
+  offline.policy.beta=1e6 offline.relabel.keep=0.2 offline.relabel.future=0.8 offline.relabel.affordance=0 skip=online,evaluate \
   run_dir=$D offline.steps=20000 || exit 1
 date -u +"20k %T"
 ARM=beta3 SEED=$SEED "$HERE"/online.sh && ARM=gcbc SEED=$SEED "$HERE"/online.sh
