@@ -1,5 +1,6 @@
 """The AWAC settings a recipe chooses: `offline.policy.*` (the policy it trains) and `online.policy.*`
-(what practice changes). Each field is the `AWACConfig` field of the same name; its checks are AWACConfig's."""
+(what practice changes). Each field is the `AWACConfig` field of the same name, with its default; the checks
+are AWACConfig's own."""
 
 from __future__ import annotations
 
@@ -7,19 +8,20 @@ import dataclasses
 from dataclasses import dataclass
 
 from val_lerobot.errors import ArgsError
+from val_lerobot.policies.awac.configuration_awac import AWACConfig
 
 
 @dataclass(frozen=True)
 class AWACKnobs:
     """The settings of the AWAC policy a recipe trains (the rest of AWACConfig at its defaults)."""
 
-    beta: float = 0.3
+    beta: float = AWACConfig.beta
     """Temperature of the advantage weights softmax(A / beta) (paper: 0.3); much larger (1e6) is goal-conditioned
     behaviour cloning (docs/findings.md, "The learner's settings")."""
-    critic: bool = True
+    critic: bool = AWACConfig.critic
     """Train the twin critics (the paper). false: behaviour cloning without them, every advantage weight 1 as with
     beta -> inf, about 3.6x fewer FLOPs per update (docs/rl.md, "Behaviour cloning without critics")."""
-    bf16: bool = True
+    bf16: bool = AWACConfig.bf16
     """Run the networks under bfloat16 autocast where bf16 is native (fp32 on a CPU without it)."""
 
     def __post_init__(self) -> None:
@@ -41,7 +43,7 @@ class PracticeKnobs:
     critic: bool | None = None
     """Train the critics during practice; default: as the offline policy did. false practises by behaviour cloning
     without them; true trains them in practice even for a policy cloned without them."""
-    exploration_scale: float = 1.0
+    exploration_scale: float = AWACConfig.exploration_scale
     """Practice actions are mu + this x sigma x noise, sigma the policy's learned standard deviation: 1 samples the
     policy (the paper's), smaller practises closer to the mean action that evaluation uses."""
 
@@ -65,8 +67,6 @@ class PracticeKnobs:
         return changes
 
 
-def config(knobs: AWACKnobs, **fields):
+def config(knobs: AWACKnobs, **fields) -> AWACConfig:
     """An AWACConfig of these settings and further fields; its check of a value raises ValueError."""
-    from val_lerobot.policies.awac.configuration_awac import AWACConfig
-
     return AWACConfig(device="cpu", **{**knobs.fields(), **fields})
