@@ -27,6 +27,7 @@ SLOWEST_FIRST = (
     "tests/recipes/test_smoke_recipe.py::test_smoke_recipe_end_to_end",
     "tests/recipes/test_continue_run.py::",
     "tests/recipes/test_real_recipe.py::test_real_recipe_failures_are_clear",
+    "tests/recipes/test_real_recipe.py::test_robot_option_typo_fails_before_the_run_starts",
     "tests/recipes/test_smoke_recipe.py::test_ccrig_baseline_runs_every_phase_on_cvae_latents",
     "tests/recipes/test_real_recipe.py::test_offline_then_online_on_the_bridge_robot",
     "tests/recipes/test_real_recipe.py::test_operator_stop_then_the_same_command_resumes",

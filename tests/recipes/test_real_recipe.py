@@ -4,6 +4,8 @@ drive the product Sawyer driver through RobotEnv, with operator prompts answered
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -32,11 +34,9 @@ def robot_args(port: int) -> list[str]:
     ]
 
 
-@pytest.fixture
-def val_train(in_process):
-    """val_train(args, stdin): val-train's main() in this process, its prompts answered from `stdin`."""
-    run = in_process("train")
-    return lambda args, stdin: run(*args, stdin=stdin)
+def val_train(args, stdin: str, timeout=600):
+    return subprocess.run([sys.executable, "-m", "val_lerobot.cli.train", *args], input=stdin,
+                          capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.fixture
@@ -51,7 +51,7 @@ def real_data(tmp_path):
     return prior, goals
 
 
-def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data, val_train, in_process):
+def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data):
     prior, goals = real_data
     run_dir = tmp_path / "run"
     args = ["recipe=smoke", "env=real", f"run_dir={run_dir}", f"data.root={prior}", f"evaluate.goal_images={goals}",
@@ -85,15 +85,16 @@ def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data, va
 
     # val-eval on the robot with the captured goal, twice: the operator's answers are the result.
     out = tmp_path / "eval.json"
-    r = in_process("eval")(f"policy={run_dir / 'online' / 'model'}", "env=real", f"goal_images={goals}", "repeats=2",
-                           "episode_steps=3", f"out={out}", *robot_args(server.port), stdin="\ny\n\nn\n")
+    r = subprocess.run([sys.executable, "-m", "val_lerobot.cli.eval", f"policy={run_dir / 'online' / 'model'}",
+                        "env=real", f"goal_images={goals}", "repeats=2", "episode_steps=3", f"out={out}",
+                        *robot_args(server.port)], input="\ny\n\nn\n", capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
     report = json.loads(out.read_text())
     assert report["judged_by"] == "operator" and report["summary"]["open the drawer"]["successes"] == 1
     assert [e["steps"] for e in report["episodes"]] == [3, 3]
 
 
-def test_real_recipe_failures_are_clear(tmp_path, server, real_data, val_train):
+def test_real_recipe_failures_are_clear(tmp_path, server, real_data):
     prior, goals = real_data
     base = ["recipe=smoke", "env=real", f"data.root={prior}", "real.scene_seed=7", *robot_args(server.port)]
 
@@ -114,7 +115,7 @@ def test_real_recipe_failures_are_clear(tmp_path, server, real_data, val_train):
     assert r.returncode == 2 and "127.0.0.1:1" in r.stderr and "Traceback" not in r.stderr
 
 
-def test_robot_option_typo_fails_before_the_run_starts(tmp_path, real_data, val_train):
+def test_robot_option_typo_fails_before_the_run_starts(tmp_path, real_data):
     prior, goals = real_data
     run_dir = tmp_path / "run"
     r = val_train(["recipe=real_finetune", f"data.root={prior}", f"run_dir={run_dir}", "robot.hots=10.0.0.2"], "")
@@ -133,7 +134,7 @@ def test_real_finetune_preset_is_the_papers_ten_trials():
     assert cfg.real.reset == "prompt" and cfg.offline.steps == 25_000
 
 
-def test_operator_stop_then_the_same_command_resumes(tmp_path, server, real_data, val_train):
+def test_operator_stop_then_the_same_command_resumes(tmp_path, server, real_data):
     prior, _ = real_data
     run_dir = tmp_path / "run"
     args = ["recipe=smoke", "env=real", f"run_dir={run_dir}", f"data.root={prior}", "skip=evaluate",
