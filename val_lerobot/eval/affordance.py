@@ -135,6 +135,7 @@ def marginal_sampler(vqvae, codes: Tensor) -> Sampler:
     """Each position's code drawn independently from its frequency over `codes` (N, G, G)."""
     K = vqvae.config.num_embeddings
     G = codes.shape[-1]
+    codes = codes.cpu()
     counts = torch.zeros(G * G, K)
     counts.scatter_add_(1, codes.reshape(-1, G * G).t().long(), torch.ones(G * G, codes.shape[0]))
     probs = counts / counts.sum(1, keepdim=True)
@@ -143,7 +144,7 @@ def marginal_sampler(vqvae, codes: Tensor) -> Sampler:
         g = torch.Generator().manual_seed(seed)
         n = x0.shape[0] * k
         drawn = torch.multinomial(probs, n, replacement=True, generator=g).t().reshape(n, G, G)
-        return vqvae.indices_to_latent(drawn)
+        return vqvae.indices_to_latent(drawn.to(vqvae.code_usage.device))
 
     return sample
 
@@ -228,7 +229,8 @@ def reconstruction_mse(vqvae, images: np.ndarray | Tensor, batch_size: int = 512
     total = 0.0
     for i in range(0, len(x), batch_size):
         xb = x[i : i + batch_size]
-        total += float(((vqvae.reconstruct(xb) - xb) ** 2).sum())
+        rec = vqvae.reconstruct(xb)
+        total += float(((rec - xb.to(rec.device)) ** 2).sum())
     return total / x.numel()
 
 
@@ -249,7 +251,7 @@ def nll_bits_per_code(pixelcnn, codes_0: Tensor, codes_t: Tensor, batch_size: in
 # ----------------------------------------------------------------------------- figures
 def _to_uint8(x: Tensor) -> np.ndarray:
     """(..., 3, H, W) float in [0, 1] -> (..., H, W, 3) uint8."""
-    return (x.clamp(0, 1).movedim(-3, -1) * 255).round().to(torch.uint8).numpy()
+    return (x.clamp(0, 1).movedim(-3, -1) * 255).round().to(torch.uint8).cpu().numpy()
 
 
 def _save_png(grid: np.ndarray, path: Path, scale: int) -> Path:

@@ -65,6 +65,13 @@ class AffordanceEvalConfig:
     """Samples per model shown in the affordance grid."""
     seed: int = 0
     """Seed of the samplers and the experts."""
+    device: str = "auto"
+    """Where the models run: auto (CUDA when torch sees a GPU, else cpu), cpu, cuda or cuda:N."""
+
+    def __post_init__(self) -> None:
+        from val_lerobot.policies.common.device import check_device_spec
+
+        check_device_spec("device", self.device)
 
 
 def _frames(scenes: list[A.SceneOutcomes]) -> np.ndarray:
@@ -81,17 +88,20 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
 
     if not cfg.vqvae:
         raise UserError("vqvae=DIR is required (a val_vqvae checkpoint directory)")
+    from val_lerobot.policies.common.device import resolve_device
+
+    device = resolve_device(cfg.device)
     t0 = time.perf_counter()
-    vqvae = load_vqvae(cfg.vqvae).eval()
+    vqvae = load_vqvae(cfg.vqvae).eval().to(device)
     pixelcnn = ccvae = None
     if cfg.pixelcnn:
         from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
 
-        pixelcnn = PixelCNNPolicy.from_pretrained(cfg.pixelcnn).eval()
+        pixelcnn = PixelCNNPolicy.from_pretrained(cfg.pixelcnn).eval().to(device)
     if cfg.ccvae:
         from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy
 
-        ccvae = CCVAEPolicy.from_pretrained(cfg.ccvae).eval()
+        ccvae = CCVAEPolicy.from_pretrained(cfg.ccvae).eval().to(device)
     out = Path(cfg.out_dir)
     out.mkdir(parents=True, exist_ok=True)
 

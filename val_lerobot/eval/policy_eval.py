@@ -60,8 +60,13 @@ class PolicyEvalConfig:
     start_noise: float = 0.0
     """sim: each episode starts the hand at its own uniform offset within +-start_noise m per axis of home
     (sim/starts.py; a run's sim.start_noise); 0: always at home."""
+    device: str = "auto"
+    """Where the policy and its encoder run: auto (CUDA when torch sees a GPU, else cpu), cpu, cuda or cuda:N."""
 
     def __post_init__(self) -> None:
+        from val_lerobot.policies.common.device import check_device_spec
+
+        check_device_spec("device", self.device)
         if not self.stop_at_goal >= 0:
             raise UserError(f"stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
         from val_lerobot.sim.starts import MAX_HAND_OFFSET
@@ -97,7 +102,7 @@ class PolicyEvalConfig:
             raise UserError(f"scene_seeds {bad} are not held-out scenes ({HELDOUT_SEEDS.start}..{HELDOUT_SEEDS.stop - 1})")
 
 
-def policy_latents(cfg: PolicyEvalConfig, policy):
+def policy_latents(cfg: PolicyEvalConfig, policy, device="cpu"):
     """The latent space `policy` acts in, and the checkpoint it comes from: VAL's VQ-VAE (vqvae=, or
     the policy's own vqvae_path) or CCRIG's CVAE (ccvae=)."""
     from val_lerobot.policies import load_pretrained
@@ -110,7 +115,7 @@ def policy_latents(cfg: PolicyEvalConfig, policy):
         if not path:
             raise UserError(f"{cfg.policy} names no VQ-VAE (config vqvae_path); give vqvae=<val_vqvae checkpoint> "
                             "or, for a CCRIG policy, ccvae=<val_ccvae checkpoint>")
-    encoder = load_pretrained(str(path), model_type)
+    encoder = load_pretrained(str(path), model_type).to(device)
     if encoder.config.image_size != cfg.image_size:
         raise UserError(f"the {model_type} model at {path} reads {encoder.config.image_size}px images; "
                         f"image_size={cfg.image_size}")
@@ -142,9 +147,12 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     from val_lerobot.envs import make_sim_env
     from val_lerobot.rl.agent import GoalReachingAgent
 
-    policy = load_pretrained(cfg.policy, "val_awac")
+    from val_lerobot.policies.common.device import resolve_device
+
+    device = resolve_device(cfg.device)
+    policy = load_pretrained(cfg.policy, "val_awac").to(device)
     policy.eval()
-    space, encoder_path = policy_latents(cfg, policy)
+    space, encoder_path = policy_latents(cfg, policy, device)
     stop_within = stop_distance(cfg, policy)
 
     def make_agent(goal):

@@ -75,9 +75,14 @@ class VisibilityConfig:
     image_size: int = 48
     """Camera image size (pixels); the VQ-VAE's own size when one is given."""
 
+    device: str = "auto"
+    """Where the VQ-VAE encodes (with vqvae=): auto (CUDA when torch sees a GPU, else cpu), cpu, cuda or cuda:N."""
+
     def __post_init__(self) -> None:
+        from val_lerobot.policies.common.device import check_device_spec
         from val_lerobot.sim.tasks import TASK_NAMES
 
+        check_device_spec("device", self.device)
         if self.scenes < 1:
             raise UserError(f"scenes must be >= 1, got {self.scenes}")
         unknown = [t for t in self.tasks if t not in TASK_NAMES]
@@ -150,7 +155,7 @@ def calibrate_eps(vqvae, prior: str, episodes: int, scale: float) -> dict:
 
 
 def encode(vqvae, images: np.ndarray, batch: int = 512):
-    """z (N, D) float32 of uint8 (N, H, W, 3) frames."""
+    """z (N, D) float32 of uint8 (N, H, W, 3) frames, on the CPU (whatever device the VQ-VAE is on)."""
     import torch
 
     from val_lerobot.rl.agent import images_to_tensor
@@ -158,7 +163,7 @@ def encode(vqvae, images: np.ndarray, batch: int = 512):
     out = []
     with torch.no_grad():
         for i in range(0, len(images), batch):
-            out.append(vqvae.encode(images_to_tensor(images[i : i + batch])).reshape(min(batch, len(images) - i), -1).float())
+            out.append(vqvae.encode(images_to_tensor(images[i : i + batch])).reshape(min(batch, len(images) - i), -1).float().cpu())
     return torch.cat(out)
 
 
@@ -217,7 +222,9 @@ def run_visibility(cfg: VisibilityConfig) -> dict:
 
         from val_lerobot.policies.vqvae.modeling_vqvae import load_vqvae
 
-        vqvae = load_vqvae(cfg.vqvae).eval()
+        from val_lerobot.policies.common.device import resolve_device
+
+        vqvae = load_vqvae(cfg.vqvae).eval().to(resolve_device(cfg.device))
         size = vqvae.config.image_size
         eps_info = {"eps": cfg.eps, "given": True} if cfg.eps > 0 else calibrate_eps(
             vqvae, cfg.prior, cfg.eps_episodes, cfg.epsilon_scale)

@@ -369,6 +369,9 @@ class RecipeConfig:
     """Phases not to run, e.g. skip=online,evaluate (see PHASES)."""
     checkpoint_every: int = 1000
     """Steps between checkpoints of a training phase (resume point after a kill)."""
+    device: str = "auto"
+    """Where every phase's models, latent encoding, goal sampling, replay buffer and updates run: auto (CUDA
+    when torch sees a GPU, else cpu), cpu, cuda or cuda:N; simulators stay on the CPU. A rerun may change it."""
     threads: int = 0
     """Torch intra-op threads; 0 = torch's default (one per core). On a machine busy with other
     jobs, threads=1 can be several times faster: 2-thread kernels stall when one thread is
@@ -399,6 +402,9 @@ class RecipeConfig:
         unknown = [p for p in self.skip if p not in PHASES]
         if unknown:
             raise ArgsError(f"skip: unknown phase(s) {', '.join(unknown)}; accepted values are {', '.join(PHASES)}")
+        from val_lerobot.policies.common.device import check_device_spec
+
+        check_device_spec("device", self.device)
         if self.threads < 0:
             raise ArgsError(f"threads must be >= 0, got {self.threads}")
         if self.checkpoint_every < 1:

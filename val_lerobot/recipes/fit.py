@@ -18,6 +18,7 @@ import torch
 from tqdm.auto import tqdm
 
 from val_lerobot.errors import UserError
+from val_lerobot.policies.common.device import module_device, to_device
 from val_lerobot.recipes.tracking import record
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 
@@ -46,6 +47,7 @@ def fit(
     and the last ones are returned with the loss terms. It leaves the training state untouched (the
     global RNG is restored after it), so a resumed run still ends with the same weights.
     """
+    device = module_device(policy)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     ckpt_dir = out_dir / "checkpoint"
@@ -68,7 +70,7 @@ def fit(
     policy.train()
     bar = tqdm(range(start, steps), desc=desc, initial=start, total=steps, disable=not progress, leave=False)
     for step in bar:
-        batch = sample_batch(generator)
+        batch = to_device(sample_batch(generator), device)  # the same tensors where they are there already
         loss, terms = policy.forward(batch)
         if not torch.isfinite(loss):
             raise UserError(f"{desc}: the loss became {loss.item()} at step {step}; lower the learning rate")

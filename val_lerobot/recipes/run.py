@@ -32,6 +32,9 @@ class Run:
     """The run directory of a recipe and its phase bookkeeping."""
 
     cfg: RecipeConfig
+    device: Any = "cpu"
+    """The torch device the models, replay buffers and batches live on: cfg.device resolved
+    (policies/common/device.py: resolve_device), once, before the run dir is written."""
 
     @property
     def dir(self) -> Path:
@@ -209,6 +212,8 @@ LOCK_FILE = ".lock"
 
 RUNTIME_KEYS = {
     "threads": "how the run runs; threads may change the last bits of floats",
+    "device": "how the run runs; checkpoints hold CPU tensors, so a run goes on on another device (a GPU's "
+              "kernels round differently from the CPU's)",
     "tracking": "where metrics go",
     "run_dir": "the run dir was copied or moved; the model paths its finished phases recorded still name where "
                "they were made, so keep that folder",

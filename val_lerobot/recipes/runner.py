@@ -58,6 +58,9 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
             f"phase(s) {', '.join(missing)} are not implemented in this version; "
             f"add skip={','.join(sorted(set(cfg.skip) | set(missing)))} to run the others"
         )
+    from val_lerobot.policies.common.device import resolve_device
+
+    device = resolve_device(cfg.device)  # a CUDA request without CUDA: one line, before anything is written
     if cfg.threads:
         import torch
 
@@ -66,7 +69,8 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         from val_lerobot.envs import check_robot
 
         check_robot(cfg.robot)
-    run = Run(cfg)
+    run = Run(cfg, device)
+    log.info("device: %s (device=%s)", device, cfg.device)
     if run.done("evaluate") is None:
         from val_lerobot.recipes.phases.evaluate import check_evaluation_tasks
 

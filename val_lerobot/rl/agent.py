@@ -56,4 +56,4 @@ class GoalReachingAgent:
                 return None
         a = self.policy.select_action({K.OBS_LATENT: z, K.GOAL_LATENT: self.goal}, deterministic=self.deterministic)
         self.steps += 1
-        return a[0].numpy().astype(np.float32)
+        return a[0].cpu().numpy().astype(np.float32)

@@ -45,6 +45,12 @@ class GoalPool:
                  torch.cat([p.first + o for p, o in zip(pools, offsets)]), torch.cat([p.count for p in pools]), generator)
         return out
 
+    def to(self, device: torch.device | str) -> GoalPool:
+        """This pool with its tensors on `device` (the replay buffer's; its generator stays on the CPU)."""
+        self._set(self.initial.to(device), self.flat.to(device), self.first.to(device), self.count.to(device),
+                  self.generator)
+        return self
+
     def __len__(self) -> int:
         """Initial frames held."""
         return len(self.initial)
@@ -57,7 +63,7 @@ class GoalPool:
     def __call__(self, z0: Tensor) -> Tensor:
         rows = self.lookup(z0)
         count = self.count[rows]
-        k = (torch.rand(len(rows), generator=self.generator) * count).long().clamp_(max=count - 1)
+        k = (torch.rand(len(rows), generator=self.generator).to(count.device) * count).long().clamp_(max=count - 1)
         return self.flat[self.first[rows] + k]
 
 

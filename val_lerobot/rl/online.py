@@ -106,9 +106,10 @@ def practice_online(practice: Practice, updater: AWACUpdater, sampler: Transitio
         for task, (ep, z) in zip(tasks, practice.round(tasks)):
             if progress.env_steps >= env_steps:
                 break  # the round overshot the budget: its later episodes are dropped
+            z = z.to(buffer.device)  # a worker's latents come back on the CPU
             actions = torch.zeros(len(z), ep.actions.shape[1])
             actions[:-1] = torch.from_numpy(ep.actions)
-            reached = store_episode(buffer, z, actions, task.goal, epsilon, missed_goals)
+            reached = store_episode(buffer, z, actions, task.goal.to(buffer.device), epsilon, missed_goals)
             progress.env_steps += ep.num_steps
             owed += ep.num_steps * updates_per_env_step
             done = Practised(progress.episodes, task, ep, z, reached, progress.env_steps)
@@ -139,5 +140,5 @@ def replay_episodes(root: Path, count: int, space, buffer: LatentReplayBuffer, e
     for e in range(count):
         rows = np.flatnonzero(table.episode_index == e)
         z = encode_episode(space, table.images[rows])
-        goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]])
-        store_episode(buffer, z, torch.from_numpy(table.vectors[K.ACTION][rows]), goal, epsilon, missed_goals)
+        goal = torch.from_numpy(table.vectors[K.GOAL_LATENT][rows[0]]).to(buffer.device)
+        store_episode(buffer, z.to(buffer.device), torch.from_numpy(table.vectors[K.ACTION][rows]), goal, epsilon, missed_goals)

@@ -9,6 +9,7 @@ with the same policy weights (sent with each episode); the caller updates betwee
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -93,9 +94,10 @@ class Practice:
         if self.pool is None:
             return [practise(self.env, self.policy, self.space, t) for t in tasks]
         # A copy: the queue pickles in a feeder thread, after the caller may have updated the policy.
-        weights = {k: v.detach().clone() for k, v in self.policy.state_dict().items()}
+        # CPU tensors: the workers' envs and models are on the CPU whatever device trains.
+        weights = {k: v.detach().cpu().clone() for k, v in self.policy.state_dict().items()}
         for t in tasks:
-            self.pool.submit((weights, t))
+            self.pool.submit((weights, dataclasses.replace(t, goal=t.goal.cpu())))
         return [self.pool.next_result()[1] for _ in tasks]
 
     def close(self) -> None:

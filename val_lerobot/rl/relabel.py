@@ -114,17 +114,20 @@ class TransitionSampler:
         bounds = np.cumsum([0] + [self.counts[k] for k in GOAL_KINDS])
         self.rows = {k: slice(int(bounds[i]), int(bounds[i + 1])) for i, k in enumerate(GOAL_KINDS)}
         """Row range of each goal source within a batch."""
-        B, D, A = batch_size, buffer.latent_dim, buffer.action_dim
+        B, D, A, dev = batch_size, buffer.latent_dim, buffer.action_dim, buffer.device
+        self.device = dev
+        """The buffer's device: batches are gathered and relabelled there (no host-to-device copy)."""
         self._out = {
-            OBS_LATENT: torch.empty(B, D), NEXT_OBS_LATENT: torch.empty(B, D), GOAL_LATENT: torch.empty(B, D),
-            ACTION: torch.empty(B, A), REWARD: torch.empty(B), DONE: torch.empty(B),
+            OBS_LATENT: torch.empty(B, D, device=dev), NEXT_OBS_LATENT: torch.empty(B, D, device=dev),
+            GOAL_LATENT: torch.empty(B, D, device=dev), ACTION: torch.empty(B, A, device=dev),
+            REWARD: torch.empty(B, device=dev), DONE: torch.empty(B, device=dev),
         }
         if self.n_step > 1:
-            self._out[DISCOUNT] = torch.empty(B)
-            self._gamma_powers = self.discount ** torch.arange(self.n_step + 1, dtype=torch.float32)
-        self._goal_slot = torch.empty(B, dtype=torch.int64)
-        self._z0 = torch.empty(self.counts["affordance"], D)
-        self._diff = torch.empty(B, D)
+            self._out[DISCOUNT] = torch.empty(B, device=dev)
+            self._gamma_powers = (self.discount ** torch.arange(self.n_step + 1, dtype=torch.float32)).to(dev)
+        self._goal_slot = torch.empty(B, dtype=torch.int64, device=dev)
+        self._z0 = torch.empty(self.counts["affordance"], D, device=dev)
+        self._diff = torch.empty(B, D, device=dev)
 
     def sample(self) -> dict[str, Tensor]:
         """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,),
@@ -165,15 +168,15 @@ class TransitionSampler:
             return buf.sample_transitions(self.batch_size, gen)
         idx = torch.cat([buf.sample_transitions_from(n, self.recent_from, gen),
                          buf.sample_transitions(self.batch_size - n, gen)])
-        return idx[torch.randperm(self.batch_size, generator=gen)]
+        return idx[torch.randperm(self.batch_size, generator=gen).to(idx.device)]
 
     def _n_step_returns(self, idx: Tensor, goal: Tensor) -> None:
         """REWARD, DONE, NEXT_OBS_LATENT and DISCOUNT of n-step rows starting at slots idx (module doc)."""
         buf, out, n = self.buffer, self._out, self.n_step
-        j = torch.arange(n)
+        j = torch.arange(n, device=idx.device)
         slots = (idx[:, None] + j) % buf.capacity  # (B, n): frames t .. t+n-1, where transition j starts
         valid = j[None, :] < buf.steps_left[idx][:, None]  # transition t+j lies inside the episode
-        reward_steps = torch.empty(n, idx.shape[0])
+        reward_steps = torch.empty(n, idx.shape[0], device=idx.device)
         for step in range(n):  # one (B, D) distance per step; NEXT_OBS_LATENT serves as scratch
             z_next = torch.index_select(buf.z, 0, buf.next_slots(slots[:, step]), out=out[NEXT_OBS_LATENT])
             latent_reward(z_next, goal, self.reward.epsilon, out=reward_steps[step], work=self._diff)
@@ -189,7 +192,7 @@ class TransitionSampler:
         torch.index_select(buf.z, 0, (idx + k) % buf.capacity, out=out[NEXT_OBS_LATENT])
 
     def _affordance_goals(self, z0: Tensor) -> Tensor:
-        g = torch.as_tensor(self.affordance(z0)).float()
+        g = torch.as_tensor(self.affordance(z0)).float().to(z0.device)
         if tuple(g.shape) != tuple(z0.shape):
             raise UserError(f"the affordance sampler returned goals of shape {tuple(g.shape)} for z_0 of "
                             f"shape {tuple(z0.shape)}; expected the same shape")

@@ -9,6 +9,10 @@ episode they touch is evicted whole, so a stored episode is always complete.
 Goals an episode was collected with (online: an affordance sample) live in a per-episode table
 of `max_episodes` rows (row = episode id mod max_episodes); a transition whose episode has no
 goal there (prior data, or a row reused by a newer episode) has none to keep.
+
+Storage lives on the buffer's `device` (the training device): a batch is gathered there, with no
+host-to-device copy of its latents. Random draws come from CPU generators (the same numbers on every
+device); only the drawn slot indices travel. `save` writes CPU tensors; `load` puts them on any device.
 """
 
 from __future__ import annotations
@@ -39,20 +43,23 @@ def _as_tensor(name: str, x, dtype: torch.dtype, shape_tail: tuple[int, ...]) ->
 class LatentReplayBuffer:
     """Preallocated ring of `capacity` latent frames with whole-episode FIFO eviction."""
 
-    def __init__(self, capacity: int, latent_dim: int, action_dim: int, max_episodes: int | None = None):
+    def __init__(self, capacity: int, latent_dim: int, action_dim: int, max_episodes: int | None = None,
+                 device: torch.device | str = "cpu"):
         if capacity < 2:
             raise UserError(f"replay buffer capacity must be >= 2 frames, got {capacity}")
         self.capacity, self.latent_dim, self.action_dim = capacity, latent_dim, action_dim
         self.max_episodes = max_episodes or max(1, capacity // 20)
         """Rows of the per-episode goal table (episodes of the paper's 50-75 steps fit 20 per row)."""
-        self.z = torch.zeros(capacity, latent_dim)
-        self.action = torch.zeros(capacity, action_dim)
-        self.terminal = torch.zeros(capacity, dtype=torch.bool)
-        self.episode = torch.full((capacity,), -1, dtype=torch.int64)  # episode id per slot, -1: free
-        self.step = torch.zeros(capacity, dtype=torch.int64)  # index of the frame in its episode
-        self.steps_left = torch.full((capacity,), -1, dtype=torch.int64)  # frames after it; -1: free
+        self.device = d = torch.device(device)
+        """Where every array below lives (module doc)."""
+        self.z = torch.zeros(capacity, latent_dim, device=d)
+        self.action = torch.zeros(capacity, action_dim, device=d)
+        self.terminal = torch.zeros(capacity, dtype=torch.bool, device=d)
+        self.episode = torch.full((capacity,), -1, dtype=torch.int64, device=d)  # episode id per slot, -1: free
+        self.step = torch.zeros(capacity, dtype=torch.int64, device=d)  # index of the frame in its episode
+        self.steps_left = torch.full((capacity,), -1, dtype=torch.int64, device=d)  # frames after it; -1: free
         self.goals: Tensor | None = None  # (max_episodes, D), allocated with the first goal
-        self.goal_owner = torch.full((self.max_episodes,), -1, dtype=torch.int64)
+        self.goal_owner = torch.full((self.max_episodes,), -1, dtype=torch.int64, device=d)
         self.ptr = 0  # next slot to write
         self.high_water = 0  # slots [0, high_water) have been written at least once
         self.next_episode_id = 0
@@ -63,7 +70,7 @@ class LatentReplayBuffer:
     # ------------------------------------------------------------------ filling
     @classmethod
     def from_arrays(cls, z, episode_index, actions, terminals=None, *, capacity: int | None = None,
-                    max_episodes: int | None = None) -> LatentReplayBuffer:
+                    max_episodes: int | None = None, device: torch.device | str = "cpu") -> LatentReplayBuffer:
         """A buffer seeded from a latent cache: z (N, D) per frame, episode index (N,), actions (N, A).
 
         Frames of one episode must be in time order; episodes may be in any order (grouped here,
@@ -94,11 +101,11 @@ class LatentReplayBuffer:
             raise UserError(f"replay buffer: episode(s) {bad} have a single frame; an episode needs >= 2 "
                             f"frames to hold a transition")
         first = int(starts[keep][0]) if keep.any() else n
-        buf = cls(capacity, z_t.shape[1], a_t.shape[1], max_episodes)
+        buf = cls(capacity, z_t.shape[1], a_t.shape[1], max_episodes, device)
         if first == 0 and bool((order[1:] > order[:-1]).all()):  # already grouped: no reordered copy
             buf._write_many(z_t, a_t, term, lengths[keep])
         else:
-            sel = torch.as_tensor(order[first:])
+            sel = torch.as_tensor(order[first:], device=z_t.device)
             buf._write_many(z_t[sel], a_t[sel], term[sel], lengths[keep])
         return buf
 
@@ -124,9 +131,9 @@ class LatentReplayBuffer:
         if goal is not None:
             g = _as_tensor("goal", torch.as_tensor(goal).reshape(1, -1), torch.float32, (self.latent_dim,))
             if self.goals is None:
-                self.goals = torch.zeros(self.max_episodes, self.latent_dim)
+                self.goals = torch.zeros(self.max_episodes, self.latent_dim, device=self.device)
             row = episode_id % self.max_episodes
-            self.goals[row] = g[0]
+            self.goals[row] = g[0].to(self.device)
             self.goal_owner[row] = episode_id
         return episode_id
 
@@ -135,18 +142,18 @@ class LatentReplayBuffer:
         n = int(lengths.sum())
         if n == 0:
             return
-        slots = (self.ptr + torch.arange(n)) % self.capacity
+        slots = (self.ptr + torch.arange(n, device=self.device)) % self.capacity
         self._evict_overlapping(slots)
         ids = self.next_episode_id + np.repeat(np.arange(len(lengths)), lengths)
         ends = np.cumsum(lengths)
         step = np.arange(n) - np.repeat(ends - lengths, lengths)
         steps_left = np.repeat(lengths, lengths) - 1 - step
-        self.z[slots] = z
-        self.action[slots] = a
-        self.terminal[slots] = term
-        self.episode[slots] = torch.as_tensor(ids)
-        self.step[slots] = torch.as_tensor(step)
-        self.steps_left[slots] = torch.as_tensor(steps_left)
+        self.z[slots] = z.to(self.device)
+        self.action[slots] = a.to(self.device)
+        self.terminal[slots] = term.to(self.device)
+        self.episode[slots] = torch.as_tensor(ids, device=self.device)
+        self.step[slots] = torch.as_tensor(step, device=self.device)
+        self.steps_left[slots] = torch.as_tensor(steps_left, device=self.device)
         self.next_episode_id += len(lengths)
         self.high_water = max(self.high_water, min(self.capacity, self.ptr + n))
         self.ptr = (self.ptr + n) % self.capacity
@@ -161,7 +168,7 @@ class LatentReplayBuffer:
             s = int(slots[(occupied == victim).nonzero()[0, 0]])
             start = s - int(self.step[s])
             length = int(self.step[s] + self.steps_left[s]) + 1
-            span = (start + torch.arange(length)) % self.capacity
+            span = (start + torch.arange(length, device=self.device)) % self.capacity
             self.episode[span] = -1
             self.steps_left[span] = -1
             self.num_frames -= length
@@ -170,10 +177,10 @@ class LatentReplayBuffer:
     # ------------------------------------------------------------------ sampling (vectorised)
     def _rejection_sample(self, n: int, accept, rate: float, generator: torch.Generator | None) -> Tensor:
         """n slots drawn uniformly from [0, high_water) among those where accept(slots) holds."""
-        out, have = [torch.empty(0, dtype=torch.int64)], 0
+        out, have = [torch.empty(0, dtype=torch.int64, device=self.device)], 0
         while have < n:
             m = int((n - have) / max(rate, 1e-3) * 1.1) + 16
-            cand = torch.randint(0, self.high_water, (m,), generator=generator)
+            cand = torch.randint(0, self.high_water, (m,), generator=generator).to(self.device)
             cand = cand[accept(cand)]
             out.append(cand)
             have += cand.numel()
@@ -213,7 +220,7 @@ class LatentReplayBuffer:
 
     def future_slots(self, idx: Tensor, generator: torch.Generator | None = None) -> Tensor:
         """For transition slots idx: a frame t' drawn uniformly from t+1 .. last of the same episode."""
-        u = torch.rand(idx.shape, generator=generator)
+        u = torch.rand(idx.shape, generator=generator).to(idx.device)
         k = 1 + (u * self.steps_left[idx]).long().clamp(max=self.steps_left[idx] - 1)
         return (idx + k) % self.capacity
 
@@ -245,18 +252,18 @@ class LatentReplayBuffer:
 
         path = Path(path)
         n = self.high_water
-        tensors = {name: getattr(self, name)[:n].contiguous() for name in self._ARRAYS}
-        tensors["goal_owner"] = self.goal_owner
+        tensors = {name: getattr(self, name)[:n].cpu().contiguous() for name in self._ARRAYS}
+        tensors["goal_owner"] = self.goal_owner.cpu()
         if self.goals is not None:
-            tensors["goals"] = self.goals
+            tensors["goals"] = self.goals.cpu()
         meta = {"val_lerobot": "LatentReplayBuffer", **{k: str(getattr(self, k)) for k in self._COUNTERS}}
         tmp = path.with_name(f".{path.name}.tmp")
         save_file(tensors, str(tmp), metadata=meta)
         os.replace(tmp, path)
 
     @classmethod
-    def load(cls, path: str | Path) -> LatentReplayBuffer:
-        """Read a buffer written by `save` (same capacity, contents, pointer and episode ids)."""
+    def load(cls, path: str | Path, device: torch.device | str = "cpu") -> LatentReplayBuffer:
+        """Read a buffer written by `save` (same capacity, contents, pointer and episode ids) onto `device`."""
         from safetensors import safe_open
 
         path = Path(path)
@@ -271,12 +278,12 @@ class LatentReplayBuffer:
         except Exception as e:  # missing, truncated or not safetensors (SafetensorError is no OSError)
             raise UserError(f"cannot read replay buffer {path}: {e}") from e
         c = {k: int(meta[k]) for k in cls._COUNTERS}
-        buf = cls(c["capacity"], c["latent_dim"], c["action_dim"], c["max_episodes"])
+        buf = cls(c["capacity"], c["latent_dim"], c["action_dim"], c["max_episodes"], device)
         n = c["high_water"]
         for name in cls._ARRAYS:
             getattr(buf, name)[:n] = tensors[name]
-        buf.goal_owner = tensors["goal_owner"]
-        buf.goals = tensors.get("goals")
+        buf.goal_owner = tensors["goal_owner"].to(buf.device)
+        buf.goals = None if tensors.get("goals") is None else tensors["goals"].to(buf.device)
         for k in ("ptr", "high_water", "next_episode_id", "num_frames", "num_transitions"):
             setattr(buf, k, c[k])
         return buf

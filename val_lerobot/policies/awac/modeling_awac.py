@@ -45,9 +45,10 @@ POLICY_TARGET_ACTION = "action.policy_target"
 always learn from ACTION); online.prior_actions=offline_policy puts the offline policy's mean there."""
 
 
-def float32_region():
-    """Turn CPU autocast off: small output heads and all loss arithmetic stay in float32."""
-    return torch.autocast("cpu", enabled=False)
+def float32_region(device: torch.device | str = "cpu"):
+    """Turn autocast off on `device`'s kind (cpu or cuda): small output heads and all loss arithmetic stay
+    in float32."""
+    return torch.autocast(torch.device(device).type, enabled=False)
 
 
 # ============================================================================ the math
@@ -153,7 +154,7 @@ class GaussianPolicy(nn.Module):
     def forward(self, s: Tensor) -> tuple[Tensor, Tensor]:
         """s (B, 2D) -> mu (B, A) float32, log_std (A,) clamped to [min, max]."""
         h = self.trunk(s if self.grid is None else self.grid(s))
-        with float32_region():  # Note: a 4-wide head costs nothing in float32 and keeps mu unrounded
+        with float32_region(h.device):  # Note: a 4-wide head costs nothing in float32 and keeps mu unrounded
             mu = self.mean_head(h.float())
         return mu, self.log_std.clamp(self.log_std_min, self.log_std_max)
 
@@ -203,7 +204,7 @@ class TwinQ(nn.Module):
             if i < n - 1:
                 h = torch.relu(torch.baddbmm(b, h, w))  # (2, B, H_i+1)
             else:
-                with float32_region():  # Note: 1-wide output in float32: Q differences feed exp()
+                with float32_region(h.device):  # Note: 1-wide output in float32: Q differences feed exp()
                     h = torch.baddbmm(b, h.float(), w)  # (2, B, 1)
         q = h.squeeze(-1)  # (2, B)
         return q if self.q_max is None else q.clamp(max=self.q_max)
@@ -289,7 +290,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
 
     def autocast(self):
         """bfloat16 autocast when config.bf16 and bf16 is native here (policies/common/precision.py)."""
-        return bf16_autocast(self.config.bf16, self.config.device)
+        return bf16_autocast(self.config.bf16, self.pi.log_std.device)
 
     def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict]:
         loss, stats = self.loss_terms(batch)
@@ -348,7 +349,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         """s = [z, z_g] (B, 2D), written once in the compute dtype (bf16 under config.bf16), so that
         autocast does not cast the widest tensors of the update again at every layer that reads them."""
         B, D = z.shape
-        dtype = torch.bfloat16 if use_bf16(self.config.bf16, self.config.device) else torch.float32
+        dtype = torch.bfloat16 if use_bf16(self.config.bf16, z.device) else torch.float32
         s = torch.empty(B, 2 * D, dtype=dtype, device=z.device)
         s[:, :D].copy_(z)
         s[:, D:].copy_(z_g)

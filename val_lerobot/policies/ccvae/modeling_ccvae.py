@@ -16,6 +16,7 @@ from lerobot.policies.pretrained import PreTrainedPolicy
 from val_lerobot.errors import UserError
 from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig
 from val_lerobot.policies.common import AtomicSaveMixin, image_batch
+from val_lerobot.policies.common.device import module_device
 from val_lerobot.policies.common.precision import bf16_autocast
 
 
@@ -92,7 +93,7 @@ class CCVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
         raise NotImplementedError("val_ccvae is a goal model: it predicts no actions")
 
     def _autocast(self):
-        return bf16_autocast(self.config.bf16)  # only where bf16 is native (policies/common/precision.py)
+        return bf16_autocast(self.config.bf16, module_device(self))  # where bf16 is native (policies/common/precision.py)
 
     def _pairs(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor]:
         key, S = self.config.image_key, self.config.image_size

@@ -38,6 +38,12 @@ def cpu_has_native_bf16() -> bool:
 
 
 @functools.cache
+def cuda_has_bf16() -> bool:
+    """Does the CUDA GPU multiply bf16 natively (compute capability 8.0 and newer)?"""
+    return bool(torch.cuda.is_available() and torch.cuda.is_bf16_supported(including_emulation=False))
+
+
+@functools.cache
 def _warn_emulated() -> None:
     capability = torch.backends.cpu.get_cpu_capability()
     log.warning("bf16 autocast was asked for, but this CPU (%s) has no native bfloat16 (AVX512-BF16 or AMX): "
@@ -48,8 +54,8 @@ def use_bf16(requested: bool, device: str = "cpu") -> bool:
     """Whether a model configured with `bf16=requested` on `device` runs under bf16 autocast."""
     if not requested:
         return False
-    if str(device).startswith("cuda"):
-        return True
+    if str(device).startswith("cuda"):  # Ampere and newer; an older GPU runs fp32 rather than emulate
+        return cuda_has_bf16()
     mode = os.environ.get(ENV_VAR, "auto").strip().lower()
     if mode not in MODES:
         raise UserError(f"{ENV_VAR}={mode!r}; expected one of: {', '.join(MODES)}")

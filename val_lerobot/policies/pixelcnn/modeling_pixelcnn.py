@@ -26,6 +26,7 @@ from val_lerobot.policies.pixelcnn.configuration_pixelcnn import PixelCNNConfig
 from val_lerobot.policies.pixelcnn.gated_pixelcnn import ConditionalGatedPixelCNN
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy, load_vqvae
+from val_lerobot.policies.common.device import module_device
 from val_lerobot.policies.common.precision import bf16_autocast
 
 VQVAE_SUBDIR = "vqvae"
@@ -107,7 +108,7 @@ class PixelCNNPolicy(AtomicSaveMixin, PreTrainedPolicy):
         raise NotImplementedError("val_pixelcnn is an affordance (goal) model: it predicts no actions")
 
     def _autocast(self):
-        return bf16_autocast(self.config.bf16)  # only where bf16 is native (policies/common/precision.py)
+        return bf16_autocast(self.config.bf16, module_device(self))  # where bf16 is native (policies/common/precision.py)
 
     def _pair_codes(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor]:
         """(codes_0, codes_t), each (B, G, G), from cached codes or from (B, 2, 3, S, S) image pairs."""
@@ -174,6 +175,7 @@ class PixelCNNPolicy(AtomicSaveMixin, PreTrainedPolicy):
             raise ValueError("give exactly one of images or codes_0")
         if codes_0 is None:
             codes_0 = self.vqvae.encode_indices(images)
+        codes_0 = codes_0.to(module_device(self))  # cached codes come from the CPU
         if generator is None and seed is not None:
             generator = torch.Generator(device=codes_0.device).manual_seed(seed)
         t = self.config.temperature if temperature is None else temperature

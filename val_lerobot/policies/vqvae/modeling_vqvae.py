@@ -21,6 +21,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.policies.common import AtomicSaveMixin, image_batch
 from val_lerobot.policies.vqvae.augment import color_jitter, random_resized_crop
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
+from val_lerobot.policies.common.device import module_device
 from val_lerobot.policies.common.precision import bf16_autocast
 
 
@@ -185,7 +186,7 @@ class VQVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
         raise NotImplementedError("val_vqvae is a representation model: it predicts no actions")
 
     def _autocast(self):
-        return bf16_autocast(self.config.bf16)  # only where bf16 is native (policies/common/precision.py)
+        return bf16_autocast(self.config.bf16, module_device(self))  # where bf16 is native (policies/common/precision.py)
 
     def augment(self, x: Tensor) -> Tensor:
         """The paper's colour jitter then random resized crop, per sample."""

@@ -11,6 +11,7 @@ import torch
 from val_lerobot import seeds
 from val_lerobot.errors import UserError
 from val_lerobot.policies import load_pretrained
+from val_lerobot.policies.common.device import module_device, to_device
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.phases.common import Artifacts, prior_latents
@@ -53,7 +54,7 @@ def pair_nll_bits(policy, latents, rows: torch.Tensor, chunk: int = 256) -> floa
     total = 0.0
     with torch.no_grad():
         for part in rows.split(chunk):
-            loss, _ = policy.forward(latents.pixelcnn_pairs(part))
+            loss, _ = policy.forward(to_device(latents.pixelcnn_pairs(part), module_device(policy)))
             total += float(loss) * len(part)
     return total / len(rows) / math.log(2)
 
@@ -72,7 +73,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     if run.cfg.represent.model != "vqvae":
         raise UserError("afford.model=pixelcnn needs represent.model=vqvae (it models VQ-VAE codes)")
     if c.path:
-        art.affordance = load_pretrained(c.path, "val_pixelcnn")
+        art.affordance = load_pretrained(c.path, "val_pixelcnn").to(run.device)
         return {"model": c.path, "trained": False}
     from val_lerobot.policies.pixelcnn.configuration_pixelcnn import PixelCNNConfig
     from val_lerobot.policies.pixelcnn.modeling_pixelcnn import PixelCNNPolicy
@@ -82,7 +83,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     policy = PixelCNNPolicy(
         PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
                        channels=c.channels, num_layers=c.num_layers, conditioning=c.conditioning)
-    )
+    ).to(run.device)
     latents = prior_latents(run, art)
     train_rows, val_rows = split_episodes(latents, c.val_episodes, run.cfg.seed)
     if c.val_episodes:

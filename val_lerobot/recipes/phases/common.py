@@ -100,7 +100,7 @@ def representation(run: Run, art: Artifacts):
         if done is None:
             raise UserError("the represent phase has not run; do not skip it without represent.path=")
         model_type = {"vqvae": "val_vqvae", "ccvae": "val_ccvae"}[run.cfg.represent.model]
-        art.representation = load_pretrained(done["model"], model_type)
+        art.representation = load_pretrained(done["model"], model_type).to(run.device)
     return art.representation
 
 
@@ -123,7 +123,7 @@ def affordance_model(run: Run, art: Artifacts):
         done = run.done("afford")
         if done is None or done.get("model") is None:
             return None
-        art.affordance = load_pretrained(done["model"], "val_pixelcnn")
+        art.affordance = load_pretrained(done["model"], "val_pixelcnn").to(run.device)
     pixelcnn, t = art.affordance, run.cfg.afford.temperature
     if pixelcnn.config.temperature != t:  # a model from afford.path or a Hub repo, saved with another default
         log.info("afford: goals sampled at afford.temperature=%g (the checkpoint's default: %g)",

@@ -198,7 +198,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
                                    "start_noise": run.cfg.sim.start_noise,
                                    "judged_by": "operator" if real else "simulator predicates"}
         for phase, model_dir in checkpoints.items():
-            policy = load_pretrained(model_dir, "val_awac")
+            policy = load_pretrained(model_dir, "val_awac").to(run.device)
             policy.eval()
 
             def make_agent(goal, policy=policy):

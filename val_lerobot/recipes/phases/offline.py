@@ -39,7 +39,7 @@ PRIOR_GOALS_PER_EPISODE = 4
 
 
 def prior_z(run: Run, art: Artifacts) -> torch.Tensor:
-    """z (N, D) of every prior frame: the codebook vectors of its cached code indices (VAL), or
+    """z (N, D) of every prior frame, on the CPU: the codebook vectors of its cached code indices (VAL), or
     the CVAE latent of each frame given its episode's first frame (CCRIG)."""
     if art.z is None:
         if run.cfg.represent.model == "ccvae":
@@ -76,7 +76,7 @@ def _cvae_z(space, frames, batch: int = 1024) -> torch.Tensor:
     for i in tqdm(range(0, len(images), batch), desc="CVAE latents of the prior frames", leave=False):
         x = images[i : i + batch].permute(0, 3, 1, 2).float().div_(255.0)
         x0 = images[first[i : i + batch]].permute(0, 3, 1, 2).float().div_(255.0)
-        out.append(space.encode(x, x0).float())
+        out.append(space.encode(x, x0).float().cpu())  # prior latents stay on the CPU, as the VQ-VAE's cache
     return torch.cat(out)
 
 
@@ -118,9 +118,9 @@ def prior_goal_pool(run: Run, art: Artifacts, generator: torch.Generator) -> Goa
             desc="prior affordance goals",
         )
         tmp = path.with_name(path.stem + ".tmp.safetensors")
-        save_file({"goals": goals.contiguous()}, str(tmp))
+        save_file({"goals": goals.cpu().contiguous()}, str(tmp))
         tmp.replace(path)
-    return GoalPool(z[firsts], goals, generator)
+    return GoalPool(z[firsts], goals.cpu(), generator).to(run.device)
 
 
 def offline_optimizer_state(run: Run, policy) -> dict | None:
@@ -133,7 +133,7 @@ def offline_optimizer_state(run: Run, policy) -> dict | None:
         return None
     saved = load_file(str(found / "model" / "model.safetensors"))
     current = policy.state_dict()
-    if saved.keys() != current.keys() or any(not torch.equal(saved[k], current[k]) for k in saved):
+    if saved.keys() != current.keys() or any(not torch.equal(saved[k], current[k].cpu()) for k in saved):
         log.info("online: %s holds other weights than the offline policy; the optimizer starts afresh", found)
         return None
     return load_training_state(found).optimizer
@@ -153,19 +153,19 @@ def make_awac(run: Run, latent_dim: int, **settings):
                      beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau,
                      vqvae_path=str(vqvae_dir) if vqvae_dir else None, ccvae_path=str(ccvae_dir) if ccvae_dir else None,
                      **settings)
-    return AWACPolicy(cfg)
+    return AWACPolicy(cfg).to(run.device)
 
 
 def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     c = run.cfg.offline
     out = run.phase_dir("offline")
     if c.path:
-        art.policy = load_pretrained(c.path, "val_awac")
+        art.policy = load_pretrained(c.path, "val_awac").to(run.device)
         return {"model": c.path, "trained": False}
     frames = prior_frames(run, art)
     z = prior_z(run, art)
     buffer = LatentReplayBuffer.from_arrays(
-        z, frames.episode_index, frames.vectors[K.ACTION], capacity=max(len(z), 1_000_000)
+        z, frames.episode_index, frames.vectors[K.ACTION], capacity=max(len(z), 1_000_000), device=run.device
     )
     generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "offline.batches"))
     pool = prior_goal_pool(run, art, generator)
@@ -209,5 +209,5 @@ def awac_policy(run: Run, art: Artifacts, phase: str = "offline"):
         done = run.done(phase)
         if done is None:
             raise UserError(f"the {phase} phase has not run; give offline.path= to start from a trained policy")
-        art.policy = load_pretrained(str(Path(done["model"])), "val_awac")
+        art.policy = load_pretrained(str(Path(done["model"])), "val_awac").to(run.device)
     return art.policy

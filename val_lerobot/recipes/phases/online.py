@@ -76,7 +76,7 @@ def _affordance_png(path: Path, initial: np.ndarray, pools: dict[int, torch.Tens
     from val_lerobot.viz.goal_grid import goal_grid
 
     k = min(n, min(len(p) for p in pools.values()))
-    decoded = np.stack([(space.decode(p[:k]).permute(0, 2, 3, 1).numpy() * 255).round().astype(np.uint8)
+    decoded = np.stack([(space.decode(p[:k]).permute(0, 2, 3, 1).cpu().numpy() * 255).round().astype(np.uint8)
                         for p in pools.values()])
     goal_grid(initial, decoded, list(pools), path, title=f"{source} ({space.name}), decoded, per practised scene")
 
@@ -101,8 +101,9 @@ def practice_buffer(run: Run, art: Artifacts, space) -> LatentReplayBuffer:
         frames = prior_frames(run, art)
         z_prior = prior_z(run, art)
         return LatentReplayBuffer.from_arrays(z_prior, frames.episode_index, frames.vectors[K.ACTION],
-                                              capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps)
-    return LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4)
+                                              capacity=len(z_prior) + c.env_steps + 10 * c.episode_steps,
+                                              device=run.device)
+    return LatentReplayBuffer(c.env_steps + 10 * c.episode_steps, space.latent_dim, 4, device=run.device)
 
 
 def practice_policy(run: Run, art: Artifacts, space):
@@ -325,7 +326,7 @@ def _episode_columns(ep, features: dict, space, goal: torch.Tensor) -> dict[str,
     base = {k: v for k, v in features.items() if k not in (K.GOAL_IMAGE, K.GOAL_LATENT)}
     cols = episode_columns(ep, "heldout", base)
     n = len(ep.images)
-    goal_image = (space.decode(goal[None])[0].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+    goal_image = (space.decode(goal[None])[0].permute(1, 2, 0).cpu().numpy() * 255).round().astype(np.uint8)
     cols[K.GOAL_IMAGE] = np.repeat(goal_image[None], n, axis=0)
-    cols[K.GOAL_LATENT] = np.repeat(goal.numpy().astype(np.float32)[None], n, axis=0)
+    cols[K.GOAL_LATENT] = np.repeat(goal.cpu().numpy().astype(np.float32)[None], n, axis=0)
     return cols

@@ -18,24 +18,25 @@ from val_lerobot.recipes.phases.common import Artifacts, prior_frames
 log = logging.getLogger(__name__)
 
 
-def _image_batches(images: np.ndarray, batch_size: int):
-    """sample_batch for fit(): random frames as float (B, 3, H, W) in [0, 1]."""
-    data = torch.from_numpy(images)  # (N, H, W, 3) uint8, shared memory
+def _image_batches(images: np.ndarray, batch_size: int, device: torch.device | str = "cpu"):
+    """sample_batch for fit(): random frames as float (B, 3, H, W) in [0, 1], on `device`. The uint8
+    frames move there once (on the CPU: shared memory, no copy); only each batch's indices travel."""
+    data = torch.from_numpy(images).to(device)  # (N, H, W, 3) uint8
 
     def sample(gen: torch.Generator) -> dict:
-        idx = torch.randint(len(data), (batch_size,), generator=gen)
+        idx = torch.randint(len(data), (batch_size,), generator=gen).to(data.device)
         return {K.OBS_IMAGE: data[idx].permute(0, 3, 1, 2).float().div_(255.0)}
 
     return sample
 
 
-def _pair_batches(images: np.ndarray, starts: np.ndarray, batch_size: int):
-    """sample_batch for fit(): (x_0, x_t) pairs of the same episode as (B, 2, 3, H, W)."""
-    data = torch.from_numpy(images)
-    first = torch.from_numpy(starts)
+def _pair_batches(images: np.ndarray, starts: np.ndarray, batch_size: int, device: torch.device | str = "cpu"):
+    """sample_batch for fit(): (x_0, x_t) pairs of the same episode as (B, 2, 3, H, W), on `device`."""
+    data = torch.from_numpy(images).to(device)
+    first = torch.from_numpy(starts).to(device)
 
     def sample(gen: torch.Generator) -> dict:
-        t = torch.randint(len(data), (batch_size,), generator=gen)
+        t = torch.randint(len(data), (batch_size,), generator=gen).to(data.device)
         pair = torch.stack([data[first[t]], data[t]], dim=1)  # (B, 2, H, W, 3)
         return {K.OBS_IMAGE: pair.permute(0, 1, 4, 2, 3).float().div_(255.0)}
 
@@ -49,7 +50,7 @@ def phase_represent(run: Run, art: Artifacts) -> dict[str, Any]:
     out = run.phase_dir("represent")
     model_type = {"vqvae": "val_vqvae", "ccvae": "val_ccvae"}[c.model]
     if c.path:
-        art.representation = load_pretrained(c.path, model_type)
+        art.representation = load_pretrained(c.path, model_type).to(run.device)
         return {"model": c.path, "trained": False}
     frames = prior_frames(run, art)
     size = run.cfg.data.image_size
@@ -61,14 +62,14 @@ def phase_represent(run: Run, art: Artifacts) -> dict[str, Any]:
         policy = VQVAEPolicy(
             VQVAEConfig(device="cpu", image_size=size, bf16=c.bf16, first_channels=c.first_channels,
                         hidden_channels=c.hidden_channels)
-        )
-        sample = _image_batches(frames.images, c.batch_size)
+        ).to(run.device)
+        sample = _image_batches(frames.images, c.batch_size, run.device)
     else:
         from val_lerobot.policies.ccvae.configuration_ccvae import CCVAEConfig
         from val_lerobot.policies.ccvae.modeling_ccvae import CCVAEPolicy
 
-        policy = CCVAEPolicy(CCVAEConfig(device="cpu", image_size=size, bf16=c.bf16))
-        sample = _pair_batches(frames.images, frames.episode_starts, c.batch_size)
+        policy = CCVAEPolicy(CCVAEConfig(device="cpu", image_size=size, bf16=c.bf16)).to(run.device)
+        sample = _pair_batches(frames.images, frames.episode_starts, c.batch_size, run.device)
     last = fit(
         policy,
         sample,
