@@ -39,6 +39,12 @@ def episode(seed: int, index: int) -> int:
     return int(np.uint32((seed * 1_000_003 + index * 7919 + 17) % 2**32))
 
 
+def rank(seed: int, index: int) -> int:
+    """The batch seed of data-parallel rank `index` > 0 of a training phase whose own seed is `seed`
+    (accelerate launch; rank 0 keeps `seed`, so one process gives the single-process run)."""
+    return int(np.uint32((seed * 2_000_003 + index * 104_729 + 29) % 2**32))
+
+
 def seed_at(seed: int, phase: str, purpose: str) -> None:
     """Seed the global RNGs for one use (e.g. a model's initial weights) from (seed, phase, purpose) alone.
 

@@ -16,6 +16,10 @@ def train(cfg: RecipeConfig) -> int:
 
     print(f"val-train: recipe {cfg.name}, run directory {cfg.run_dir}")
     summaries = run_recipe(cfg)
+    from val_lerobot.recipes import distributed
+
+    if not distributed.is_main():  # a rank > 0 under accelerate launch: rank 0 reports
+        return 0
     for phase, summary in summaries.items():
         print(f"  {phase:<10} {summary.get('seconds', 0):>8.1f} s  {summary.get('model') or summary.get('root') or ''}")
     print(f"val-train: done; resolved config in {cfg.run_dir}/config.yaml")

@@ -19,6 +19,7 @@ from tqdm.auto import tqdm
 
 from val_lerobot.errors import UserError
 from val_lerobot.policies.common.device import module_device, to_device
+from val_lerobot.recipes import distributed
 from val_lerobot.recipes.tracking import record
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 
@@ -46,6 +47,11 @@ def fit(
     is called in eval mode without gradients at every checkpoint; its terms are logged to metrics.jsonl
     and the last ones are returned with the loss terms. It leaves the training state untouched (the
     global RNG is restored after it), so a resumed run still ends with the same weights.
+
+    Under `accelerate launch` with several processes (recipes/distributed.py) every rank runs this loop
+    on batches of its own (rank 0's are the single-process run's), the gradients are averaged across
+    ranks, and rank 0 alone writes checkpoints and metrics and runs `validate`. A resumed multi-process run
+    draws the other ranks' batches afresh, so it is not bit-identical to an uninterrupted one.
     """
     device = module_device(policy)
     out_dir = Path(out_dir)
@@ -61,8 +67,17 @@ def fit(
         optimizer.load_state_dict(state.optimizer)
         start = state.step
         log.info("%s: resuming from step %d (%s)", desc, start, ckpt_dir)
+    acc, main = distributed.accelerator(device), distributed.is_main()
+    forward = policy.forward
+    if acc is not None:  # data-parallel: DDP over the ranks, rank 0's weights broadcast to the others
+        if not main:
+            generator.manual_seed(distributed.rank_seed(seed) + start)
+            torch.manual_seed(distributed.rank_seed(seed) + start)
+        forward, optimizer = acc.prepare(policy, optimizer)
+        progress = progress and main
+        log.info("%s: data-parallel, rank %d of %d", desc, *distributed.world())
     metrics_path = out_dir / "metrics.jsonl"
-    if start == 0 and metrics_path.exists():
+    if start == 0 and metrics_path.exists() and main:
         metrics_path.unlink()
 
     sums: dict[str, float] = {}
@@ -71,11 +86,14 @@ def fit(
     bar = tqdm(range(start, steps), desc=desc, initial=start, total=steps, disable=not progress, leave=False)
     for step in bar:
         batch = to_device(sample_batch(generator), device)  # the same tensors where they are there already
-        loss, terms = policy.forward(batch)
+        loss, terms = forward(batch)
         if not torch.isfinite(loss):
             raise UserError(f"{desc}: the loss became {loss.item()} at step {step}; lower the learning rate")
         optimizer.zero_grad(set_to_none=True)
-        loss.backward()
+        if acc is None:
+            loss.backward()
+        else:
+            acc.backward(loss)
         optimizer.step()
         for k, v in {"loss": loss.detach(), **terms}.items():
             if isinstance(v, (int, float)) or (torch.is_tensor(v) and v.numel() == 1):
@@ -85,10 +103,11 @@ def fit(
         if count == log_every or done == steps:
             last = {k: v / count for k, v in sums.items()}
             rate = count / max(time.perf_counter() - t0, 1e-9)
-            record(metrics_path, {"step": done, "steps_per_s": rate, **last}, phase=out_dir.name, step=done)
+            if main:
+                record(metrics_path, {"step": done, "steps_per_s": rate, **last}, phase=out_dir.name, step=done)
             bar.set_postfix(loss=f"{last['loss']:.4g}")
             sums, count, t0 = {}, 0, time.perf_counter()
-        if done % checkpoint_every == 0 or done == steps:
+        if (done % checkpoint_every == 0 or done == steps) and main:
             checkpoint(ckpt_dir, policy, done, optimizer.state_dict(), generators)
             if validate is not None:
                 val = _validate(policy, validate)

@@ -60,7 +60,14 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         )
     from val_lerobot.policies.common.device import resolve_device
 
+    from val_lerobot.recipes import distributed
+
     device = resolve_device(cfg.device)  # a CUDA request without CUDA: one line, before anything is written
+    if distributed.active():  # accelerate launch: this rank's GPU; the other ranks join represent and afford
+        device = distributed.local_device(device)
+        distributed.accelerator(device)
+        if not distributed.is_main():
+            return _follow(cfg, device)
     if cfg.threads:
         import torch
 
@@ -92,10 +99,31 @@ def run_recipe(cfg: RecipeConfig) -> dict[str, dict[str, Any]]:
         run.close()
 
 
+def _follow(cfg: RecipeConfig, device) -> dict[str, dict[str, Any]]:
+    """A rank other than 0 under accelerate launch: wait for rank 0 before each data-parallel phase (it
+    checks, collects and writes), train in it if rank 0 does, then end (recipes/distributed.py)."""
+    from val_lerobot.recipes import distributed
+
+    run, art = Run(cfg, device), Artifacts()
+    for phase in distributed.DATA_PARALLEL_PHASES:
+        distributed.barrier()  # rank 0 is at the same phase, with the earlier ones done
+        if phase in cfg.skip or run.done(phase) is not None:
+            continue
+        log.info("phase %s: rank %d of %d joins", phase, *distributed.world())
+        seed_phase(cfg.seed, phase)
+        PHASE_FNS[phase](run, art)
+        art.representation = art.affordance = None  # later phases load rank 0's saved models
+    return {}
+
+
 def _run_phases(cfg: RecipeConfig, run: Run) -> dict[str, dict[str, Any]]:
+    from val_lerobot.recipes import distributed
+
     art = Artifacts()
     summaries: dict[str, dict[str, Any]] = {}
     for phase in PHASES:
+        if phase in distributed.DATA_PARALLEL_PHASES:
+            distributed.barrier()  # the other ranks (accelerate launch) read the run's state from here
         if phase in cfg.skip:
             continue
         done = run.done(phase)

@@ -12,6 +12,7 @@ from val_lerobot import seeds
 from val_lerobot.errors import UserError
 from val_lerobot.policies import load_pretrained
 from val_lerobot.policies.common.device import module_device, to_device
+from val_lerobot.recipes import distributed
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
 from val_lerobot.recipes.phases.common import Artifacts, prior_latents
@@ -84,7 +85,8 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
         PixelCNNConfig(device="cpu", vqvae_path=str(vqvae_dir), bf16=c.bf16, temperature=c.temperature,
                        channels=c.channels, num_layers=c.num_layers, conditioning=c.conditioning)
     ).to(run.device)
-    latents = prior_latents(run, art)
+    with distributed.main_first():  # under accelerate launch: rank 0 builds the latent cache, the others read it
+        latents = prior_latents(run, art)
     train_rows, val_rows = split_episodes(latents, c.val_episodes, run.cfg.seed)
     if c.val_episodes:
         log.info("afford: %d of %d prior frames train; %d frames of the last %d episodes validate",
@@ -101,6 +103,7 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
         validate=_validation_nll(policy, latents, val_rows) if c.val_episodes else None,
     )
     policy.eval()
-    policy.save_pretrained(out / "model")
+    if distributed.is_main():
+        policy.save_pretrained(out / "model")
     art.affordance = policy
     return {"model": str(out / "model"), "trained": True, "final": last}

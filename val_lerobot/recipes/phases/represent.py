@@ -10,6 +10,7 @@ import torch
 
 from val_lerobot import constants as K
 from val_lerobot import seeds
+from val_lerobot.recipes import distributed
 from val_lerobot.recipes.fit import fit
 from val_lerobot.recipes.run import Run
 from val_lerobot.policies import load_pretrained
@@ -81,6 +82,7 @@ def phase_represent(run: Run, art: Artifacts) -> dict[str, Any]:
         desc=f"represent ({c.model})",
     )
     policy.eval()
-    policy.save_pretrained(out / "model")
+    if distributed.is_main():  # under accelerate launch: rank 0 writes (recipes/distributed.py)
+        policy.save_pretrained(out / "model")
     art.representation = policy
     return {"model": str(out / "model"), "trained": True, "final": last, "frames": len(frames)}
