@@ -137,15 +137,16 @@ class CCVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
     def encode(self, images: Tensor, initial_images: Tensor) -> Tensor:
         """Goal latent (mu of q(z | x_t, x_0), c(x_0)) of frames x_t given x_0: (B, goal_dim)."""
         k, S = self.config.image_key, self.config.image_size
-        xt = image_batch({k: images}, k, S)
-        x0 = image_batch({k: initial_images}, k, S)
+        device = module_device(self)  # frames come from the CPU (the simulator)
+        xt = image_batch({k: images}, k, S).to(device)
+        x0 = image_batch({k: initial_images}, k, S).to(device)
         mu, _ = self.model.posterior(torch.cat([xt, x0], dim=1)).chunk(2, dim=1)
         return torch.cat([mu, self.model.context_encoder(x0)], dim=1)
 
     @torch.no_grad()
     def decode(self, goal: Tensor) -> Tensor:
         """Goal latents (B, goal_dim) -> images (B, 3, S, S) in [0, 1]."""
-        return self.model.decoder(goal).clamp(0, 1)
+        return self.model.decoder(goal.to(module_device(self))).clamp(0, 1)
 
     @torch.no_grad()
     def sample_goals(
