@@ -26,7 +26,8 @@ def test_bf16_only_where_native_unless_forced(cpu, monkeypatch):
     cpu(native=False)
     assert not precision.use_bf16(True)
     assert not precision.use_bf16(False)
-    assert precision.use_bf16(True, device="cuda")  # GPUs have bf16
+    monkeypatch.setattr(precision, "cuda_has_bf16", lambda: True)
+    assert precision.use_bf16(True, device="cuda")  # a GPU with native bf16 (tests/policies/test_device.py: one without)
     monkeypatch.setenv(precision.ENV_VAR, "on")
     assert precision.use_bf16(True) and not precision.use_bf16(False)
     cpu(native=True)
