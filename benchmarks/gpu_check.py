@@ -3,7 +3,7 @@
     benchmarks/gpu_check.sh OUT_DIR            # on a GPU machine (device=cuda throughout)
     benchmarks/gpu_check.sh OUT_DIR --dry      # anywhere, tiny sizes on the CPU: the script works
 
-Steps, each with its own time limit (the sum stays under 10 minutes), each recorded in
+Steps, each with its own time limit (the sum stays under 10 minutes; 6x that with --dry), each recorded in
 OUT_DIR/gpu_check.json with its command, exit status and seconds, whether or not it succeeds:
 
 1. `env`: the GPU (nvidia-smi), torch and CUDA versions, native bf16;
@@ -133,22 +133,23 @@ def main(argv: list[str] | None = None) -> int:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
     os.environ.update(env)
 
+    slack = 6 if args.dry else 1  # --dry checks the script on a (maybe busy) CPU: no time budget to prove
     bench = [PY, "benchmarks/bench_device.py", f"--device={device}", f"--out={out / 'bench_device.json'}"]
-    step("bench", bench + (["--tiny", "--rounds=2"] if args.dry else ["--rounds=5"]), 150, out, record)
+    step("bench", bench + (["--tiny", "--rounds=2"] if args.dry else ["--rounds=5"]), 150 * slack, out, record)
 
     train = [PY, "-m", "val_lerobot.cli.train", f"device={device}"]
     qs_dir = out / "runs" / "quickstart"
     qs = train + (["recipe=smoke"] if args.dry else ["recipe=quickstart", *QUICKSTART]) + [f"run_dir={qs_dir}"]
-    if step("quickstart", qs, 200, out, record) == 0:
+    if step("quickstart", qs, 200 * slack, out, record) == 0:
         ev = [PY, "-m", "val_lerobot.cli.eval", f"policy={qs_dir / 'online' / 'model'}", "device=cpu",
               "scene_seeds=1000000", f"episodes_per_task={1 if args.dry else 2}", "episode_steps=" +
               ("6" if args.dry else "65"), f"out={out / 'quickstart_cpu_eval.json'}"]
-        step("quickstart_cpu_eval", ev, 60, out, record)
+        step("quickstart_cpu_eval", ev, 60 * slack, out, record)
 
     hl = [PY, "benchmarks/headline/run.py", "recipe=headline", f"out_dir={out / 'runs' / 'headline'}",
           f"json={out / 'headline.json'}", f"doc={out / 'headline.md'}", f"device={device}"]
     hl += ["tasks=open_drawer", "seeds=0", "jobs=2", *TINY] if args.dry else HEADLINE
-    step("headline", hl, 150 if args.dry else 170, out, record)
+    step("headline", hl, 170 * slack, out, record)
 
     record["figures"] = figures(out)
     record["total_seconds"] = round(time.perf_counter() - t0, 1)
