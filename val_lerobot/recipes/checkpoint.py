@@ -2,8 +2,9 @@
 
 Layout of a checkpoint folder `<phase>/checkpoint/`:
   model/            the policy's save_pretrained folder (config.json + model.safetensors)
-  state.pt          optimizer state, generator states, step (tensors and plain data only,
-                    loaded with weights_only=True)
+  state.pt          optimizer state, generator states, step (CPU tensors and plain data only,
+                    loaded with weights_only=True onto the CPU; the optimizer moves its state to its
+                    parameters' device, so a checkpoint goes on on any device)
 A checkpoint is written to `checkpoint.tmp/` and renamed over the old one, so a kill at any moment
 leaves either the previous complete checkpoint or the new one.
 """
@@ -43,7 +44,8 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
         tmp.mkdir(parents=True)
         policy.save_pretrained(tmp / "model")
         torch.save(
-            {"step": state.step, "optimizer": state.optimizer, "generators": state.generators, "extra": state.extra},
+            _on_cpu({"step": state.step, "optimizer": state.optimizer, "generators": state.generators,
+                     "extra": state.extra}),
             tmp / "state.pt",
         )
     except OSError as e:  # e.g. a full disk: no half-written checkpoint.tmp left, the previous checkpoint stands
@@ -59,6 +61,18 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
     os.replace(tmp, folder)
     shutil.rmtree(old, ignore_errors=True)
     return folder
+
+
+def _on_cpu(obj):
+    """`obj` with every tensor in it on the CPU (the same tensors where they are there already), so that a
+    checkpoint written on a GPU loads on a machine without one (the weights: safetensors, CPU too)."""
+    if torch.is_tensor(obj):
+        return obj.cpu()
+    if isinstance(obj, dict):
+        return {k: _on_cpu(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(_on_cpu(v) for v in obj)
+    return obj
 
 
 def _checkpoint_bytes(policy, state: TrainingState) -> int:
