@@ -64,14 +64,17 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
 
 
 def _on_cpu(obj):
-    """`obj` with every tensor in it on the CPU (the same tensors where they are there already), so that a
-    checkpoint written on a GPU loads on a machine without one (the weights: safetensors, CPU too)."""
+    """`obj` with every tensor in it on the CPU, so that a checkpoint written on a GPU loads on a machine
+    without one (the weights: safetensors, CPU too). What is on the CPU already comes back as the very same
+    object, containers included, so a CPU run's state.pt is the same bytes as before."""
     if torch.is_tensor(obj):
         return obj.cpu()
     if isinstance(obj, dict):
-        return {k: _on_cpu(v) for k, v in obj.items()}
+        new = {k: _on_cpu(v) for k, v in obj.items()}
+        return obj if all(new[k] is v for k, v in obj.items()) else new
     if isinstance(obj, (list, tuple)):
-        return type(obj)(_on_cpu(v) for v in obj)
+        new = [_on_cpu(v) for v in obj]
+        return obj if all(a is b for a, b in zip(new, obj)) else type(obj)(new)
     return obj
 
 

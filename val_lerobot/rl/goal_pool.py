@@ -26,7 +26,9 @@ class GoalPool:
         E, K, D = goals.shape
         if initial.shape != (E, D):
             raise UserError(f"goal pool: {tuple(initial.shape)} initial latents for goals of shape {(E, K, D)}")
-        self._set(initial.float(), goals.float().reshape(E * K, D), torch.arange(E) * K, torch.full((E,), K), generator)
+        on = initial.device  # the index tables live with the goals (a pool on the training device)
+        self._set(initial.float(), goals.float().reshape(E * K, D), torch.arange(E, device=on) * K,
+                  torch.full((E,), K, device=on), generator)
 
     def _set(self, initial: Tensor, flat: Tensor, first: Tensor, count: Tensor, generator) -> None:
         self.initial, self.generator = initial, generator
