@@ -45,7 +45,7 @@ TINY = ["data.num_episodes=3", "data.workers=1", "data.max_steps=10", "represent
         "represent.first_channels=8", "represent.hidden_channels=16", "afford.steps=2", "afford.batch_size=4",
         "afford.channels=16", "afford.num_layers=2", "offline.steps=2", "offline.batch_size=64",
         "online.env_steps=6", "online.episode_steps=6", "online.eval_every=0", "online.goal_pool=2",
-        "evaluate.episodes_per_task=1", "evaluate.other_scenes=0", "evaluate.episode_steps=6", "checkpoint_every=2"]
+        "evaluate.episodes_per_task=1", "evaluate.other_scenes=0", "evaluate.episode_steps=6"]
 """--dry: every network and budget tiny (the smoke recipe's sizes), for a check of the script on the CPU."""
 
 
@@ -123,24 +123,29 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", type=Path, help="folder for the JSON, the logs and the runs (e.g. $OUT)")
     ap.add_argument("--dry", action="store_true", help="tiny sizes on the CPU: checks the script, measures nothing")
+    ap.add_argument("--only", default="bench,quickstart,headline", help="a comma-separated subset of the steps "
+                    "bench, quickstart (with its CPU evaluation), headline; the JSON keeps earlier steps' records")
     args = ap.parse_args(argv)
+    only = set(args.only.split(","))
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     device = "cpu" if args.dry else "cuda"
+    earlier = _json(out / "gpu_check.json") or {}
     record: dict = {"dry": args.dry, "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                    "env": environment(device), "steps": {}}
+                    "env": environment(device), "steps": earlier.get("steps", {}) if only != {"bench", "quickstart", "headline"} else {}}
     t0 = time.perf_counter()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
     os.environ.update(env)
 
     slack = 6 if args.dry else 1  # --dry checks the script on a (maybe busy) CPU: no time budget to prove
     bench = [PY, "benchmarks/bench_device.py", f"--device={device}", f"--out={out / 'bench_device.json'}"]
-    step("bench", bench + (["--tiny", "--rounds=2"] if args.dry else ["--rounds=5"]), 150 * slack, out, record)
+    if "bench" in only:
+        step("bench", bench + (["--tiny", "--rounds=2"] if args.dry else ["--rounds=5"]), 150 * slack, out, record)
 
     train = [PY, "-m", "val_lerobot.cli.train", f"device={device}"]
     qs_dir = out / "runs" / "quickstart"
     qs = train + (["recipe=smoke"] if args.dry else ["recipe=quickstart", *QUICKSTART]) + [f"run_dir={qs_dir}"]
-    if step("quickstart", qs, 200 * slack, out, record) == 0:
+    if "quickstart" in only and step("quickstart", qs, 200 * slack, out, record) == 0:
         ev = [PY, "-m", "val_lerobot.cli.eval", f"policy={qs_dir / 'online' / 'model'}", "device=cpu",
               "scene_seeds=1000000", f"episodes_per_task={1 if args.dry else 2}", "episode_steps=" +
               ("6" if args.dry else "65"), f"out={out / 'quickstart_cpu_eval.json'}"]
@@ -149,7 +154,8 @@ def main(argv: list[str] | None = None) -> int:
     hl = [PY, "benchmarks/headline/run.py", "recipe=headline", f"out_dir={out / 'runs' / 'headline'}",
           f"json={out / 'headline.json'}", f"doc={out / 'headline.md'}", f"device={device}"]
     hl += ["tasks=open_drawer", "seeds=0", "jobs=2", *TINY] if args.dry else HEADLINE
-    step("headline", hl, 170 * slack, out, record)
+    if "headline" in only:
+        step("headline", hl, 170 * slack, out, record)
 
     record["figures"] = figures(out)
     record["total_seconds"] = round(time.perf_counter() - t0, 1)
