@@ -48,7 +48,7 @@ always learn from ACTION); online.prior_actions=offline_policy puts the offline 
 def float32_region(device: torch.device | str = "cpu"):
     """Turn autocast off on `device`'s kind (cpu or cuda): small output heads and all loss arithmetic stay
     in float32."""
-    return torch.autocast(torch.device(device).type, enabled=False)
+    return torch.autocast(getattr(device, "type", None) or torch.device(device).type, enabled=False)
 
 
 # ============================================================================ the math
