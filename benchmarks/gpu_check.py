@@ -38,14 +38,14 @@ QUICKSTART = ["evaluate.episodes_per_task=5", "evaluate.other_scenes=1", "data.w
 
 HEADLINE = ["tasks=open_drawer", "seeds=0", "jobs=3", "data.num_episodes=400", "data.workers=4",
             "represent.steps=500", "afford.steps=300", "offline.steps=3000", "online.env_steps=375",
-            "evaluate.episodes_per_task=10", "evaluate.other_scenes=1"]
+            "evaluate.episodes_per_task=10"]
 """The headline table at reduced size: one task, one seed, a tenth of the prior data and of the offline updates."""
 
 TINY = ["data.num_episodes=3", "data.workers=1", "data.max_steps=10", "represent.steps=2", "represent.batch_size=8",
         "represent.first_channels=8", "represent.hidden_channels=16", "afford.steps=2", "afford.batch_size=4",
         "afford.channels=16", "afford.num_layers=2", "offline.steps=2", "offline.batch_size=64",
         "online.env_steps=6", "online.episode_steps=6", "online.eval_every=0", "online.goal_pool=2",
-        "evaluate.episodes_per_task=1", "evaluate.other_scenes=0", "evaluate.episode_steps=6"]
+        "evaluate.episodes_per_task=1", "evaluate.episode_steps=6"]
 """--dry: every network and budget tiny (the smoke recipe's sizes), for a check of the script on the CPU."""
 
 
@@ -131,8 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     device = "cpu" if args.dry else "cuda"
     earlier = _json(out / "gpu_check.json") or {}
+    partial = only != {"bench", "quickstart", "headline"}  # a rerun of some steps keeps the others' records
     record: dict = {"dry": args.dry, "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                    "env": environment(device), "steps": earlier.get("steps", {}) if only != {"bench", "quickstart", "headline"} else {}}
+                    "env": environment(device), "steps": earlier.get("steps", {}) if partial else {}}
     t0 = time.perf_counter()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
     os.environ.update(env)
