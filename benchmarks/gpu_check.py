@@ -45,7 +45,7 @@ TINY = ["data.num_episodes=3", "data.workers=1", "data.max_steps=10", "represent
         "represent.first_channels=8", "represent.hidden_channels=16", "afford.steps=2", "afford.batch_size=4",
         "afford.channels=16", "afford.num_layers=2", "offline.steps=2", "offline.batch_size=64",
         "offline.epsilon_scale=0",  # a 2-step VQ-VAE maps neighbouring frames alike: no latent step to scale
-        "online.env_steps=6", "online.episode_steps=6", "online.eval_every=0", "online.goal_pool=2",
+        "online.env_steps=6", "online.episode_steps=6", "online.eval_episodes_per_task=1", "online.goal_pool=2",
         "evaluate.episodes_per_task=1", "evaluate.episode_steps=6"]
 """--dry: every network and budget tiny (the smoke recipe's sizes), for a check of the script on the CPU."""
 
