@@ -2,8 +2,9 @@
 
 Layout of a checkpoint folder `<phase>/checkpoint/`:
   model/            the policy's save_pretrained folder (config.json + model.safetensors)
-  state.pt          optimizer state, generator states, step (tensors and plain data only,
-                    loaded with weights_only=True)
+  state.pt          optimizer state, generator states, step (CPU tensors and plain data only,
+                    loaded with weights_only=True onto the CPU; the optimizer moves its state to its
+                    parameters' device, so a checkpoint goes on on any device)
 A checkpoint is written to `checkpoint.tmp/` and renamed over the old one, so a kill at any moment
 leaves either the previous complete checkpoint or the new one.
 """
@@ -43,7 +44,8 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
         tmp.mkdir(parents=True)
         policy.save_pretrained(tmp / "model")
         torch.save(
-            {"step": state.step, "optimizer": state.optimizer, "generators": state.generators, "extra": state.extra},
+            _on_cpu({"step": state.step, "optimizer": state.optimizer, "generators": state.generators,
+                     "extra": state.extra}),
             tmp / "state.pt",
         )
     except OSError as e:  # e.g. a full disk: no half-written checkpoint.tmp left, the previous checkpoint stands
@@ -59,6 +61,21 @@ def save_checkpoint(folder: Path, policy, state: TrainingState) -> Path:
     os.replace(tmp, folder)
     shutil.rmtree(old, ignore_errors=True)
     return folder
+
+
+def _on_cpu(obj):
+    """`obj` with every tensor in it on the CPU, so that a checkpoint written on a GPU loads on a machine
+    without one (the weights: safetensors, CPU too). What is on the CPU already comes back as the very same
+    object, containers included, so a CPU run's state.pt is the same bytes as before."""
+    if torch.is_tensor(obj):
+        return obj.cpu()
+    if isinstance(obj, dict):
+        new = {k: _on_cpu(v) for k, v in obj.items()}
+        return obj if all(new[k] is v for k, v in obj.items()) else new
+    if isinstance(obj, (list, tuple)):
+        new = [_on_cpu(v) for v in obj]
+        return obj if all(a is b for a, b in zip(new, obj)) else type(obj)(new)
+    return obj
 
 
 def _checkpoint_bytes(policy, state: TrainingState) -> int:

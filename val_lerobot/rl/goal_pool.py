@@ -26,7 +26,9 @@ class GoalPool:
         E, K, D = goals.shape
         if initial.shape != (E, D):
             raise UserError(f"goal pool: {tuple(initial.shape)} initial latents for goals of shape {(E, K, D)}")
-        self._set(initial.float(), goals.float().reshape(E * K, D), torch.arange(E) * K, torch.full((E,), K), generator)
+        on = initial.device  # the index tables live with the goals (a pool on the training device)
+        self._set(initial.float(), goals.float().reshape(E * K, D), torch.arange(E, device=on) * K,
+                  torch.full((E,), K, device=on), generator)
 
     def _set(self, initial: Tensor, flat: Tensor, first: Tensor, count: Tensor, generator) -> None:
         self.initial, self.generator = initial, generator
@@ -45,6 +47,12 @@ class GoalPool:
                  torch.cat([p.first + o for p, o in zip(pools, offsets)]), torch.cat([p.count for p in pools]), generator)
         return out
 
+    def to(self, device: torch.device | str) -> GoalPool:
+        """This pool with its tensors on `device` (the replay buffer's; its generator stays on the CPU)."""
+        self._set(self.initial.to(device), self.flat.to(device), self.first.to(device), self.count.to(device),
+                  self.generator)
+        return self
+
     def __len__(self) -> int:
         """Initial frames held."""
         return len(self.initial)
@@ -57,7 +65,7 @@ class GoalPool:
     def __call__(self, z0: Tensor) -> Tensor:
         rows = self.lookup(z0)
         count = self.count[rows]
-        k = (torch.rand(len(rows), generator=self.generator) * count).long().clamp_(max=count - 1)
+        k = (torch.rand(len(rows), generator=self.generator).to(count.device) * count).long().clamp_(max=count - 1)
         return self.flat[self.first[rows] + k]
 
 

@@ -96,14 +96,17 @@ class TransitionSampler:
         bounds = np.cumsum([0] + [self.counts[k] for k in GOAL_KINDS])
         self.rows = {k: slice(int(bounds[i]), int(bounds[i + 1])) for i, k in enumerate(GOAL_KINDS)}
         """Row range of each goal source within a batch."""
-        B, D, A = batch_size, buffer.latent_dim, buffer.action_dim
+        B, D, A, dev = batch_size, buffer.latent_dim, buffer.action_dim, buffer.device
+        self.device = dev
+        """The buffer's device: batches are gathered and relabelled there (no host-to-device copy)."""
         self._out = {
-            OBS_LATENT: torch.empty(B, D), NEXT_OBS_LATENT: torch.empty(B, D), GOAL_LATENT: torch.empty(B, D),
-            ACTION: torch.empty(B, A), REWARD: torch.empty(B), DONE: torch.empty(B),
+            OBS_LATENT: torch.empty(B, D, device=dev), NEXT_OBS_LATENT: torch.empty(B, D, device=dev),
+            GOAL_LATENT: torch.empty(B, D, device=dev), ACTION: torch.empty(B, A, device=dev),
+            REWARD: torch.empty(B, device=dev), DONE: torch.empty(B, device=dev),
         }
-        self._goal_slot = torch.empty(B, dtype=torch.int64)
-        self._z0 = torch.empty(self.counts["affordance"], D)
-        self._diff = torch.empty(B, D)
+        self._goal_slot = torch.empty(B, dtype=torch.int64, device=dev)
+        self._z0 = torch.empty(self.counts["affordance"], D, device=dev)
+        self._diff = torch.empty(B, D, device=dev)
 
     def sample(self) -> dict[str, Tensor]:
         """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,)."""
@@ -133,7 +136,7 @@ class TransitionSampler:
         return out
 
     def _affordance_goals(self, z0: Tensor) -> Tensor:
-        g = torch.as_tensor(self.affordance(z0)).float()
+        g = torch.as_tensor(self.affordance(z0)).float().to(z0.device)
         if tuple(g.shape) != tuple(z0.shape):
             raise UserError(f"the affordance sampler returned goals of shape {tuple(g.shape)} for z_0 of "
                             f"shape {tuple(z0.shape)}; expected the same shape")
