@@ -38,7 +38,7 @@ SCENE_VERSION = 3
 another version. 1: the scene before the layout and camera were rebuilt (items anywhere on a wide
 table, a side camera at about 2 cm per pixel, no anti-aliasing); 2: this layout and camera on a brown
 table, the whole arm drawn in red and dark grey; 3: this one (dark table, brighter items, the camera
-drawing only the hand, in mid grey: a control step's motion changes the image less than a task does)."""
+drawing only the hand: a control step's motion changes the image less, a task's effect more)."""
 
 # --- timing ----------------------------------------------------------------------------------
 TIMESTEP = 0.004
