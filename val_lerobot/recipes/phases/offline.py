@@ -149,17 +149,9 @@ def make_awac(run: Run, latent_dim: int, **settings):
     encoder_dir = (run.done("represent") or {}).get("model")
     vqvae_dir = encoder_dir if run.cfg.represent.model == "vqvae" else None
     ccvae_dir = encoder_dir if run.cfg.represent.model == "ccvae" else None
-<<<<<<< HEAD
     return AWACPolicy(config(c.policy, latent_dim=latent_dim, batch_size=c.batch_size,
                              vqvae_path=str(vqvae_dir) if vqvae_dir else None,
-                             ccvae_path=str(ccvae_dir) if ccvae_dir else None, **settings))
-=======
-    cfg = AWACConfig(device="cpu", latent_dim=latent_dim, batch_size=c.batch_size, bf16=c.bf16, trunk=c.trunk,
-                     beta=c.beta, critic=c.critic, policy_avg_tau=c.policy_avg_tau,
-                     vqvae_path=str(vqvae_dir) if vqvae_dir else None, ccvae_path=str(ccvae_dir) if ccvae_dir else None,
-                     **settings)
-    return AWACPolicy(cfg).to(run.device)
->>>>>>> h33
+                             ccvae_path=str(ccvae_dir) if ccvae_dir else None, **settings)).to(run.device)
 
 
 def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
