@@ -39,8 +39,11 @@ def test_goal_frame_chooses_where_the_hand_is_in_the_goal_image(env, drawer_goal
     left = make_goals(env, scene, per_task=1, tasks=["open_drawer"])[0]
     home = make_goals(env, scene, per_task=1, tasks=["open_drawer"], goal_frame="home")[0]
     obs, _ = env.reset(options={"scene_seed": scene[0]})
-    diff = {k: np.abs(g.image.astype(int) - obs["image"].astype(int)).sum() for k, g in (("left", left), ("home", home))}
-    assert diff["left"] > diff["home"] > 0  # both show the open drawer; only one the arm moved too
+    def changed(a, b):  # pixels that differ by more than 8/255 in any channel
+        return int((np.abs(a.astype(int) - b.astype(int)) > 8).any(-1).sum())
+
+    assert changed(home.image, obs["image"]) > 20  # the open drawer shows with the hand parked out of view
+    assert changed(left.image, home.image) > 20  # only one of them has the hand at the handle
     np.testing.assert_allclose(left.env_state, home.env_state, atol=0.03)  # the same drawer opening
     # "home" is each expert's own ending: lift_object still holds its object up (it never parks)
     lift = make_goals(env, SCENES, per_task=1, tasks=["lift_object"], goal_frame="home")
