@@ -97,8 +97,6 @@ class TransitionSampler:
         self.rows = {k: slice(int(bounds[i]), int(bounds[i + 1])) for i, k in enumerate(GOAL_KINDS)}
         """Row range of each goal source within a batch."""
         B, D, A, dev = batch_size, buffer.latent_dim, buffer.action_dim, buffer.device
-        self.device = dev
-        """The buffer's device: batches are gathered and relabelled there (no host-to-device copy)."""
         self._out = {
             OBS_LATENT: torch.empty(B, D, device=dev), NEXT_OBS_LATENT: torch.empty(B, D, device=dev),
             GOAL_LATENT: torch.empty(B, D, device=dev), ACTION: torch.empty(B, A, device=dev),
@@ -107,6 +105,11 @@ class TransitionSampler:
         self._goal_slot = torch.empty(B, dtype=torch.int64, device=dev)
         self._z0 = torch.empty(self.counts["affordance"], D, device=dev)
         self._diff = torch.empty(B, D, device=dev)
+
+    @property
+    def device(self) -> torch.device:
+        """The buffer's device: batches are gathered and relabelled there (no host-to-device copy)."""
+        return self.buffer.device
 
     def sample(self) -> dict[str, Tensor]:
         """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,)."""
