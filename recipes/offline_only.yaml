@@ -1,13 +1,4 @@
-# Baseline: VAL without online practice (the "offline" column of the results).
-data:
-  num_episodes: 1000
-represent:
-  steps: 10000
-afford:
-  steps: 10000
-offline:
-  steps: 25000
+# Baseline: VAL without online practice (the "offline" column of the results): the offline_then_online
+# recipe, stopped after its offline phase.
+extends: offline_then_online
 skip: [online]
-evaluate:
-  episodes_per_task: 50
-  other_scenes: 5

@@ -1,31 +1,27 @@
-"""The headline benchmark: VAL vs offline-only vs CCRIG vs online-from-scratch, per task and seed.
+"""The headline benchmark: does practice in a new scene raise VAL's success there? (docs/headline.md)
 
-    .venv/bin/python benchmarks/headline/run.py recipe=headline out_dir=runs/headline [jobs=2] \
-        [tasks=open_drawer,press_button,lift_object] [seeds=0,1,2] [online.env_steps=1000 ...]
+    .venv/bin/python benchmarks/headline/run.py [out_dir=runs/headline] [jobs=2] [seeds=0,1] [scenes=4] \
+        [tasks=open_drawer,press_button,lift_object] [arms=...] [online.env_steps=1500 ...]
 
-The learner and the models' sizes are a recipe (recipes/headline.yaml: the best measured setting) and
-`key=value` recipe overrides, as `val-train` takes them, applied to every run of the table; the keys
-without a dot (BenchOptions below) say what the table runs. From nothing (or from `reuse=DIR`, an
-earlier table's models/ folder or a bench_affordance run, whose prior data and trained models are
-used as they are), it
-  1. collects the prior data (play trajectories on training seeds), then trains the VQ-VAE and the
-     PixelCNN (one job) beside the CCRIG CVAE (another) once,
-  2. trains offline AWAC once per seed for VAL (VQ-VAE latents, PixelCNN goals) and for CCRIG
-     (CVAE latents and goals),
-  3. for every task and seed, drops each method into the first held-out scene affording the task
-     and practises online for a fixed env-step budget (online-from-scratch: no prior data, no
-     offline training), evaluating on that task's expert goal images before and after
-     (offline-only = VAL's "offline" row) and along the way (the learning curve),
-  4. writes outputs/headline.json (the commit, this command, every figure) and regenerates the
-     headline section of docs/headline.md and the plots from it (benchmarks/headline/report.py).
-
-Every step is a `val-train` run in its own run directory: a killed benchmark resumes where it
-stopped when the same command is run again. `--jobs 2` runs two at a time, one torch thread each,
-each run as soon as the runs it needs are done (schedule.py): CCRIG's offline runs start once the
-CVAE is trained, while the VQ-VAE and PixelCNN still train; a practice run once its seed's offline
-policy is there.
-The same command with `gather_only=true` starts no run and writes the table from the runs finished so
-far, marked partial.
+Every arm is a recipe (recipes/<name>.yaml) run by `val-train`; `key=value` options with a dot are
+recipe overrides for every run of the table, the others (BenchOptions below) say what it runs. The
+protocol (docs/headline.md, "Protocol"):
+  - scenes: the first `scenes` evaluation seeds (1,900,000 on) that afford every task, by the rule of
+    val_lerobot/eval/protocol.py; nothing in development uses them;
+  - shared models, trained once from nothing: 4,000 play trajectories on training scenes, the VQ-VAE
+    and PixelCNN (one job) and CCRIG's CVAE (another);
+  - per seed: one offline policy per method (VAL, CCRIG, the paper-settings ablation), then one
+    practice run per (scene, seed) for VAL, CCRIG and online-from-scratch, which serves every task the
+    table has (VAL's practice is task-agnostic: its goals come from the PixelCNN, not from the task), and
+    one prior-only control run (the same updates as practice, on the prior data alone);
+  - evaluation: `evaluate.episodes_per_task` episodes per task, scene and policy on goal images of
+    noisy expert rollouts; success of the state at the horizon (primary) and at the agent's own stop.
+Each run is a `val-train` run dir under out_dir; a run whose phases are all done is not started again,
+so a killed table resumes where it stopped, and `seeds=`/`arms=` run a part of it. `jobs=2` runs two
+at a time, one torch thread each, each as soon as the runs it needs are done (schedule.py). Then the
+table's JSON (the commit, this command, every figure, the compute profile) is written and
+benchmarks/headline/report.py regenerates docs/headline.md's result section and the plots from it;
+`gather_only=true` starts no run and does only that, from the runs finished so far.
 """
 
 from __future__ import annotations
@@ -47,26 +43,64 @@ from val_lerobot.options import parse_args, split_argv  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
-METHODS = ("val", "ccrig", "scratch")
-"""Runs per (task, seed); offline-only is VAL's evaluation before practice."""
+
+ARMS = {
+    "val": "offline_then_online",
+    "prior_only": "prior_only",
+    "ccrig": "ccrig",
+    "scratch": "online_scratch",
+    "paper": "paper",
+}
+"""Arm -> its recipe. VAL's offline policy before practice is the offline-only arm (recipes/offline_only.yaml
+is the same run stopped there), evaluated in every practice run of VAL."""
 
 
-def scene_for(task: str, start: int = 1_000_000, tries: int = 500) -> int:
-    """The first held-out scene whose reset reports `task` as possible."""
-    import gymnasium as gym
+@dataclasses.dataclass
+class BenchOptions:
+    """What the table runs (every `key=value` with a dot is a recipe override for all of its runs)."""
 
-    import val_lerobot.sim  # noqa: F401
-    from val_lerobot.constants import GYM_ENV_ID
+    out_dir: Path = Path("runs/headline")
+    """Where the table's run dirs, logs and models go."""
+    tasks: list[str] = dataclasses.field(default_factory=lambda: ["open_drawer", "press_button", "lift_object"])
+    """Tasks of the table: every evaluation scene affords each of them."""
+    scenes: int = 4
+    """Evaluation scenes: the first this many evaluation seeds that afford every task (eval/protocol.py)."""
+    seeds: list[int] = dataclasses.field(default_factory=lambda: [0, 1])
+    """Seeds of every run; units of the intervals are (scene, seed)."""
+    arms: list[str] = dataclasses.field(default_factory=lambda: list(ARMS))
+    """Run only these arms (a part of the table; the table is written from what has finished)."""
+    jobs: int = 2
+    """val-train runs at a time (one torch thread each)."""
+    gather_only: bool = False
+    """Start no run: write the JSON and the docs from the runs finished so far (marked partial)."""
+    json: Path = Path("outputs/headline.json")
+    """The table's JSON."""
+    doc: Path = ROOT / "docs" / "headline.md"
+    """The Markdown page whose result section is regenerated from the JSON."""
 
-    env = gym.make(GYM_ENV_ID, image_size=48)
-    try:
-        for seed in range(start, start + tries):
-            _, info = env.reset(options={"scene_seed": seed})
-            if task in info["tasks"]:
-                return seed
-    finally:
-        env.close()
-    raise SystemExit(f"no held-out scene in {start}..{start + tries} affords {task}")
+    def __post_init__(self) -> None:
+        if not self.arms or set(self.arms) - set(ARMS):
+            raise ArgsError(f"arms={','.join(self.arms)}: expected a comma-separated subset of {', '.join(ARMS)}")
+        if self.jobs < 1:
+            raise ArgsError(f"jobs must be >= 1, got {self.jobs}")
+        if self.scenes < 1:
+            raise ArgsError(f"scenes must be >= 1, got {self.scenes}")
+        if not self.seeds or not self.tasks:
+            raise ArgsError("seeds= and tasks= must each name at least one")
+
+
+def parse(argv: list[str]):
+    """(BenchOptions, recipe overrides, the resolved VAL recipe): the overrides are checked by the recipe
+    parser of every arm, so a typo fails here, not hours later in the first val-train."""
+    from val_lerobot.recipes.registry import load_recipe
+
+    given = split_argv(argv)
+    names = {f.name for f in dataclasses.fields(BenchOptions)}
+    bench = {k: v for k, v in given.items() if "." not in k and k in names}
+    overrides = [f"{k}={v}" for k, v in given.items() if k not in bench]
+    opts = parse_args(BenchOptions, [f"{k}={v}" for k, v in bench.items()])
+    cfgs = {arm: load_recipe([f"recipe={ARMS[arm]}", *overrides]) for arm in ARMS}
+    return opts, overrides, cfgs
 
 
 def run(cmd: list[str], log: Path) -> float:
@@ -80,194 +114,147 @@ def run(cmd: list[str], log: Path) -> float:
     return time.perf_counter() - t
 
 
-def model_paths(base: Path, trained_here: bool = False) -> tuple[Path, Path, Path, Path]:
-    """(prior data, VQ-VAE, PixelCNN, CVAE) of a models folder: this script's layout (val/ collects,
-    vqvae/ and ccrig/ train), always when `trained_here` (its vqvae/ folder may not exist yet), or, for a
-    reused folder without vqvae/, bench_affordance.py's (val/ collects and trains both VAL models)."""
-    val = base / "vqvae" if trained_here or (base / "vqvae").is_dir() else base / "val"
-    return base / "val/prior", val / "represent/model", val / "afford/model", base / "ccrig/represent/model"
+def finished(run_dir: Path, last_phase: str) -> bool:
+    return (run_dir / last_phase / "DONE.json").is_file()
 
 
-def require(paths: list[Path], then: str = "") -> None:
-    for p in paths:
-        if not p.exists():
-            raise SystemExit(f"{p} is missing: the models stage has not finished there (drop reuse= to train them)"
-                             + (f"; {then}" if then else ""))
-
-
-def model_sizes(paths: tuple[Path, ...]) -> dict:
-    """What the table's shared models are: the prior's episodes and frames, and each model's training
-    steps, read from the run that trained it (reused models need not match this script's defaults)."""
-    import yaml
-
-    prior, *models = paths
-    info = json.loads((prior / "meta" / "info.json").read_text())
-    sizes: dict = {"prior": {"episodes": info["total_episodes"], "frames": info["total_frames"]}}
-    for name, path, phase in zip(("vqvae", "pixelcnn", "cvae"), models, ("represent", "afford", "represent")):
-        config = path.resolve().parents[1] / "config.yaml"
-        if path.exists() and config.is_file():
-            run_cfg = yaml.safe_load(config.read_text())
-            cfg = run_cfg[phase]
-            sizes[name] = {"steps": cfg["steps"], "path": str(path)}
-            trained_on = trained_episodes(config, run_cfg.get("data", {}).get("root"))
-            if trained_on is not None and trained_on != sizes["prior"]["episodes"]:
-                sizes[name]["trained_on_episodes"] = trained_on
-            if name == "pixelcnn":
-                sizes[name].update({k: cfg[k] for k in ("channels", "num_layers", "conditioning", "batch_size") if k in cfg})
-    return sizes
-
-
-def trained_episodes(config: Path, root: str | None) -> int | None:
-    """Episodes of the dataset a model was trained on (its run's data.root, relative to the repo or the
-    run's folder), or None when the run does not name one that is still there."""
-    if not root:
-        return None
-    for candidate in (Path(root), ROOT / root, config.parent / root):
-        info = candidate / "meta" / "info.json"
-        if info.is_file():
-            return int(json.loads(info.read_text())["total_episodes"])
-    return None
-
-
-def goal_distances(out: Path, scenes: dict[str, int], seed: int, vqvae: Path, cvae: Path, skip: set[str]) -> dict:
-    """Per method and task: ||z(goal image) - z(scene's first frame)|| of the evaluation goals, in the
-    run's latent and in units of its eps (not for the run dirs named in `skip`, unfinished). Near or below 1,
-    "doing nothing" already earns the reward."""
+def evaluation_scenes(tasks: list[str], count: int) -> list[int]:
     import gymnasium as gym
-    import numpy as np
-    import torch
 
     import val_lerobot.sim  # noqa: F401
-    from val_lerobot.constants import ENV_OBS_IMAGE, GYM_ENV_ID
-    from val_lerobot.eval.goals import load_goals
-    from val_lerobot.policies import load_pretrained
-    from val_lerobot.rl.agent import images_to_tensor
-    from val_lerobot.rl.latent_space import CVAELatents, VQLatents
+    from val_lerobot.constants import GYM_ENV_ID
+    from val_lerobot.eval.protocol import evaluation_scenes as rule
 
-    spaces = {"val": VQLatents(load_pretrained(str(vqvae), "val_vqvae")),
-              "ccrig": CVAELatents(load_pretrained(str(cvae), "val_ccvae"))}
     env = gym.make(GYM_ENV_ID, image_size=48)
-    result: dict = {}
     try:
-        for method, space in spaces.items():
-            for task, scene in scenes.items():
-                run_dir = out / "online" / f"{method}-{task}-seed{seed}"
-                if run_dir.name in skip:
-                    continue
-                goals = [g for g in load_goals(run_dir / "evaluate" / "goals_practised.npz") if g.task == task]
-                eps = json.loads((run_dir / "online" / "DONE.json").read_text())["epsilon"]
-                obs, _ = env.reset(options={"scene_seed": scene})
-                x0 = images_to_tensor(obs[ENV_OBS_IMAGE])[None]
-                with torch.no_grad():
-                    z0 = space.encode(x0, x0).float()
-                    zg = space.encode(images_to_tensor(np.stack([g.image for g in goals])), x0).float()
-                d = torch.linalg.vector_norm(zg - z0, dim=-1)
-                result.setdefault(method, {})[task] = {"mean": float(d.mean()), "min": float(d.min()),
-                                                       "eps": eps, "mean_over_eps": float(d.mean()) / eps}
+        return rule(env, tasks, count)
     finally:
         env.close()
-    return result
 
 
-def compute_profile(out: Path, base: Path) -> dict[str, float]:
+def model_paths(base: Path) -> dict[str, Path]:
+    return {"prior": base / "val/prior", "vqvae": base / "vqvae/represent/model",
+            "pixelcnn": base / "vqvae/afford/model", "cvae": base / "ccrig/represent/model"}
+
+
+def plan(opts: BenchOptions, overrides: list[str], scenes: list[int], out: Path) -> list[tuple[Job, Path, str]]:
+    """Every run of the table as (job, run dir, its last phase), in the order a free slot takes them."""
+    logs = out / "logs"
+    train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
+    m = model_paths(out / "models")
+    val, ccrig = ARMS["val"], ARMS["ccrig"]
+    tasks = f"evaluate.tasks=[{','.join(opts.tasks)}]"
+    every_scene = [f"evaluate.scene_seeds=[{','.join(map(str, scenes))}]", "evaluate.other_scenes=0", tasks]
+    vq = [f"data.root={m['prior']}", f"represent.path={m['vqvae']}"]
+    vq_goals = [*vq, f"afford.path={m['pixelcnn']}"]
+    cc = [f"data.root={m['prior']}", f"represent.path={m['cvae']}"]
+    runs: list[tuple[str, list[str], Path, str, tuple[str, ...]]] = []  # name, command, run dir, last phase, after
+
+    def add(name: str, recipe: str, args: list[str], last: str, after: tuple[str, ...] = ()) -> None:
+        run_dir = out / name
+        runs.append((name, [*train, f"recipe={recipe}", *overrides, *args, f"run_dir={run_dir}"], run_dir, last, after))
+
+    # The shared models: the prior data first (on every core, its own worker processes), then two jobs.
+    add("models/val", val, ["skip=represent,afford,offline,online,evaluate"], "collect")
+    common = ["skip=offline,online,evaluate", f"data.root={m['prior']}"]
+    add("models/vqvae", val, common, "afford", ("models/val",))
+    add("models/ccrig", val, [*common, "represent.model=ccvae", "afford.model=ccvae"], "afford", ("models/val",))
+    arms = set(opts.arms)
+    for s in opts.seeds:
+        seed = f"seed={s}"
+        off = {a: out / "offline" / f"{a}-seed{s}" / "offline" / "model" for a in ("val", "ccrig")}
+        if arms & {"val", "prior_only"}:
+            add(f"offline/val-seed{s}", val, [seed, *vq, "afford.model=none", "skip=online,evaluate"], "offline",
+                ("models/vqvae",))
+        if "ccrig" in arms:
+            add(f"offline/ccrig-seed{s}", ccrig, [seed, *cc, "skip=online,evaluate"], "offline", ("models/ccrig",))
+        if "paper" in arms:  # its relabelling samples PixelCNN goals offline; evaluated before any practice
+            add(f"offline/paper-seed{s}", ARMS["paper"], [seed, *vq_goals, "skip=online", *every_scene,
+                                                          "evaluate.checkpoints=[offline]"], "evaluate", ("models/vqvae",))
+        if "prior_only" in arms:  # practice episodes in the first scene, learned from by no update
+            add(f"online/prior_only-seed{s}", ARMS["prior_only"],
+                [seed, *vq_goals, f"offline.path={off['val']}", f"online.scene_seeds=[{scenes[0]}]", *every_scene,
+                 "evaluate.checkpoints=[online]"], "evaluate", (f"offline/val-seed{s}",))
+        for scene in scenes:
+            here = [seed, f"online.scene_seeds=[{scene}]", f"evaluate.scene_seeds=[{scene}]", "evaluate.other_scenes=0",
+                    tasks]
+            if "val" in arms:
+                add(f"online/val-{scene}-seed{s}", val, [*here, *vq_goals, f"offline.path={off['val']}"], "evaluate",
+                    (f"offline/val-seed{s}",))
+            if "ccrig" in arms:
+                add(f"online/ccrig-{scene}-seed{s}", ccrig, [*here, *cc, f"offline.path={off['ccrig']}"], "evaluate",
+                    (f"offline/ccrig-seed{s}",))
+            if "scratch" in arms:
+                add(f"online/scratch-{scene}-seed{s}", ARMS["scratch"], [*here, *vq_goals], "evaluate", ("models/vqvae",))
+    names = {name for name, *_ in runs}
+    jobs = []
+    for name, cmd, run_dir, last, after in runs:
+        def fn(cmd=cmd, run_dir=run_dir, last=last, name=name) -> float:
+            if finished(run_dir, last):
+                return 0.0
+            return run(cmd, logs / f"{name.replace('/', '-')}.log")
+
+        jobs.append((Job(name, fn, tuple(a for a in after if a in names)), run_dir, last))
+    return jobs
+
+
+def compute_profile(out: Path) -> dict[str, float]:
     """Wall seconds per phase summed over every val-train run of the table (from their DONE.json),
-    whichever invocation of this script ran them: where the time goes."""
+    whichever invocation ran them: where the time goes."""
     total: dict[str, float] = {}
-    seen: set[Path] = set()
-    for done in [*base.glob("*/*/DONE.json"), *out.glob("offline/*/*/DONE.json"), *out.glob("online/*/*/DONE.json")]:
-        if done.resolve() in seen:  # a reused model linked into the models folder twice
-            continue
-        seen.add(done.resolve())
-        kind = "models" if base in done.parents else done.parents[2].name
+    for done in sorted(out.glob("*/*/*/DONE.json")):
+        kind, phase = done.parents[2].name, done.parent.name
         seconds = json.loads(done.read_text()).get("seconds")
         if seconds:
-            key = f"{kind}/{done.parent.name}"
-            total[key] = total.get(key, 0.0) + float(seconds)
+            total[f"{kind}/{phase}"] = total.get(f"{kind}/{phase}", 0.0) + float(seconds)
     return dict(sorted(total.items()))
 
 
-def model_jobs(base: Path, recipe: list[str], train: list[str], logs: Path) -> tuple[float, list[Job]]:
-    """Collect the prior data (now, on every core: its own worker processes), and return its seconds and
-    the jobs that train VAL's VQ-VAE + PixelCNN (one run) and CCRIG's CVAE (another) on it, at the
-    recipe's sizes (data.num_episodes, represent.*, afford.*)."""
-    collect = run([*train, *recipe, "skip=represent,afford,offline,online,evaluate", f"run_dir={base / 'val'}"],
-                  logs / "collect.log")
-    common = [*train, *recipe, "skip=offline,online,evaluate", f"data.root={base / 'val/prior'}"]
-    vqvae = [*common, f"run_dir={base / 'vqvae'}"]
-    # The CVAE trains in fp32, represent.bf16's default for it (recipes/config.py RepresentConfig.bf16).
-    ccvae = [*common, f"run_dir={base / 'ccrig'}", "represent.model=ccvae", "afford.model=ccvae"]
-    return collect, [Job("models/vqvae_and_pixelcnn", lambda: run(vqvae, logs / "models-vqvae_and_pixelcnn.log")),
-                     Job("models/ccvae", lambda: run(ccvae, logs / "models-ccvae.log"))]
+def gather(out: Path, opts: BenchOptions, scenes: list[int]) -> tuple[list[dict], list[str]]:
+    """One row per (arm, seed, scene, task) that has finished, and the run dirs still missing."""
+    rows: list[dict] = []
+    missing: list[str] = []
 
+    def results(run_dir: Path) -> dict | None:
+        path = run_dir / "evaluate" / "results.json"
+        if not path.is_file():
+            missing.append(str(run_dir.relative_to(out)))
+            return None
+        return json.loads(path.read_text())
 
-@dataclasses.dataclass
-class BenchOptions:
-    """What the table runs (every other `key=value` is a recipe override for all of its runs)."""
+    def add(arm: str, seed: int, res: dict, phase: str, curve: list | None = None, practised: int | None = None) -> None:
+        episodes = res["policies"][phase]["practised"]["episodes"]
+        for scene in sorted({e["scene_seed"] for e in episodes}):
+            for task in opts.tasks:
+                eps = [e for e in episodes if e["scene_seed"] == scene and e["task"] == task]
+                if not eps:
+                    continue
+                rows.append({"arm": arm, "seed": seed, "scene": scene, "task": task, "episodes": len(eps),
+                             "horizon": sum(e["success"] for e in eps) / len(eps),
+                             "at_stop": (sum(bool(e["success_at_stop"]) for e in eps) / len(eps)
+                                         if eps[0].get("success_at_stop") is not None else None),
+                             "practised_in": practised, **({"curve": curve} if curve is not None else {})})
 
-    recipe: str = "headline"
-    """The recipe of every run (recipes/<name>.yaml): the learner, the budgets and the models' sizes."""
-    out_dir: Path = Path("runs/headline")
-    """Where the table's run dirs, logs and models go."""
-    reuse: Path | None = None
-    """An earlier table's models/ folder (or a benchmarks/bench_affordance.py run dir): its prior data and
-    trained models are used as they are."""
-    tasks: list[str] = dataclasses.field(default_factory=lambda: ["open_drawer", "press_button", "lift_object"])
-    """Tasks of the table: each practised in the first held-out scene that affords it."""
-    seeds: list[int] = dataclasses.field(default_factory=lambda: [0, 1, 2])
-    """Seeds of every run."""
-    jobs: int = 2
-    """val-train runs at a time (one torch thread each)."""
-    methods: list[str] = dataclasses.field(default_factory=lambda: list(METHODS))
-    """Run only these methods' offline and online runs (a part of the table; the JSON and the docs are
-    written by a run with all of them)."""
-    gather_only: bool = False
-    """Start no run: write the JSON and the docs from the runs finished so far (marked partial)."""
-    json: Path = Path("outputs/headline.json")
-    """The table's JSON."""
-    doc: Path = ROOT / "docs" / "headline.md"
-    """The Markdown page regenerated from the JSON."""
+    def curve_of(run_dir: Path) -> list:
+        path = run_dir / "online" / "curve.jsonl"
+        return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
 
-    def __post_init__(self) -> None:
-        if not self.methods or set(self.methods) - set(METHODS):
-            raise ArgsError(f"methods={','.join(self.methods)}: expected a comma-separated subset of {', '.join(METHODS)}")
-        if self.jobs < 1:
-            raise ArgsError(f"jobs must be >= 1, got {self.jobs}")
-
-
-def parse(argv: list[str]):
-    """(BenchOptions, recipe overrides, the resolved RecipeConfig): the overrides are checked by the recipe
-    parser itself, so a typo fails here, not hours later in the first val-train."""
-    from val_lerobot.recipes.registry import load_recipe
-
-    given = split_argv(argv)
-    bench = {k: v for k, v in given.items() if "." not in k and k in {f.name for f in dataclasses.fields(BenchOptions)}}
-    overrides = [f"{k}={v}" for k, v in given.items() if k not in bench]
-    opts = parse_args(BenchOptions, [f"{k}={v}" for k, v in bench.items()])
-    cfg = load_recipe([f"recipe={opts.recipe}", *overrides])
-    return opts, overrides, cfg
-
-
-def report_args(opts: BenchOptions, cfg) -> dict[str, str]:
-    """The table's settings under the names benchmarks/headline/report.py reads (they predate recipes)."""
-    off, on, ev = cfg.offline, cfg.online, cfg.evaluate
-    r = off.relabel
-    values = {
-        "recipe": opts.recipe, "out_dir": opts.out_dir, "reuse": opts.reuse, "tasks": ",".join(opts.tasks),
-        "seeds": ",".join(map(str, opts.seeds)), "jobs": opts.jobs, "methods": ",".join(opts.methods),
-        "episodes": cfg.data.num_episodes, "vqvae_steps": cfg.represent.steps, "ccvae_steps": cfg.represent.steps,
-        "pixelcnn_steps": cfg.afford.steps, "pixelcnn_channels": cfg.afford.channels,
-        "pixelcnn_layers": cfg.afford.num_layers, "pixelcnn_conditioning": cfg.afford.conditioning,
-        "pixelcnn_batch": cfg.afford.batch_size, "pixelcnn_lr": cfg.afford.lr,
-        "offline_steps": off.steps, "online_steps": on.env_steps,
-        "curve_points": on.env_steps // on.eval_every if on.eval_every else 0, "eval_episodes": ev.episodes_per_task,
-        "curve_episodes": on.eval_episodes_per_task, "epsilon_scale": off.epsilon_scale, "goal_frame": ev.goal_frame,
-        "batch_size": off.batch_size, "offline_beta": off.policy.beta, "online_beta": on.policy.beta,
-        "exploration_scale": on.policy.exploration_scale, "relabel": f"{r.keep:g},{r.future:g},{r.affordance:g}",
-        "stop_at_goal": ev.stop_at_goal, "practice_stop_at_goal": on.stop_at_goal,
-        "updates_per_env_step": on.updates_per_env_step, "start_noise": cfg.sim.start_noise,
-        "missed_goals": on.missed_goals, "no_critic": not off.policy.critic, "json": opts.json,
-    }
-    return {k: str(v) for k, v in values.items()}
+    for s in opts.seeds:
+        if "paper" in opts.arms and (res := results(out / "offline" / f"paper-seed{s}")):
+            add("paper_offline", s, res, "offline")
+        if "prior_only" in opts.arms and (res := results(run_dir := out / "online" / f"prior_only-seed{s}")):
+            add("prior_only", s, res, "online", curve_of(run_dir), scenes[0])
+        for scene in scenes:
+            for arm in ("val", "ccrig", "scratch"):
+                if arm not in opts.arms:
+                    continue
+                run_dir = out / "online" / f"{arm}-{scene}-seed{s}"
+                if not (res := results(run_dir)):
+                    continue
+                if "offline" in res["policies"]:
+                    add({"val": "offline", "ccrig": "ccrig_offline"}[arm], s, res, "offline")
+                add(arm, s, res, "online", curve_of(run_dir), scene)
+    return rows, missing
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -276,119 +263,43 @@ def main(argv: list[str] | None = None) -> int:
         print(__doc__)
         return 0
     try:
-        args, overrides, cfg = parse(argv)
+        opts, overrides, cfgs = parse(argv)
     except ArgsError as e:
         print(f"run.py: error: {e}", file=sys.stderr)
         return 2
     t_start = time.perf_counter()
-    out = args.out_dir.resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    logs = out / "logs"
-    logs.mkdir(exist_ok=True)
-    tasks, seeds = list(args.tasks), list(args.seeds)
-    methods = [m for m in METHODS if m in args.methods]
-    recipe = [f"recipe={args.recipe}", *overrides]
-    train = [str(BIN / "val-train"), "threads=1", "checkpoint_every=500"]
+    out = opts.out_dir.resolve()
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    scenes = evaluation_scenes(opts.tasks, opts.scenes)
+    print(f"evaluation scenes (first {opts.scenes} from 1,900,000 affording {', '.join(opts.tasks)}): {scenes}")
+    jobs = plan(opts, overrides, scenes, out)
     stages: dict[str, float] = {}
-
-    # 1. prior data and models, once
-    base = args.reuse.resolve() if args.reuse else out / "models"
-    jobs: list[Job] = []
-    if not args.reuse and not args.gather_only:
-        stages["collect"], jobs = model_jobs(base, recipe, train, logs)
-    # From nothing, the VQ-VAE job has not made vqvae/ yet: the layout is this script's, not guessed from what exists.
-    prior, vqvae, pixelcnn, cvae = model_paths(base, trained_here=bool(jobs))
-    # Offline relabelling without affordance goals needs no PixelCNN: VAL's offline runs can go before it is trained.
-    offline_pixelcnn = cfg.offline.relabel.affordance > 0
-    vq_methods, cc_methods = {"val", "scratch"} & set(methods), "ccrig" in methods
-    if not jobs:  # reused models: they must be there already
-        require([prior, *([vqvae] if vq_methods else []), *([pixelcnn] if "val" in methods and offline_pixelcnn else []),
-                 *([cvae] if cc_methods else [])])
-    trains = {j.name for j in jobs}  # the model jobs of this invocation, which later jobs wait for
-    needs_vq = tuple(trains & {"models/vqvae_and_pixelcnn"})
-    needs_cc = tuple(trains & {"models/ccvae"})
-    val_data = [f"data.root={prior}", f"represent.path={vqvae}"]
-    val_models = [*val_data, f"afford.path={pixelcnn}"]
-    val_offline_models = val_models if offline_pixelcnn else [*val_data, "afford.model=none"]
-    ccrig_models = [f"data.root={prior}", "represent.model=ccvae", f"represent.path={cvae}", "afford.model=ccvae"]
-
-    # 2. offline AWAC once per seed and method. Resolved: a variant of the table may link another table's
-    # offline/ folder, and a run dir's config.yaml names the path it was made under.
-    offline_root = (out / "offline").resolve()
-
-    def offline_job(method: str, seed: int) -> float:
-        models = val_offline_models if method == "val" else ccrig_models
-        return run([*train, *recipe, f"run_dir={offline_root / f'{method}-seed{seed}'}", f"seed={seed}",
-                    *models, "skip=online,evaluate"], logs / f"offline-{method}-seed{seed}.log")
-
-    scenes = {t: scene_for(t) for t in tasks}
-    for s in seeds:
-        for m in ("val", "ccrig"):
-            if m in methods:
-                jobs.append(Job(f"offline/{m}-seed{s}", lambda m=m, s=s: offline_job(m, s),
-                                after=needs_vq if m == "val" else needs_cc))
-
-    # 3. online practice per task, seed, method
-    def online_job(method: str, seed: int, task: str) -> float:
-        scene = scenes[task]
-        run_dir = out / "online" / f"{method}-{task}-seed{seed}"
-        per_run = [f"run_dir={run_dir}", f"seed={seed}", f"online.scene_seeds=[{scene}]", f"evaluate.tasks=[{task}]",
-                   "evaluate.other_scenes=0"]
-        if method == "scratch":  # no offline phase, no prior data in the buffer
-            cmd = [*train, *recipe, *val_models, "skip=offline", "online.prior_in_buffer=false", *per_run]
-        else:
-            models = val_models if method == "val" else ccrig_models
-            trained = offline_root / f"{method}-seed{seed}" / "offline" / "model"
-            cmd = [*train, *recipe, *models, f"offline.path={trained}", *per_run]
-        return run(cmd, logs / f"online-{method}-{task}-seed{seed}.log")
-
-    practice = [(m, s, t) for t in tasks for s in seeds for m in METHODS if m in methods]
-    for m, s, t in practice:
-        after = {"val": (f"offline/val-seed{s}", *needs_vq), "ccrig": (f"offline/ccrig-seed{s}",), "scratch": needs_vq}[m]
-        jobs.append(Job(f"online/{m}-{t}-seed{s}", lambda m=m, s=s, t=t: online_job(m, s, t), after=after))
-    if not args.gather_only:
-        # A reused models folder whose PixelCNN is still training elsewhere: the offline runs go now (they
-        # need no PixelCNN), and VAL's and scratch's practice, which samples its goals, waits for a rerun.
-        waiting = vq_methods and not needs_vq and not pixelcnn.exists()
-        if waiting:
-            jobs = [j for j in jobs if not j.name.startswith(("online/val-", "online/scratch-"))]
-        timings = run_jobs(jobs, args.jobs)
-        stages.update({group: span(timings, group + "/") for group in ("models", "offline", "online")})
-        if waiting:
-            require([pixelcnn], then="the other runs are done: rerun this command once it is")
-    if methods != list(METHODS):
-        print(f"done: {', '.join(methods)}; rerun without methods= to run the rest and write the table")
-        return 0
-
-    # 4. gather
-    results: dict = {"commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
-                                              text=True).stdout.strip(),
-                     "command": shlex.join([sys.executable, *sys.argv]), "args": report_args(args, cfg),
-                     "overrides": overrides,
-                     "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
-                     "scenes": scenes, "stage_seconds": stages, "compute_seconds": compute_profile(out, base),
-                     "runs": [], "missing": []}
-    for method, seed, task in practice:
-        run_dir = out / "online" / f"{method}-{task}-seed{seed}"
-        if not (run_dir / "evaluate" / "results.json").is_file():  # only with --gather-only
-            results["missing"].append(run_dir.name)
-            continue
-        res = json.loads((run_dir / "evaluate" / "results.json").read_text())
-        curve = [json.loads(line) for line in (run_dir / "online" / "curve.jsonl").read_text().splitlines() if line]
-        online_done = json.loads((run_dir / "online" / "DONE.json").read_text())
-        row = {"method": method, "task": task, "seed": seed, "scene": scenes[task], "curve": curve,
-               "epsilon": online_done.get("epsilon")}
-        for phase, per in res["policies"].items():
-            row[phase] = per["practised"]["summary"].get(task)
-        results["runs"].append(row)
-    results["models"] = model_sizes((prior, vqvae, pixelcnn, cvae))
-    results["goal_distance"] = goal_distances(out, scenes, seeds[0], vqvae, cvae, skip=set(results["missing"]))
-    results["total_seconds"] = time.perf_counter() - t_start
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"wrote {args.json}")
-    return subprocess.call([sys.executable, str(Path(__file__).with_name("report.py")), str(args.json), "--doc", str(args.doc)],
-                           cwd=ROOT)
+    if not opts.gather_only:
+        todo = [j for j, run_dir, last in jobs if not finished(run_dir, last)]
+        print(f"{len(todo)} of {len(jobs)} runs to go: {', '.join(j.name for j in todo) or 'none'}")
+        timings = run_jobs([j for j, *_ in jobs], opts.jobs)
+        stages = {group: span(timings, group + "/") for group in ("models", "offline", "online")}
+    rows, missing = gather(out, opts, scenes)
+    cfg = cfgs["val"]
+    results = {
+        "commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip(),
+        "command": shlex.join([sys.executable, *sys.argv]), "overrides": overrides,
+        "options": {k: str(v) for k, v in dataclasses.asdict(opts).items()},
+        "recipes": ARMS, "scenes": scenes, "tasks": opts.tasks, "seeds": opts.seeds,
+        "settings": {"episodes_per_task": cfg.evaluate.episodes_per_task, "episode_steps": cfg.evaluate.episode_steps,
+                     "goal_noise": cfg.evaluate.goal_noise, "stop_at_goal": cfg.evaluate.stop_at_goal,
+                     "online_env_steps": cfg.online.env_steps, "updates_per_env_step": cfg.online.updates_per_env_step,
+                     "offline_steps": cfg.offline.steps, "prior_episodes": cfg.data.num_episodes,
+                     "start_noise": cfg.sim.start_noise},
+        "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
+        "stage_seconds": stages, "compute_seconds": compute_profile(out), "rows": rows, "missing": missing,
+        "total_seconds": time.perf_counter() - t_start,
+    }
+    opts.json.parent.mkdir(parents=True, exist_ok=True)
+    opts.json.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {opts.json}" + (f" ({len(missing)} runs missing: partial)" if missing else ""))
+    return subprocess.call([sys.executable, str(Path(__file__).with_name("report.py")), str(opts.json), "--doc",
+                            str(opts.doc)], cwd=ROOT)
 
 
 if __name__ == "__main__":

@@ -1,26 +1,62 @@
-"""benchmarks/headline/run.py takes a recipe and `key=value` recipe overrides, checked before any run starts."""
+"""benchmarks/headline/run.py: the table's options, its run graph, and its resumption, before any run starts."""
 
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks" / "headline"))
-from run import main, parse, report_args  # noqa: E402
+from run import ARMS, main, parse, plan  # noqa: E402
 
 
 def test_the_table_options_and_the_recipe_overrides_are_told_apart():
-    opts, overrides, cfg = parse(["recipe=headline", "tasks=open_drawer", "seeds=0,1", "online.env_steps=300",
-                                  "offline.relabel.keep=0.3", "offline.relabel.future=0.7"])
-    assert (opts.recipe, opts.tasks, opts.seeds) == ("headline", ["open_drawer"], [0, 1])
-    assert overrides == ["online.env_steps=300", "offline.relabel.keep=0.3", "offline.relabel.future=0.7"]
-    assert cfg.online.env_steps == 300 and cfg.online.policy.beta == 3.0 and cfg.offline.policy.beta == 1e6  # the recipe's learner
-    args = report_args(opts, cfg)  # what report.py reads, in its older names
-    assert (args["relabel"], args["online_steps"], args["missed_goals"]) == ("0.3,0.7,0", "300", "hindsight")
+    opts, overrides, cfgs = parse(["tasks=open_drawer", "seeds=0,1", "scenes=2", "online.env_steps=300",
+                                   "offline.steps=500"])
+    assert (opts.tasks, opts.seeds, opts.scenes) == (["open_drawer"], [0, 1], 2)
+    assert overrides == ["online.env_steps=300", "offline.steps=500"]  # for every arm's runs
+    val = cfgs["val"]
+    assert val.online.env_steps == 300 and val.online.policy.beta == 3.0 and val.offline.policy.beta == 1e6
+    assert cfgs["prior_only"].online.learn_from_practice is False and cfgs["val"].online.learn_from_practice
+    assert cfgs["ccrig"].represent.model == "ccvae" and cfgs["scratch"].skip == ["offline"]
+    assert cfgs["paper"].offline.policy.beta == 0.3 and cfgs["paper"].offline.steps == 500
 
 
 def test_a_bad_key_or_value_fails_before_any_run(capsys):
-    assert main(["recipe=headline", "offline.policy.betaa=3"]) == 2
+    assert main(["offline.policy.betaa=3"]) == 2
     assert "offline.policy.beta" in capsys.readouterr().err  # the did-you-mean
-    assert main(["recipe=headline", "offline.beta=3"]) == 2
+    assert main(["offline.beta=3"]) == 2
     assert "is now offline.policy.beta" in capsys.readouterr().err  # a key that moved
-    assert main(["recipe=headline", "methods=val,foo"]) == 2
-    assert main(["recipe=headline", "offline.relabel.keep=0.5"]) == 2  # the fractions no longer sum to 1
+    assert main(["arms=val,foo"]) == 2
+    assert main(["offline.relabel.keep=0.5"]) == 2  # the fractions no longer sum to 1
+
+
+def test_every_arm_is_its_recipe_and_every_policy_is_scored_in_the_evaluation_scenes(tmp_path):
+    opts, overrides, _ = parse([f"out_dir={tmp_path}", "seeds=0", "scenes=2"])
+    scenes = [1_900_000, 1_900_001]
+    jobs = plan(opts, overrides, scenes, tmp_path)
+    names = [j.name for j, *_ in jobs]
+    assert names[:3] == ["models/val", "models/vqvae", "models/ccrig"]
+    per_scene = {f"online/{a}-{s}-seed0" for a in ("val", "ccrig", "scratch") for s in scenes}
+    assert set(names) == {*names[:3], "offline/val-seed0", "offline/ccrig-seed0", "offline/paper-seed0",
+                          "online/prior_only-seed0", *per_scene}
+    commands = {j.name: j.fn.__defaults__[0] for j, *_ in jobs}
+    for name, cmd in commands.items():
+        arm = name.split("/")[1].rsplit("-seed", 1)[0].rsplit("-", 1)[0] if name.startswith("online/") else None
+        if arm:
+            assert f"recipe={ARMS[arm]}" in cmd
+    # the arms scored in every scene say so; a practice run is scored in its own scene
+    for name in ("offline/paper-seed0", "online/prior_only-seed0"):
+        assert "evaluate.scene_seeds=[1900000,1900001]" in commands[name]
+    assert "evaluate.scene_seeds=[1900001]" in commands["online/val-1900001-seed0"]
+    assert "online.scene_seeds=[1900001]" in commands["online/val-1900001-seed0"]
+    after = {j.name: j.after for j, *_ in jobs}
+    assert after["online/val-1900000-seed0"] == ("offline/val-seed0",)
+    assert after["online/prior_only-seed0"] == ("offline/val-seed0",)
+
+
+def test_a_finished_run_is_not_started_again(tmp_path):
+    opts, overrides, _ = parse([f"out_dir={tmp_path}", "seeds=0", "scenes=1", "arms=scratch"])
+    jobs = {j.name: j for j, *_ in plan(opts, overrides, [1_900_000], tmp_path)}
+    done = tmp_path / "online" / "scratch-1900000-seed0" / "evaluate" / "DONE.json"
+    done.parent.mkdir(parents=True)
+    done.write_text("{}")
+    assert jobs["online/scratch-1900000-seed0"].fn() == 0.0  # no val-train started: it would fail here
+    assert not (tmp_path / "logs").exists()

@@ -73,13 +73,16 @@ def make_goals(
     seed: int = 0,
     max_tries_per_goal: int = 3,
     goal_frame: GoalFrame = "at_object",
+    noise: float = 0.0,
 ) -> list[Goal]:
     """`per_task` goals for each task, spread round-robin over the scenes that afford it.
 
     Expert seeds vary across repeats of a (scene, task), so repeated goals differ slightly where the
     expert is noisy. An expert run that fails its own predicate is retried with the next seed; a
     task whose expert keeps failing is left out (with a warning), since it has no goal image.
-    `goal_frame` is one of GOAL_FRAMES.
+    `goal_frame` is one of GOAL_FRAMES. `noise` > 0: the expert's translation actions get Gaussian noise of
+    that std (action units, as play's), so the goals of one (scene, task) are distinct outcomes, not one
+    image repeated.
     """
     from val_lerobot.sim.experts import run_expert
 
@@ -106,7 +109,7 @@ def make_goals(
                 goals = [g for g in goals if g.task != task]
                 bar.update(per_task - made)
                 break
-            run = run_expert(env, task, scene, expert_seed, park=park)
+            run = run_expert(env, task, scene, expert_seed, noise=noise, park=park)
             if not run.success:
                 continue
             final = run.episode.final_observation
@@ -117,6 +120,25 @@ def make_goals(
             made += 1
             bar.update(1)
     bar.close()
+    return goals
+
+
+def goals_per_scene(env, scene_seeds: list[int], per_task: int, tasks: list[str] | None = None, seed: int = 0,
+                    goal_frame: GoalFrame = "at_object", noise: float = 0.0) -> list[Goal]:
+    """`per_task` goals for each task in each scene that affords it (make_goals scene by scene), so a
+    scene's goals are the same whichever other scenes are evaluated beside it. UserError when a task
+    named in `tasks` is afforded by none of the scenes."""
+    affordances = {s: scene_tasks(env, s) for s in scene_seeds}
+    if tasks:
+        missing = [t for t in tasks if not any(t in ts for ts in affordances.values())]
+        if missing:
+            raise UserError(f"no evaluation scene affords task(s) {', '.join(missing)} (scenes {scene_seeds[:5]}...); "
+                            "add scenes or drop the task")
+    goals: list[Goal] = []
+    for s, afforded in affordances.items():
+        wanted = [t for t in afforded if not tasks or t in tasks]
+        if wanted:
+            goals += make_goals(env, [s], per_task, wanted, seed=seed, goal_frame=goal_frame, noise=noise)
     return goals
 
 

@@ -30,7 +30,7 @@ class PolicyEvalConfig:
     tasks: list[str] = field(default_factory=list)
     """Tasks to evaluate; default: every task the scenes afford."""
     episodes_per_task: int = 50
-    """Episodes per task (goal images spread round-robin over the scenes affording it)."""
+    """Episodes per task in each scene that affords it (each its own goal image)."""
     episode_steps: int = 65
     """Control steps per episode."""
     image_size: int = 48
@@ -39,6 +39,9 @@ class PolicyEvalConfig:
     """Seed of the expert goal trajectories."""
     goal_frame: GoalFrame = "at_object"
     """sim: where the expert's hand is in the goal image (eval/goals.py): left at the object, or home."""
+    goal_noise: float = 0.1
+    """sim: std of the noise on the expert's actions that make the goal images (action units, as play's),
+    so that repeated goals of a scene are distinct outcomes; 0: one image per (scene, task)."""
     out: Path = Path("eval_results.json")
     """Where to write the per-task summary and every episode's outcome (JSON)."""
     env: Literal["sim", "real"] = "sim"
@@ -53,8 +56,10 @@ class PolicyEvalConfig:
     reset: Literal["prompt", "none"] = "prompt"
     """env=real: between episodes the arm goes home, then `prompt` waits for the operator's Enter."""
     stop_at_goal: float = 0.0
-    """> 0: the agent ends an episode itself at the first frame within this x eps of the goal image's
-    latent (success is still judged on that frame's state); 0: every episode runs episode_steps (the paper's)."""
+    """> 0: the agent's own stop, the first frame within this x eps of the goal image's latent, is scored
+    too: in the sim the episode still runs episode_steps and success is reported both at the horizon (the
+    paper's, `success_rate`) and at that stop (`success_rate_at_stop`); on a robot the agent ends the
+    episode there. 0: the horizon only."""
     goal_epsilon: float | None = None
     """eps for stop_at_goal; default: the one saved with the policy (its config's goal_epsilon)."""
     start_noise: float = 0.0
@@ -67,6 +72,8 @@ class PolicyEvalConfig:
         from val_lerobot.policies.common.device import check_device_spec
 
         check_device_spec("device", self.device)
+        if not self.goal_noise >= 0:
+            raise UserError(f"goal_noise must be >= 0 (action units), got {self.goal_noise}")
         if not self.stop_at_goal >= 0:
             raise UserError(f"stop_at_goal must be >= 0 (x eps; 0: fixed-length episodes), got {self.stop_at_goal}")
         from val_lerobot.sim.starts import MAX_HAND_OFFSET
@@ -141,7 +148,7 @@ def stop_distance(cfg: PolicyEvalConfig, policy) -> float | None:
 
 
 def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
-    from val_lerobot.eval.goals import make_goals
+    from val_lerobot.eval.goals import goals_per_scene
     from val_lerobot.eval.success import results_table, run_goals, summarize
     from val_lerobot.policies import load_pretrained
     from val_lerobot.envs import make_sim_env
@@ -155,8 +162,9 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     space, encoder_path = policy_latents(cfg, policy, device)
     stop_within = stop_distance(cfg, policy)
 
-    def make_agent(goal):
-        return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within)
+    def make_agent(goal):  # in the sim it acts on past its own stop, scored at both (eval/success.py)
+        return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within,
+                                 keep_going=cfg.env == "sim")
 
     if cfg.env == "real":
         from val_lerobot.eval.goals import captured_goal_set
@@ -173,8 +181,8 @@ def evaluate_policy(cfg: PolicyEvalConfig) -> dict:
     else:
         env = make_sim_env(cfg.image_size)
         try:
-            goals = make_goals(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed,
-                               goal_frame=cfg.goal_frame)
+            goals = goals_per_scene(env, cfg.scene_seeds, cfg.episodes_per_task, cfg.tasks or None, seed=cfg.seed,
+                                    goal_frame=cfg.goal_frame, noise=cfg.goal_noise)
             results = run_goals(env, make_agent, goals, cfg.episode_steps, start_noise=cfg.start_noise)
         finally:
             env.close()

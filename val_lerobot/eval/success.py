@@ -22,7 +22,13 @@ class EpisodeResult:
     success: bool
     steps: int
     stopped: bool = False
-    """The agent ended the episode itself before episode_steps (it judged its goal reached)."""
+    """The agent ended the episode itself before episode_steps (it judged its goal reached), or, acting
+    on to the horizon (GoalReachingAgent.keep_going), noted a frame where it would have."""
+    success_at_stop: bool | None = None
+    """An agent that acts on to the horizon: the predicate at its own stop (the first frame it judged
+    within reach of the goal, or the last frame if none was); None otherwise."""
+    stop_step: int | None = None
+    """That stop frame (actions taken before it); None if no frame came within reach."""
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -44,7 +50,14 @@ def predicate_judge(goal: Goal, episode: Episode, index: int) -> bool:
     """The simulator's task predicate on (goal env state, final env state): never the learner's latents."""
     from val_lerobot.sim.tasks import TASKS
 
-    return bool(TASKS[goal.task].success(goal.env_state, np.asarray(episode.env_states[-1])))
+    return predicate_at(goal, episode, -1)
+
+
+def predicate_at(goal: Goal, episode: Episode, frame: int) -> bool:
+    """The task predicate on (goal env state, the env state at `frame` of the episode)."""
+    from val_lerobot.sim.tasks import TASKS
+
+    return bool(TASKS[goal.task].success(goal.env_state, np.asarray(episode.env_states[frame])))
 
 
 def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], episode_steps: int,
@@ -55,13 +68,23 @@ def run_goals(env, make_agent: Callable[[Goal], Policy], goals: list[Goal], epis
     outside the learner (the sim's predicates by default; the operator on a real robot).
     `on_episode(goal, episode, success)` sees each finished episode (e.g. to keep some for a video).
     start_noise > 0 (sim): each goal's episode starts the hand at its own offset from home
-    (sim/starts.py), the same one for every policy evaluated on that goal."""
+    (sim/starts.py), the same one for every policy evaluated on that goal.
+    An agent that acts on past its own stop (GoalReachingAgent.keep_going; sim predicates only) is also
+    scored at that stop (EpisodeResult.success_at_stop)."""
     results = []
     for i, g in enumerate(tqdm(goals, desc=desc, leave=False)):
-        ep = rollout(env, make_agent(g), episode_steps, g.scene_seed,
+        agent = make_agent(g)
+        ep = rollout(env, agent, episode_steps, g.scene_seed,
                      hand_offset=hand_offset(start_noise, g.scene_seed, g.expert_seed, zlib.crc32(g.task.encode())))
         ok = bool(judge(g, ep, i))
-        results.append(EpisodeResult(g.task, g.scene_seed, ok, ep.num_steps, ep.stopped))
+        result = EpisodeResult(g.task, g.scene_seed, ok, ep.num_steps, ep.stopped)
+        if getattr(agent, "keep_going", False):
+            if judge is not predicate_judge:
+                raise ValueError("scoring at the agent's own stop needs the simulator's predicates")
+            stop = agent.stop_step
+            result.stop_step, result.stopped = stop, stop is not None
+            result.success_at_stop = predicate_at(g, ep, -1 if stop is None else stop)
+        results.append(result)
         if on_episode is not None:
             on_episode(g, ep, ok)
     return results
@@ -88,8 +111,14 @@ def summarize(results: list[EpisodeResult]) -> dict[str, dict]:
         out[task] = {"episodes": len(rs), "successes": k, "success_rate": k / len(rs), "ci95": [lo, hi]}
         if any(r.stopped for r in rs):
             out[task]["stopped"] = sum(r.stopped for r in rs)
+        if any(r.success_at_stop is not None for r in rs):
+            at_stop = sum(bool(r.success_at_stop) for r in rs)
+            out[task].update(successes_at_stop=at_stop, success_rate_at_stop=at_stop / len(rs))
     if out:
-        out["mean"] = {"success_rate": float(np.mean([v["success_rate"] for v in out.values()]))}
+        tasks = list(out.values())
+        out["mean"] = {"success_rate": float(np.mean([v["success_rate"] for v in tasks]))}
+        if all("success_rate_at_stop" in v for v in tasks):
+            out["mean"]["success_rate_at_stop"] = float(np.mean([v["success_rate_at_stop"] for v in tasks]))
     return out
 
 

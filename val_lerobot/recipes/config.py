@@ -232,6 +232,10 @@ class OnlineConfig:
     missed it; hindsight: stored without it, so its "keep" rows take future goals as prior data's do; drop:
     not stored (it is still written to the online dataset). Episodes that reached their goal are stored as
     with keep in every mode."""
+    learn_from_practice: bool = True
+    """false: practice episodes are run and written to the online dataset but never enter the replay
+    buffer, so the same number of updates sees the prior data alone: the control that tells "practice
+    helped" from "more training helped" (recipes/prior_only.yaml)."""
 
     RETIRED_KEYS: ClassVar[dict[str, str]] = {
         "beta": "is now online.policy.beta",
@@ -263,7 +267,7 @@ class EvaluateConfig:
     """Phase 5: success on expert goal images, judged by the simulator's predicates."""
 
     episodes_per_task: int = 50
-    """Evaluation episodes per task (>= 50 for the headline numbers)."""
+    """Evaluation episodes per task in each evaluation scene that affords it (>= 50 for reported numbers)."""
     scene_seeds: list[int] = field(default_factory=list)
     """Scenes to evaluate in; default: the online scenes, plus as many other held-out scenes."""
     other_scenes: int = 5
@@ -275,18 +279,29 @@ class EvaluateConfig:
     goal_frame: GoalFrame = "at_object"
     """sim: where the expert's hand is in the goal image: left where the task put it (the paper's
     goals), or returned home, so the goal shows only the task's effect (eval/goals.py)."""
+    goal_noise: float = 0.1
+    """sim: std of the noise on the expert's actions that make the goal images (action units, as play's),
+    so that repeated goals of a scene are distinct outcomes; 0: one image per (scene, task)."""
     goal_images: Path | None = None
     """env=real: a dataset recorded with `val-record goal_image=true`; its goals/ images are the
     evaluation goals and the operator judges success (there is no simulator predicate)."""
     repeats: int = 1
     """env=real: episodes per captured goal image."""
     stop_at_goal: float = 0.0
-    """> 0: the agent ends an episode itself at the first frame whose latent is within this x eps (the
-    reward's) of the goal image's, as a robot that sees it has arrived would; success is still the
-    simulator's predicate, on that frame's state. 0: every episode runs episode_steps (the paper's)."""
+    """> 0: the agent's own stop, the first frame whose latent is within this x eps (the reward's) of the
+    goal image's, as a robot that sees it has arrived would stop, is scored too. In the sim the episode
+    still runs episode_steps, and the simulator's predicate is reported at the horizon (the paper's
+    metric, `success_rate`) and at that stop (`success_rate_at_stop`); on a robot the episode ends there.
+    0: the horizon only."""
+    checkpoints: list[str] = field(default_factory=lambda: ["offline", "online"])
+    """Which of the run's policies to evaluate (those its phases produced)."""
 
     def __post_init__(self) -> None:
         _at_least("evaluate.episodes_per_task", self.episodes_per_task, 1)
+        if not self.goal_noise >= 0:
+            raise ArgsError(f"evaluate.goal_noise must be >= 0 (action units), got {self.goal_noise}")
+        if not self.checkpoints or set(self.checkpoints) - {"offline", "online"}:
+            raise ArgsError(f"evaluate.checkpoints={self.checkpoints}: expected a non-empty subset of [offline, online]")
         _at_least("evaluate.other_scenes", self.other_scenes, 0)
         _at_least("evaluate.episode_steps", self.episode_steps, 1)
         _at_least("evaluate.repeats", self.repeats, 1)

@@ -41,17 +41,42 @@ def load_recipe(argv: list[str]) -> RecipeConfig:
     if name is None:
         raise ArgsError(f"give recipe=NAME; accepted values are {', '.join(available_recipes())}")
     path = recipe_path(name)
-    try:
-        base = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise ArgsError(f"recipe {path} is not valid YAML: {e}") from e
-    if not isinstance(base, dict):
-        raise ArgsError(f"recipe {path} must be a mapping of options, got {type(base).__name__}")
+    base = read_recipe(path)
     base.setdefault("name", path.stem)
     for key in flat:
         _warn_list_replaced(key, base, path.stem)
     rest = [f"{k}={v}" for k, v in flat.items()]
     return parse_args(RecipeConfig, rest, base=base)
+
+
+EXTENDS = "extends"
+"""A recipe's key naming the recipe it starts from: its own keys then override that one's, section by section."""
+
+
+def read_recipe(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    """A recipe file as one mapping, with what it `extends:` merged underneath (recursively)."""
+    if path in seen:
+        raise ArgsError(f"recipe {path.stem} extends itself ({' -> '.join(p.stem for p in (*seen, path))})")
+    try:
+        own = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ArgsError(f"recipe {path} is not valid YAML: {e}") from e
+    if not isinstance(own, dict):
+        raise ArgsError(f"recipe {path} must be a mapping of options, got {type(own).__name__}")
+    parent = own.pop(EXTENDS, None)
+    if parent is None:
+        return own
+    if not isinstance(parent, str):
+        raise ArgsError(f"recipe {path}: extends must name one recipe, got {parent!r}")
+    return _merged(read_recipe(recipe_path(parent), (*seen, path)), own)
+
+
+def _merged(base: dict, over: dict) -> dict:
+    """`over` on top of `base`, mappings merged key by key, anything else (lists included) replaced."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
 
 
 def _warn_list_replaced(key: str, base: dict, recipe: str) -> None:

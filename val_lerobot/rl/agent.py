@@ -24,11 +24,14 @@ class GoalReachingAgent:
 
     With `stop_within` (a latent distance, e.g. the reward's eps), the agent ends its episode itself,
     from its first action on, at the first frame whose latent lies within that distance of the goal:
-    it judges from the camera alone that it has arrived, and does not wander off again.
+    it judges from the camera alone that it has arrived, and does not wander off again. With
+    `keep_going` as well it only notes that frame (`stop_step`, the number of actions taken before it)
+    and acts on, so one episode is scored both at the agent's own stop and at the fixed horizon.
     """
 
     def __init__(self, policy, space, goal: Tensor | None = None, deterministic: bool = True,
-                 goal_image: np.ndarray | None = None, stop_within: float | None = None):
+                 goal_image: np.ndarray | None = None, stop_within: float | None = None,
+                 keep_going: bool = False):
         if (goal is None) == (goal_image is None):
             raise ValueError("give exactly one of goal (a latent) or goal_image")
         if stop_within is not None and not stop_within > 0:
@@ -37,13 +40,17 @@ class GoalReachingAgent:
         self.goal = None if goal is None else goal.reshape(1, -1).float()
         self.goal_image = goal_image
         self.stop_within = stop_within
+        self.keep_going = keep_going
         self.initial: Tensor | None = None
         self.steps = 0
+        self.stop_step: int | None = None
+        """The first frame (actions taken before it) within stop_within of the goal; None before it."""
 
     @torch.no_grad()
     def reset(self, obs, info) -> None:
         self.initial = images_to_tensor(obs[K.ENV_OBS_IMAGE])[None]
         self.steps = 0
+        self.stop_step = None
         if self.goal_image is not None:
             self.goal = self.space.encode(images_to_tensor(self.goal_image)[None], self.initial).reshape(1, -1).float()
 
@@ -51,9 +58,11 @@ class GoalReachingAgent:
     def act(self, obs, info) -> np.ndarray | None:
         """The action for this frame, or None (with stop_within) when the frame is within reach of the goal."""
         z = self.space.encode(images_to_tensor(obs[K.ENV_OBS_IMAGE])[None], self.initial)
-        if self.stop_within is not None and self.steps > 0:
+        if self.stop_within is not None and self.steps > 0 and self.stop_step is None:
             if float(torch.linalg.vector_norm(z.float() - self.goal)) <= self.stop_within:
-                return None
+                self.stop_step = self.steps
+                if not self.keep_going:
+                    return None
         a = self.policy.select_action({K.OBS_LATENT: z, K.GOAL_LATENT: self.goal}, deterministic=self.deterministic)
         self.steps += 1
         return a[0].cpu().numpy().astype(np.float32)

@@ -71,17 +71,20 @@ class PracticeRound:
 
 
 def store_episode(buffer: LatentReplayBuffer, z: Tensor, actions: Tensor, goal: Tensor, epsilon: float,
-                  missed_goals: str = "keep") -> bool:
+                  missed_goals: str = "keep", store: bool = True) -> bool:
     """Add a practice episode (latents z (T, D), actions (T, A), its goal (D,)) to the replay buffer as
     `missed_goals` says (keep: with its goal; hindsight: without it; drop: not at all, when no frame
-    reached it); returns whether a frame after the first came within `epsilon` of the goal."""
+    reached it); returns whether a frame after the first came within `epsilon` of the goal. `store` False:
+    the episode never enters the buffer (the prior-only control: updates see the prior data alone)."""
     reached = bool((latent_reward(z[1:], goal, epsilon) == 0).any())
+    if missed_goals not in MISSED_GOALS:
+        raise ValueError(f"missed_goals must be one of {MISSED_GOALS}, got {missed_goals!r}")
+    if not store:
+        return reached
     if reached or missed_goals == "keep":
         buffer.add_episode(z, actions, None, goal)
     elif missed_goals == "hindsight":
         buffer.add_episode(z, actions, None, None)
-    elif missed_goals != "drop":
-        raise ValueError(f"missed_goals must be one of {MISSED_GOALS}, got {missed_goals!r}")
     return reached
 
 
@@ -91,11 +94,13 @@ def practice_online(practice: Practice, updater: AWACUpdater, sampler: Transitio
                     on_episode: Callable[[Practised], dict[str, Any]] | None = None,
                     on_round: Callable[[PracticeRound, PracticeProgress], None] | None = None,
                     missed_goals: str = "keep", progress: PracticeProgress | None = None,
-                    show_progress: bool = True) -> PracticeProgress:
+                    show_progress: bool = True, learn_from_practice: bool = True) -> PracticeProgress:
     """Practise until `env_steps` environment steps: each round asks `next_task(i)` for episodes i ..
     i + practice.workers - 1, runs them with the current weights, stores each (`store_episode`), then
     makes the updates the round owes. A round that overshoots the budget drops its later episodes.
-    `progress` is where a resumed run stands (it is updated in place and returned)."""
+    `progress` is where a resumed run stands (it is updated in place and returned). `learn_from_practice`
+    False runs the same episodes and updates but stores no episode: the updates see only what the buffer
+    held before (the prior data), the control that tells practice from more training."""
     progress = progress or PracticeProgress()
     owed = 0.0
     bar = tqdm(total=env_steps, initial=progress.env_steps, desc="online practice", leave=False,
@@ -109,7 +114,8 @@ def practice_online(practice: Practice, updater: AWACUpdater, sampler: Transitio
             z = z.to(buffer.device)  # a worker's latents come back on the CPU
             actions = torch.zeros(len(z), ep.actions.shape[1])
             actions[:-1] = torch.from_numpy(ep.actions)
-            reached = store_episode(buffer, z, actions, task.goal.to(buffer.device), epsilon, missed_goals)
+            reached = store_episode(buffer, z, actions, task.goal.to(buffer.device), epsilon, missed_goals,
+                                    store=learn_from_practice)
             progress.env_steps += ep.num_steps
             owed += ep.num_steps * updates_per_env_step
             done = Practised(progress.episodes, task, ep, z, reached, progress.env_steps)

@@ -15,6 +15,10 @@ TRAIN_SEEDS = range(0, 1_000_000)
 """Scene seeds of the training split (prior data, offline training)."""
 HELDOUT_SEEDS = range(1_000_000, 2_000_000)
 """Scene seeds of the held-out split (online fine-tuning, evaluation)."""
+DEVELOPMENT_SEEDS = range(1_000_000, 1_900_000)
+"""Held-out scenes for development: tuning, diagnostics, the recipes' default practice scenes."""
+EVALUATION_SEEDS = range(1_900_000, 2_000_000)
+"""Held-out scenes kept for reported results (eval/protocol.py picks them by rule); never tuned on."""
 
 HELDOUT_GEOMETRIES: tuple[int, ...] = tuple(i for i in range(N_GEOMETRIES) if i % 5 == 4)
 """Object geometry ids never used by training-seed scenes (every fifth id: 24 of 120)."""
@@ -22,6 +26,8 @@ TRAIN_GEOMETRIES: tuple[int, ...] = tuple(i for i in range(N_GEOMETRIES) if i % 
 """Object geometry ids used by training-seed scenes."""
 
 __all__ = [
+    "DEVELOPMENT_SEEDS",
+    "EVALUATION_SEEDS",
     "HELDOUT_GEOMETRIES",
     "HELDOUT_SEEDS",
     "N_GEOMETRIES",

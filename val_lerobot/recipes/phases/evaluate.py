@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, load_goals, make_goals, save_goals
+from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, goals_per_scene, load_goals, save_goals
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.policies import load_pretrained
 from val_lerobot.recipes.phases.common import Artifacts, latent_space
@@ -89,8 +89,8 @@ def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]
         if path.is_file():
             goals[group] = load_goals(path)
         else:
-            goals[group] = make_goals(env, scenes, e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
-                                       goal_frame=e.goal_frame)
+            goals[group] = goals_per_scene(env, scenes, e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
+                                           goal_frame=e.goal_frame, noise=e.goal_noise)
             if not goals[group]:
                 log.warning("no expert goal could be made in the %s scenes %s; that group is not evaluated", group, scenes)
                 del goals[group]
@@ -106,17 +106,19 @@ def practised_goals(run: Run, env) -> list:
     if path.is_file():
         return load_goals(path)
     e = run.cfg.evaluate
-    goals = make_goals(env, evaluation_scenes(run.cfg)["practised"], e.episodes_per_task, e.tasks or None, seed=run.cfg.seed,
-                       goal_frame=e.goal_frame)
+    goals = goals_per_scene(env, evaluation_scenes(run.cfg)["practised"], e.episodes_per_task, e.tasks or None,
+                            seed=run.cfg.seed, goal_frame=e.goal_frame, noise=e.goal_noise)
     if goals:
         save_goals(path, goals)
     return goals
 
 
-def goal_agent(policy, space, goal, stop_within: float | None = None) -> GoalReachingAgent:
-    """The deterministic agent that evaluates `policy` on one goal image in latent `space` (ending its
-    episode within `stop_within` of the goal's latent, if given)."""
-    return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within)
+def goal_agent(policy, space, goal, stop_within: float | None = None, keep_going: bool = True) -> GoalReachingAgent:
+    """The deterministic agent that evaluates `policy` on one goal image in latent `space`. With
+    `stop_within`, its own stop is the first frame within that distance of the goal's latent: in the sim
+    (`keep_going`) it acts on to the horizon and the episode is scored at both; on a robot it stops there."""
+    return GoalReachingAgent(policy, space, goal_image=goal.image, deterministic=True, stop_within=stop_within,
+                             keep_going=keep_going)
 
 
 def success_on(env, policy, space, goals: list, episode_steps: int, desc: str, stop_within: float | None = None,
@@ -175,14 +177,14 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
     e = run.cfg.evaluate
     out = run.phase_dir("evaluate")
     space = latent_space(run, art)
-    checkpoints = {p: run.done(p)["model"] for p in ("offline", "online") if p not in run.cfg.skip and run.done(p)}
+    checkpoints = {p: run.done(p)["model"] for p in e.checkpoints if p not in run.cfg.skip and run.done(p)}
     if not checkpoints:
         raise UserError("nothing to evaluate: neither the offline nor the online phase produced a policy")
     real = run.cfg.env == "real"
     stop_within = stop_distance(run, art)
     if stop_within is not None:
-        log.info("evaluate: the agent stops at its goal (within %.3f = %g x eps of its latent)", stop_within,
-                 e.stop_at_goal)
+        log.info("evaluate: the agent's own stop is the first frame within %.3f (%g x eps) of its goal's latent%s",
+                 stop_within, e.stop_at_goal, "" if real else "; scored there and at the horizon")
     kept: list = []
     if real:
         groups, goals = robot_goals(run)  # checked before the robot is connected
@@ -202,7 +204,7 @@ def phase_evaluate(run: Run, art: Artifacts) -> dict[str, Any]:
             policy.eval()
 
             def make_agent(goal, policy=policy):
-                return goal_agent(policy, space, goal, stop_within)
+                return goal_agent(policy, space, goal, stop_within, keep_going=not real)
 
             per_group = {}
             for group, gs in goals.items():

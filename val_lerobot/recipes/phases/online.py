@@ -157,7 +157,8 @@ def start_or_resume(run: Run, env, policy, updater: AWACUpdater, generators, spa
             raise UserError(f"{data_root} holds {writer.num_episodes} online episodes but the checkpoint counts "
                             f"{progress.episodes}; it was not written by this run: delete the online/ folder to "
                             "restart the phase")
-        replay_episodes(data_root, progress.episodes, space, buffer, epsilon, c.missed_goals)
+        if c.learn_from_practice:
+            replay_episodes(data_root, progress.episodes, space, buffer, epsilon, c.missed_goals)
         log.info("online: resuming after episode %d (%d env steps)", progress.episodes, progress.env_steps)
     else:
         offline_state = offline_optimizer_state(run, policy)
@@ -241,7 +242,7 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
             practice_online(practice, updater, sampler, buffer, env_steps=c.env_steps,
                             updates_per_env_step=c.updates_per_env_step, epsilon=epsilon, next_task=next_task,
                             on_episode=on_episode, on_round=on_round, missed_goals=c.missed_goals,
-                            progress=progress)
+                            progress=progress, learn_from_practice=c.learn_from_practice)
         finally:
             practice.close()
     finally:
