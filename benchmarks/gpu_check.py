@@ -36,10 +36,11 @@ PY = sys.executable
 QUICKSTART = ["evaluate.episodes_per_task=5", "evaluate.other_scenes=1", "data.workers=8"]
 """The quickstart, its evaluation reduced (10 -> 5 goals per task, 2 -> 1 other scene) to fit the check."""
 
-HEADLINE = ["tasks=open_drawer", "seeds=0", "jobs=3", "data.num_episodes=400", "data.workers=4",
+HEADLINE = ["tasks=open_drawer", "seeds=0", "scenes=1", "jobs=3", "data.num_episodes=400", "data.workers=4",
             "represent.steps=500", "afford.steps=300", "offline.steps=3000", "online.env_steps=375",
             "evaluate.episodes_per_task=10"]
-"""The headline table at reduced size: one task, one seed, a tenth of the prior data and of the offline updates."""
+"""The headline table at reduced size: one task, one scene, one seed, a tenth of the prior data and of the offline
+updates."""
 
 TINY = ["data.num_episodes=3", "data.workers=1", "data.max_steps=10", "represent.steps=2", "represent.batch_size=8",
         "represent.first_channels=8", "represent.hidden_channels=16", "afford.steps=2", "afford.batch_size=4",
@@ -116,7 +117,7 @@ def figures(out: Path) -> dict:
         fig["quickstart_phase_seconds"] = phases
     headline = _json(out / "headline.json")
     if headline:
-        fig["headline_reduced_total_seconds"] = headline.get("total_seconds")
+        fig["headline_reduced_total_seconds"] = headline.get("from_nothing_seconds")
     return fig
 
 
@@ -153,9 +154,9 @@ def main(argv: list[str] | None = None) -> int:
               ("6" if args.dry else "65"), f"out={out / 'quickstart_cpu_eval.json'}"]
         step("quickstart_cpu_eval", ev, 60 * slack, out, record)
 
-    hl = [PY, "benchmarks/headline/run.py", "recipe=headline", f"out_dir={out / 'runs' / 'headline'}",
+    hl = [PY, "benchmarks/headline/run.py", f"out_dir={out / 'runs' / 'headline'}",
           f"json={out / 'headline.json'}", f"doc={out / 'headline.md'}", f"device={device}"]
-    hl += ["tasks=open_drawer", "seeds=0", "jobs=2", *TINY] if args.dry else HEADLINE
+    hl += ["tasks=open_drawer", "seeds=0", "scenes=1", "jobs=2", *TINY] if args.dry else HEADLINE
     if "headline" in only:
         step("headline", hl, 170 * slack, out, record)
 

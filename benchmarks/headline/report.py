@@ -1,254 +1,199 @@
-"""Regenerate the headline section of docs/headline.md and its plots from outputs/headline.json.
+"""Regenerate the result section of docs/headline.md and its plots from the headline table's JSON.
 
     .venv/bin/python benchmarks/headline/report.py outputs/headline.json [--doc docs/headline.md]
 
-The section sits between the markers `<!-- headline:begin -->` and `<!-- headline:end -->` (added
-at the end of the file when missing); plots go to docs/figures/headline_curves.png.
+The section sits between the markers `<!-- headline:begin -->` and `<!-- headline:end -->` (added at
+the end of the file when missing); the learning curves go to figures/headline_curves.png beside it.
+Units are (scene, seed): every cell is a mean over units of the success rate over that unit's
+episodes, and every interval a paired bootstrap over units (val_lerobot/eval/protocol.py).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
 import numpy as np
 
+from val_lerobot.eval.protocol import paired_bootstrap
+
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "headline.md"
-FIG = ROOT / "docs" / "figures" / "headline_curves.png"
 BEGIN, END = "<!-- headline:begin -->", "<!-- headline:end -->"
-LABELS = {"val": "VAL", "ccrig": "CCRIG", "scratch": "online from scratch"}
+COLUMNS = {
+    "offline": "VAL offline (offline_only)",
+    "val": "VAL after practice (offline_then_online)",
+    "prior_only": "prior-only control (prior_only)",
+    "ccrig_offline": "CCRIG offline",
+    "ccrig": "CCRIG after practice (ccrig)",
+    "scratch": "from scratch (online_scratch)",
+    "paper_offline": "paper settings, offline (paper)",
+}
+"""Arm of a row in the JSON -> its column (and the recipe behind it)."""
+CURVES = {"val": "VAL", "prior_only": "prior-only control", "ccrig": "CCRIG", "scratch": "from scratch"}
 
 
-def rate(summary) -> float | None:
-    return None if not summary else 100.0 * summary["success_rate"]
+def units(rows: list[dict], arm: str, task: str | None, metric: str) -> dict[tuple[int, int], float]:
+    """(scene, seed) -> success of `arm` on `task` (or the mean over the tasks, None) in that unit."""
+    out: dict[tuple[int, int], list[float]] = {}
+    for r in rows:
+        if r["arm"] == arm and (task is None or r["task"] == task) and r.get(metric) is not None:
+            out.setdefault((r["scene"], r["seed"]), []).append(r[metric])
+    return {u: float(np.mean(v)) for u, v in out.items()}
 
 
-def mean_sd(values: list[float]) -> str:
-    v = [x for x in values if x is not None]
-    if not v:
+def cell(rows, arm, task, metric) -> str:
+    v = list(units(rows, arm, task, metric).values())
+    return "-" if not v else f"{100 * np.mean(v):.1f}"
+
+
+def success_table(res: dict, metric: str) -> list[str]:
+    rows, arms = res["rows"], [a for a in COLUMNS if any(r["arm"] == a for r in res["rows"])]
+    lines = ["| task | " + " | ".join(COLUMNS[a] for a in arms) + " |", "|---" * (len(arms) + 1) + "|"]
+    for task in [*res["tasks"], None]:
+        lines.append(f"| {task or '**mean over tasks**'} | " + " | ".join(cell(rows, a, task, metric) for a in arms) + " |")
+    return lines
+
+
+def per_scene_table(res: dict) -> list[str]:
+    """VAL before -> after practice in each scene (mean over seeds), at the horizon: where practice moved."""
+    rows = res["rows"]
+    lines = ["| scene | " + " | ".join(res["tasks"]) + " |", "|---" * (len(res["tasks"]) + 1) + "|"]
+    for scene in res["scenes"]:
+        cells = []
+        for task in res["tasks"]:
+            def of(arm):
+                v = [x for (s, _), x in units(rows, arm, task, "horizon").items() if s == scene]
+                return f"{100 * np.mean(v):.0f}" if v else "-"
+            cells.append(f"{of('offline')} -> {of('val')}")
+        lines.append(f"| {scene} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def paired(rows, a: str, b: str, task: str | None = None, metric: str = "horizon") -> dict | None:
+    ua, ub = units(rows, a, task, metric), units(rows, b, task, metric)
+    common = sorted(set(ua) & set(ub))
+    if not common:
+        return None
+    return paired_bootstrap([ua[u] for u in common], [ub[u] for u in common])
+
+
+def interval(p: dict | None) -> str:
+    if p is None:
         return "-"
-    return f"{np.mean(v):.1f}" + (f" ± {np.std(v):.1f}" if len(v) > 1 else "")
+    return f"{100 * p['mean']:+.1f} points [{100 * p['low']:+.1f}, {100 * p['high']:+.1f}] over {p['units']} units"
 
 
-def table(res: dict) -> tuple[list[str], dict]:
-    tasks = list(res["scenes"])
-    runs = res["runs"]
-    lines = ["| task (held-out scene) | offline-only (VAL offline) | VAL online | CCRIG offline -> online | "
-             "scratch online |", "|---|---|---|---|---|"]
-    agg: dict = {}
-    for task in tasks:
-        def of(method, phase):
-            return [rate(r.get(phase)) for r in runs if r["method"] == method and r["task"] == task]
+def targets(res: dict) -> list[str]:
+    rows, tasks = res["rows"], res["tasks"]
+    gain, control = paired(rows, "val", "offline"), paired(rows, "val", "prior_only")
 
-        a = {"val_off": of("val", "offline"), "val_on": of("val", "online"), "cc_off": of("ccrig", "offline"),
-             "cc_on": of("ccrig", "online"), "sc_on": of("scratch", "online")}
-        agg[task] = {k: (float(np.mean([x for x in v if x is not None])) if any(x is not None for x in v) else None)
-                     for k, v in a.items()}
-        lines.append(f"| {task} ({res['scenes'][task]}) | {mean_sd(a['val_off'])} | {mean_sd(a['val_on'])} | "
-                     f"{mean_sd(a['cc_off'])} -> {mean_sd(a['cc_on'])} | {mean_sd(a['sc_on'])} |")
-    return lines, agg
+    def mean_of(arm, task):
+        v = list(units(rows, arm, task, "horizon").values())
+        return round(float(np.mean(v)), 9) if v else None  # 0.6 and 0.7 average to 65%, not just under it
 
+    beats = {}
+    for t in tasks:
+        val, others = mean_of("val", t), [mean_of(a, t) for a in ("ccrig", "scratch")]
+        beats[t] = None if val is None or None in others else val > max(others)
+    drawer, lift = mean_of("val", "open_drawer"), mean_of("val", "lift_object")
+    hours = res.get("from_nothing_seconds", 0) / 3600
 
-def targets(agg: dict) -> list[str]:
-    gain = [v["val_on"] - v["val_off"] for v in agg.values() if v["val_on"] is not None and v["val_off"] is not None]
-    mean_gain = float(np.mean(gain)) if gain else float("nan")
-    beats = {t: (v["val_on"] or 0) > max(v["cc_on"] or 0, v["sc_on"] or 0) for t, v in agg.items()}
-    drawer = agg.get("open_drawer", {}).get("val_on")
+    def yes(ok) -> str:
+        return "-" if ok is None else ("yes" if ok else "no")
+
+    def pct(x) -> str:
+        return "-" if x is None else f"{100 * x:.1f}%"
+
     return [
-        "| target | measured | met |", "|---|---|---|",
-        f"| VAL online >= offline + 25 points, mean over tasks | {mean_gain:+.1f} points | {'yes' if mean_gain >= 25 else 'no'} |",
-        f"| VAL beats CCRIG and scratch on every task | {', '.join(f'{t}: {b}' for t, b in beats.items())} | "
-        f"{'yes' if all(beats.values()) else 'no'} |",
-        f"| drawer opening >= 90% after online | {'-' if drawer is None else f'{drawer:.1f}%'} | "
-        f"{'yes' if drawer is not None and drawer >= 90 else 'no'} |",
+        "| target | measured (paired bootstrap, 95%) | met |", "|---|---|---|",
+        f"| VAL after practice >= offline + 25 points, interval above 0 | {interval(gain)} | "
+        f"{yes(None if gain is None else gain['mean'] >= 0.25 and gain['low'] > 0)} |",
+        f"| VAL after practice > prior-only control, interval above 0 | {interval(control)} | "
+        f"{yes(None if control is None else control['low'] > 0)} |",
+        f"| VAL beats CCRIG and scratch after practice on every task | "
+        f"{', '.join(f'{t}: {yes(b)}' for t, b in beats.items())} | "
+        f"{yes(None if None in beats.values() else all(beats.values()))} |",
+        f"| open_drawer >= 90% after practice | {pct(drawer)} | {yes(None if drawer is None else drawer >= 0.9)} |",
+        f"| lift_object >= 65% after practice | {pct(lift)} | {yes(None if lift is None else lift >= 0.65)} |",
+        f"| the table from nothing <= 3 h on 2 cores | {hours:.2f} h | {yes(hours <= 3 if hours else None)} |",
     ]
 
 
 def plot(res: dict, path: Path) -> None:
+    """Success at the horizon on the practised scene's goals as practice goes on, per task (mean over units)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    tasks = list(res["scenes"])
+    tasks = res["tasks"]
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
-        for method in LABELS:
-            curves = [r["curve"] for r in res["runs"] if r["method"] == method and r["task"] == task and r["curve"]]
+        for arm, label in CURVES.items():
+            curves = {(r["scene"], r["seed"]): r["curve"] for r in res["rows"]
+                      if r["arm"] == arm and r["task"] == task and r.get("curve")}
             if not curves:
                 continue
-            # The k-th point of every seed's curve, at the seeds' mean step count: episodes that end at the
-            # agent's own stop put each seed's points at slightly different env steps.
-            n = max(len(c) for c in curves)
-            steps = [np.mean([c[k]["env_steps"] for c in curves if k < len(c)]) for k in range(n)]
-            ys = [[100 * c[k]["summary"].get(task, {}).get("success_rate", np.nan) if k < len(c) else np.nan
-                   for k in range(n)] for c in curves]
-            ax.plot(steps, np.nanmean(np.array(ys, dtype=float), axis=0), marker="o", label=LABELS[method])
-        ax.set(title=task, xlabel="online env steps", ylabel="success (%)", ylim=(-5, 105))
-        ax.legend(fontsize=8)
+            n = min(len(c) for c in curves.values())
+            steps = [np.mean([c[k]["env_steps"] for c in curves.values()]) for k in range(n)]
+            ys = [np.mean([c[k]["summary"].get(task, {}).get("success_rate", np.nan) for c in curves.values()]) * 100
+                  for k in range(n)]
+            ax.plot(steps, ys, marker="o", label=f"{label} ({len(curves)} runs)")
+        ax.set(title=task, xlabel="online env steps", ylabel="success at the horizon (%)", ylim=(-5, 105))
+        ax.legend(fontsize=7)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
-def eps_text(res: dict) -> str:
-    """The reward eps: fixed per latent (older runs) or calibrated, with the values each method got."""
-    a = res["args"]
-    if "epsilon" in a:
-        return f"eps {a['epsilon']} (VQ-VAE) / {a['ccrig_epsilon']} (CVAE)"
-    got = {}
-    for r in res["runs"]:
-        if r.get("epsilon") is not None:
-            got.setdefault("CVAE" if r["method"] == "ccrig" else "VQ-VAE", set()).add(round(r["epsilon"], 3))
-    values = "; ".join(f"{k} {', '.join(map(str, sorted(v)))}" for k, v in sorted(got.items()))
-    return f"eps = {a['epsilon_scale']} x the median latent step between consecutive prior frames ({values})"
-
-
-def compute_text(res: dict) -> list[str]:
-    """Where the time goes: each phase's wall time summed over the table's runs (one thread each)."""
-    c = res.get("compute_seconds")
-    if not c:
-        return []
-    return [f"Compute profile, phase wall times summed over all runs (one torch thread each, min): "
-            f"{', '.join(f'{k} {v / 60:.1f}' for k, v in c.items() if v >= 30)}; "
-            f"total {sum(c.values()) / 60:.0f}.", ""]
-
-
-def distance_text(res: dict) -> list[str]:
-    """How far the evaluation goals are from the scene's first frame, in eps units (1 = reached at t=0)."""
-    d = res.get("goal_distance")
-    if not d:
-        return []
-    parts = [f"{m.upper()} {t} {v['mean_over_eps']:.2f} (min {v['min'] / v['eps']:.2f})"
-             for m, per in d.items() for t, v in per.items()]
-    return ["Distance of the goal images from the scene's first frame, mean ||z_g - z_0|| / eps over the "
-            f"evaluation goals (<= 1 means the goal is \"reached\" by doing nothing): {'; '.join(parts)}.", ""]
-
-
-def partial_text(res: dict) -> list[str]:
-    """A table gathered before every run had finished says so, and which runs it lacks."""
-    missing = res.get("missing")
-    if not missing:
-        return []
-    return [f"**Partial table: {len(res['runs'])} of {len(res['runs']) + len(missing)} runs had finished** when this "
-            f"was gathered (`--gather-only`); the cells below average the finished seeds only. Missing: "
-            f"{', '.join(f'`{m}`' for m in missing)}.", ""]
-
-
-def learner_text(a: dict) -> str:
-    """The learner's settings that differ from the paper's (older JSONs lack the keys: the paper's)."""
-    beta = float(a.get("offline_beta", 0.3))
-    parts = [f"offline temperature beta {beta:g}" + (" (goal-conditioned behaviour cloning; paper 0.3)" if beta >= 1e5 else "")]
-    if a.get("no_critic") == "True":
-        parts.append("no critics (offline.policy.critic=false: the policy loss alone, -log pi, as beta -> inf)")
-    elif beta >= 1e5:
-        parts.append("twin critics trained beside the cloned policy (their weights, exp(A/beta), are ~1 at this beta)")
-    if a.get("online_beta") not in (None, "None"):
-        parts.append(f"practice temperature beta {float(a['online_beta']):g} (AWAC's advantage weights from those critics)")
-    if float(a.get("online_fraction", 0)):
-        parts.append(f"{float(a['online_fraction']):g} of each practice batch from the online episodes (paper: uniform)")
-    if float(a.get("exploration_scale", 1)) != 1:
-        parts.append(f"practice actions mu + {float(a['exploration_scale']):g} x sigma x noise (paper: samples of pi)")
-    if a.get("relabel") not in (None, "None"):
-        parts.append(f"relabelled goals keep/future/affordance {a['relabel'].replace(',', '/')} (paper 0.2/0.4/0.4)")
-    if float(a.get("updates_per_env_step", 1)) != 1:
-        parts.append(f"{float(a['updates_per_env_step']):g} practice updates per env step (paper: 1)")
-    if float(a.get("start_noise", 0)):
-        parts.append(f"each episode's hand starts within +-{float(a['start_noise']):g} m of home (sim.start_noise)")
-    if a.get("missed_goals", "keep") != "keep":
-        parts.append(f"practice episodes that missed their goal stored by online.missed_goals={a['missed_goals']} "
-                     "(paper: with the goal)")
-    if float(a.get("policy_avg_tau", 0)):
-        parts.append(f"acting with the policy's weight average, rate {a['policy_avg_tau']}")
-    return "; ".join(parts)
-
-
-def models_text(res: dict) -> str:
-    """What the shared models are (recorded since 2026-12-17; older JSONs: the script's defaults)."""
-    m = res.get("models")
-    if not m:
-        return ""
-    steps = ", ".join(f"{name} {m[key]['steps']:,} updates{arch_text(m[key])}{data_text(m[key])}" for key, name in
-                      (("vqvae", "VQ-VAE"), ("pixelcnn", "PixelCNN"), ("cvae", "CVAE")) if key in m)
-    return f"prior {m['prior']['episodes']:,} play trajectories ({m['prior']['frames']:,} frames); {steps}; "
-
-
-def data_text(model: dict) -> str:
-    """Where a shared model was trained on other data than the policies' prior (recorded since 2026-12-18)."""
-    n = model.get("trained_on_episodes")
-    return f" (trained on {n:,} play trajectories)" if n else ""
-
-
-def arch_text(model: dict) -> str:
-    """A PixelCNN's size when the JSON records it (since 2026-12-18; older: the paper's 144 x 15, global)."""
-    if "channels" not in model:
-        return ""
-    return (f" ({model['channels']} channels x {model['num_layers']} layers, {model['conditioning']} conditioning, "
-            f"batch {model['batch_size']})")
-
-
-def stop_text(res: dict) -> str:
-    """How evaluation episodes end: after episode_steps (the paper's), or at the agent's own stop."""
-    a = res["args"]
-    stop = float(res.get("reevaluated", {}).get("stop_at_goal", a.get("stop_at_goal", 0)))
-    practice = float(a.get("practice_stop_at_goal", 0))
-    text = (f"; the agent ends an episode itself at its first frame within {stop:g} x eps of the goal image's latent, "
-            "and the predicate judges the state there" if stop else "")
-    if "reevaluated" in res:
-        text += (f" (the policies of `{res['reevaluated']['from']}` scored again by "
-                 "benchmarks/headline/reevaluate.py; no learning curves)")
-    if practice:
-        text += f"; practice episodes end within {practice:g} x eps of their goal"
-    return text
-
-
-def goal_text(a: dict) -> str:
-    return {"home": "the hand returned home", "at_object": "the hand left at the object"}.get(
-        a.get("goal_frame", "home"), a.get("goal_frame", ""))
-
-
-STAGE_SPANS = ", each from its first run's start to its last run's end; they overlap, as each run starts once what it needs is done"
-"""How stage times read since run.py schedules runs by what they need (JSONs with an "online" stage)."""
+def section(res: dict, figure: str) -> list[str]:
+    s = res["settings"]
+    partial = ([f"**Partial table**: {len(res['missing'])} runs had not finished when it was gathered "
+                f"({', '.join(f'`{m}`' for m in res['missing'])}); the cells average the finished units only.", ""]
+               if res.get("missing") else [])
+    compute = res.get("compute_seconds", {})
+    profile = ", ".join(f"{k} {v / 60:.0f}" for k, v in compute.items() if v >= 30)
+    return [
+        BEGIN, "## Result (generated by benchmarks/headline/report.py from the table's JSON; do not edit)", "",
+        f"Commit `{res['commit'][:10]}`; from nothing to the last run {res.get('from_nothing_seconds', 0) / 3600:.2f} h "
+        f"on {res['machine']['cpus']} CPU cores; one-thread minutes per phase, summed over runs: {profile} "
+        f"(total {sum(compute.values()) / 60:.0f}).", "",
+        "```bash", res["command"], "```", "",
+        *partial,
+        f"Scenes {', '.join(map(str, res['scenes']))} (the protocol's rule); seeds {', '.join(map(str, res['seeds']))}; "
+        f"{s['episodes_per_task']} episodes per task, scene and policy, on goal images of expert rollouts with "
+        f"action noise {s['goal_noise']:g}; prior {s['prior_episodes']:,} play trajectories; offline {s['offline_steps']:,} "
+        f"updates; practice {s['online_env_steps']:,} env steps per run at {s['updates_per_env_step']:g} update per step "
+        f"(the paper: up to 150k); hands start within {s['start_noise']:g} m of home. "
+        "Success in %, mean over units (scene x seed).", "",
+        f"**At the horizon ({s['episode_steps']} steps; the paper's metric):**", "", *success_table(res, "horizon"), "",
+        f"**At the agent's own stop** (its first frame within {s['stop_at_goal']:g} x eps of the goal's latent; the "
+        "horizon's state where it never stops):", "", *success_table(res, "at_stop"), "",
+        "**VAL per scene, offline -> after practice, at the horizon** (mean over seeds):", "", *per_scene_table(res), "",
+        *targets(res), "",
+        f"![learning curves]({figure})", "", END,
+    ]
 
 
 def main() -> int:
-    import argparse
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("json", type=Path)
-    ap.add_argument("--doc", type=Path, default=DOC, help="the Markdown file whose headline section is regenerated")
+    ap.add_argument("--doc", type=Path, default=DOC, help="the Markdown file whose result section is regenerated")
     args = ap.parse_args()
     res = json.loads(args.json.read_text())
-    doc, fig = args.doc, args.doc.parent / "figures" / FIG.name
-    lines, agg = table(res)
+    fig = args.doc.parent / "figures" / "headline_curves.png"
     plot(res, fig)
-    a = res["args"]
-    section = [
-        BEGIN, "## Headline benchmark (generated by benchmarks/headline/report.py from the JSON; do not edit)", "",
-        f"Commit `{res['commit'][:10]}`, wall time of the invocation that wrote the JSON {res['total_seconds'] / 60:.0f} min on {res['machine']['cpus']} CPU cores"
-        + (f" (stages, min{STAGE_SPANS if 'online' in res['stage_seconds'] else ''}: "
-           f"{', '.join(f'{k} {v / 60:.0f}' for k, v in res['stage_seconds'].items())})."
-           if res["stage_seconds"] else " (it ran no stage: --gather-only)."), "",
-        *partial_text(res),
-        *compute_text(res),
-        "```bash", res["command"], "```", "",
-        f"Seeds {a['seeds']}; {models_text(res)}offline AWAC {a['offline_steps']} updates (paper 25,000); online "
-        f"{a['online_steps']} env steps per run (paper up to 150k); batch {a['batch_size']}; {learner_text(a)}; "
-        f"{eps_text(res)}; "
-        f"evaluation {a['eval_episodes']} episodes per task on expert goal images ({goal_text(a)}) in the practised held-out scene, "
-        f"success from the simulator's predicates{stop_text(res)}. Success in %, mean ± std over seeds:", "",
-        *lines, "", *targets(agg), "", *distance_text(res),
-        "![learning curves](figures/headline_curves.png)", "", END,
-    ]
-    text = doc.read_text() if doc.is_file() else ""
+    lines = section(res, f"figures/{fig.name}")
+    text = args.doc.read_text() if args.doc.is_file() else ""
     if BEGIN in text and END in text:
-        text = text[: text.index(BEGIN)] + "\n".join(section) + text[text.index(END) + len(END):]
+        text = text[: text.index(BEGIN)] + "\n".join(lines) + text[text.index(END) + len(END):]
     else:
-        text = text.rstrip("\n") + "\n\n" + "\n".join(section) + "\n"
-    doc.write_text(text)
-    print("\n".join(lines + [""] + targets(agg)))
+        text = text.rstrip("\n") + "\n\n" + "\n".join(lines) + "\n"
+    args.doc.write_text(text)
+    print("\n".join(success_table(res, "horizon") + [""] + targets(res)))
     return 0
 
 

@@ -210,6 +210,23 @@ def compute_profile(out: Path) -> dict[str, float]:
     return dict(sorted(total.items()))
 
 
+def from_nothing_seconds(out: Path) -> float:
+    """From the first line the prior's collection logged to the last DONE.json of any run: the table's wall
+    time from nothing, across every invocation that built it (0 before both exist)."""
+    import datetime
+
+    log, dones = out / "models" / "val" / "run.log", list(out.glob("*/*/*/DONE.json"))
+    if not log.is_file() or not dones:
+        return 0.0
+    with open(log) as f:
+        first = f.readline()[:23]
+    try:
+        start = datetime.datetime.strptime(first, "%Y-%m-%d %H:%M:%S,%f").timestamp()
+    except ValueError:
+        return 0.0
+    return max(d.stat().st_mtime for d in dones) - start
+
+
 def gather(out: Path, opts: BenchOptions, scenes: list[int]) -> tuple[list[dict], list[str]]:
     """One row per (arm, seed, scene, task) that has finished, and the run dirs still missing."""
     rows: list[dict] = []
@@ -292,7 +309,8 @@ def main(argv: list[str] | None = None) -> int:
                      "offline_steps": cfg.offline.steps, "prior_episodes": cfg.data.num_episodes,
                      "start_noise": cfg.sim.start_noise},
         "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
-        "stage_seconds": stages, "compute_seconds": compute_profile(out), "rows": rows, "missing": missing,
+        "stage_seconds": stages, "compute_seconds": compute_profile(out), "from_nothing_seconds": from_nothing_seconds(out),
+        "rows": rows, "missing": missing,
         "total_seconds": time.perf_counter() - t_start,
     }
     opts.json.parent.mkdir(parents=True, exist_ok=True)

@@ -178,10 +178,12 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path, capsys, smoke
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
     results = json.loads((run_dir / "evaluate" / "results.json").read_text())
     assert set(results["policies"]) == {"offline", "online"}
-    # Stopping: each practice and evaluation episode ended after its first action, by the agent's own choice.
+    # Stopping: each practice episode ended after its first action, by the agent's own choice; each evaluation
+    # episode noted its stop there and ran on to the horizon, scored at both.
     assert results["stop_within"] == 1e4 * eps
     episodes = [e for p in results["policies"].values() for g in p.values() for e in g["episodes"]]
-    assert episodes and all(e["steps"] == 1 and e["stopped"] for e in episodes)
+    assert episodes and all(e["steps"] == 6 and e["stop_step"] == 1 and e["stopped"] for e in episodes)
+    assert all(isinstance(e["success_at_stop"], bool) for e in episodes)
     practice = [json.loads(line) for line in (run_dir / "online" / "metrics.jsonl").read_text().splitlines()]
     practice = [row for row in practice if "stopped" in row]
     assert len(practice) == 12 and all(row["stopped"] for row in practice)  # 12 env steps of 1-step episodes
@@ -201,7 +203,8 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path, capsys, smoke
     assert r.returncode == 0, r.stderr[-3000:]
     report = json.loads(out.read_text())
     assert report["stop_within"] == 1e4 * eps and report["summary"]["open_drawer"]["stopped"] == 2
-    assert [e["steps"] for e in report["episodes"]] == [1, 1]
+    assert [(e["steps"], e["stop_step"]) for e in report["episodes"]] == [(4, 1), (4, 1)]  # scored at both
+    assert "success_rate_at_stop" in report["summary"]["open_drawer"]
     # A checkpoint that does not record its eps needs goal_epsilon= to stop.
     import shutil
 

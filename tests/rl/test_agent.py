@@ -50,3 +50,12 @@ def test_agent_acts_at_least_once_and_runs_on_without_stop_within():
     assert not ep.stopped and ep.num_steps == 10
     with pytest.raises(ValueError, match="positive latent distance"):
         GoalReachingAgent(ConstantPolicy(), CountingSpace(), torch.tensor([0.0]), stop_within=0.0)
+
+
+def test_agent_that_keeps_going_notes_its_stop_and_acts_to_the_horizon():
+    env = gym.make(FAKE_ENV_ID, image_size=16, max_episode_steps=100)
+    agent = GoalReachingAgent(ConstantPolicy(), CountingSpace(), torch.tensor([3.0]), stop_within=0.5, keep_going=True)
+    ep = rollout(env, agent, 10, scene_seed=0)
+    assert not ep.stopped and ep.num_steps == 10 and agent.stop_step == 3  # o_3 was within reach; it acted on
+    ep = rollout(env, agent, 10, scene_seed=0)  # a new episode forgets the last one's stop
+    assert agent.stop_step is None  # CountingSpace counts on across episodes: no frame comes within 0.5 of 3 now

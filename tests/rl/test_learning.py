@@ -120,3 +120,18 @@ def test_online_loop_resumes_where_its_progress_says():
                            updates_per_env_step=1.0, epsilon=RADIUS, next_task=next_task,
                            progress=PracticeProgress(episodes=2, env_steps=38), show_progress=False)
     assert asked == [2] and (done.episodes, done.env_steps) == (3, 57) and updater.num_updates == 19
+
+
+def test_the_prior_only_control_makes_the_same_updates_and_stores_no_practice():
+    """online.learn_from_practice=false: the episodes run and are seen, the updates are owed as in practice,
+    and the buffer holds only what it held before (the prior data)."""
+    pm, buf, policy, sampler = make()
+    updater = AWACUpdater(policy)
+    frames, episodes = len(buf), buf.next_episode_id
+    seen = []
+    done = practice_online(PointMassPractice(pm, policy, 1), updater, sampler, buf, env_steps=50,
+                           updates_per_env_step=1.0, epsilon=RADIUS, next_task=lambda i: PracticeTask(0, torch.zeros(2), i, 19),
+                           on_episode=lambda d: seen.append(d.index), show_progress=False, learn_from_practice=False)
+    assert (done.episodes, done.env_steps) == (3, 57) and seen == [0, 1, 2]
+    assert updater.num_updates == 57
+    assert len(buf) == frames and buf.next_episode_id == episodes
