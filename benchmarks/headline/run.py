@@ -168,9 +168,6 @@ def plan(opts: BenchOptions, overrides: list[str], scenes: list[int], out: Path)
                 ("models/vqvae",))
         if "ccrig" in arms:
             add(f"offline/ccrig-seed{s}", ccrig, [seed, *cc, "skip=online,evaluate"], "offline", ("models/ccrig",))
-        if "paper" in arms:  # its relabelling samples PixelCNN goals offline; evaluated before any practice
-            add(f"offline/paper-seed{s}", ARMS["paper"], [seed, *vq_goals, "skip=online", *every_scene,
-                                                          "evaluate.checkpoints=[offline]"], "evaluate", ("models/vqvae",))
         if "prior_only" in arms:  # practice episodes in the first scene, learned from by no update
             add(f"online/prior_only-seed{s}", ARMS["prior_only"],
                 [seed, *vq_goals, f"offline.path={off['val']}", f"online.scene_seeds=[{scenes[0]}]", *every_scene,
@@ -186,6 +183,9 @@ def plan(opts: BenchOptions, overrides: list[str], scenes: list[int], out: Path)
                     (f"offline/ccrig-seed{s}",))
             if "scratch" in arms:
                 add(f"online/scratch-{scene}-seed{s}", ARMS["scratch"], [*here, *vq_goals], "evaluate", ("models/vqvae",))
+        if "paper" in arms:  # offline only, the ablation: last of its seed (its relabelling samples PixelCNN goals)
+            add(f"offline/paper-seed{s}", ARMS["paper"], [seed, *vq_goals, "skip=online", *every_scene,
+                                                          "evaluate.checkpoints=[offline]"], "evaluate", ("models/vqvae",))
     names = {name for name, *_ in runs}
     jobs = []
     for name, cmd, run_dir, last, after in runs:

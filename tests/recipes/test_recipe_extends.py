@@ -43,5 +43,5 @@ def test_the_shipped_arms_share_the_products_settings():
     val = registry.load_recipe(["recipe=offline_then_online"])
     for name in ("offline_only", "online_scratch", "ccrig", "prior_only", "paper"):
         cfg = registry.load_recipe([f"recipe={name}"])
-        assert (cfg.data, cfg.represent.steps, cfg.afford, cfg.offline.steps, cfg.online.env_steps, cfg.evaluate) == \
-            (val.data, val.represent.steps, val.afford, val.offline.steps, val.online.env_steps, val.evaluate), name
+        assert (cfg.data, cfg.represent.steps, cfg.afford.steps, cfg.offline.steps, cfg.online.env_steps, cfg.evaluate) == \
+            (val.data, val.represent.steps, val.afford.steps, val.offline.steps, val.online.env_steps, val.evaluate), name
