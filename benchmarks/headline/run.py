@@ -250,7 +250,8 @@ def gather(out: Path, opts: BenchOptions, scenes: list[int]) -> tuple[list[dict]
                              "horizon": sum(e["success"] for e in eps) / len(eps),
                              "at_stop": (sum(bool(e["success_at_stop"]) for e in eps) / len(eps)
                                          if eps[0].get("success_at_stop") is not None else None),
-                             "practised_in": practised, **({"curve": curve} if curve is not None else {})})
+                             "practised_in": practised,  # the curve is the run's, kept on the row of its scene
+                             **({"curve": curve} if curve is not None and scene == practised else {})})
 
     def curve_of(run_dir: Path) -> list:
         path = run_dir / "online" / "curve.jsonl"
