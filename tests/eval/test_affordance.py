@@ -47,6 +47,29 @@ def test_precision_and_coverage_count_hits_within_eps():
     assert math.isnan(precision_coverage(samples, {}, eps=1.0)["precision"])
 
 
+def test_each_outcome_can_have_its_own_hit_radius():
+    outcomes = {"open": torch.tensor([[0.0, 0.0]]), "press": torch.tensor([[10.0, 0.0]])}
+    samples = torch.tensor([[0.5, 0.0], [8.0, 0.0]])
+    # at one eps of 1 only the first sample hits; with radii 1 (open) and 3 (press) both do
+    assert precision_coverage(samples, outcomes, eps=1.0)["precision"] == 0.5
+    r = precision_coverage(samples, outcomes, eps=1.0, radii={"open": torch.tensor([1.0]), "press": torch.tensor([3.0])})
+    assert r["precision"] == 1.0 and r["tasks_hit"] == ["open", "press"]
+    r = precision_coverage(samples, outcomes, eps=99.0, radii={"open": torch.tensor([0.1]), "press": torch.tensor([0.1])})
+    assert r["precision"] == 0.0 and r["coverage"] == 0.0  # the radii replace eps, not add to it
+
+
+def test_with_radii_from_the_first_frame_the_first_frame_never_hits():
+    vq = _vqvae()
+    x0, outcome = (blob_images(2, size=48, seed=3) * 255).round().byte().permute(0, 2, 3, 1).numpy()
+    scene = SceneOutcomes(1_000_000, x0, {"open_drawer": outcome[None]})
+    z_outcome = vq.encode(torch.from_numpy(outcome[None]).movedim(-1, -3).float() / 255)
+    samplers = {"start": initial_frame_sampler(vq), "outcome": lambda x, k, seed: z_outcome.repeat(k, 1)}
+    rep = evaluate_affordances([scene], samplers, vq, k=4, eps=1e9, outcome_radius=0.5)
+    assert rep["outcome_radius"] == 0.5
+    assert rep["models"]["start"]["precision"] == 0.0 and rep["models"]["outcome"]["precision"] == 1.0
+    assert evaluate_affordances([scene], samplers, vq, k=4, eps=1e9)["models"]["start"]["precision"] == 1.0
+
+
 def test_reference_samplers():
     vq = _vqvae()
     codes = torch.full((5, 12, 12), 7)

@@ -95,19 +95,27 @@ def nearest_outcome(samples: Tensor, outcomes: dict[str, Tensor]) -> Tensor:
     return torch.stack(list(distances_by_task(samples, outcomes).values())).min(dim=0).values
 
 
-def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float) -> dict:
+def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float,
+                       radii: dict[str, Tensor] | None = None) -> dict:
     """samples (K, D); outcomes task -> (n, D) -> {"precision", "coverage", "tasks_hit", "nearest"}.
 
-    `nearest` is the median over the samples of the distance to their nearest outcome (any task):
-    how far the samples miss by, which precision at one eps does not say.
+    A sample hits an outcome within `eps` of it, or, with `radii` (task -> (n,)), within that outcome's
+    own radius. `nearest` is the median over the samples of the distance to their nearest outcome (any
+    task): how far the samples miss by, which precision at one eps does not say.
     """
     if not outcomes:
         return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": [], "nearest": float("nan")}
     by_task = distances_by_task(samples, outcomes)
     nearest = torch.stack(list(by_task.values())).min(dim=0).values  # (K,)
-    tasks_hit = sorted(t for t, d in by_task.items() if bool((d <= eps).any()))
+    if radii is None:
+        hits = {t: d <= eps for t, d in by_task.items()}
+    else:
+        hits = {t: (torch.cdist(samples.float(), z.float()) <= radii[t][None].float()).any(dim=1)
+                for t, z in outcomes.items()}
+    tasks_hit = sorted(t for t, h in hits.items() if bool(h.any()))
+    hit_any = torch.stack(list(hits.values())).any(dim=0)  # (K,)
     return {
-        "precision": float((nearest <= eps).float().mean()),
+        "precision": float(hit_any.float().mean()),
         "coverage": len(tasks_hit) / len(outcomes),
         "tasks_hit": tasks_hit,
         "nearest": float(nearest.median()),
@@ -183,22 +191,33 @@ def evaluate_affordances(
     eps: float = 4.0,
     seed: int = 0,
     keep_samples: dict[str, Tensor] | None = None,
+    outcome_radius: float = 0.0,
 ) -> dict:
     """Precision and coverage per sampler, mean over scenes and per scene, and the median distance
     of the samples to their scene's nearest outcome (`nearest`, in latent units; `nearest_eps` in eps).
+
+    `outcome_radius` > 0: each outcome o is hit within outcome_radius x ||z_o - z_0|| of it (z_0: the
+    scene's first frame), its own radius, instead of one global eps: outcomes lie at different
+    distances from the start, and at one eps the start itself "hits" the near ones (docs/models.md).
 
     `keep_samples`, if given, receives each sampler's goal latents (S*K, D) (for the grids).
     """
     x0 = to_tensor(np.stack([s.initial_image for s in scenes]))
     outcome_z = [{t: vqvae.encode(to_tensor(f)) for t, f in s.outcomes.items()} for s in scenes]
-    report: dict = {"k": k, "eps": eps, "scenes": [s.scene_seed for s in scenes], "models": {}}
+    radii = None
+    if outcome_radius > 0:
+        z0 = vqvae.encode(x0)
+        radii = [{t: outcome_radius * torch.linalg.vector_norm(z.float() - z0[i].float(), dim=-1) for t, z in oz.items()}
+                 for i, oz in enumerate(outcome_z)]
+    report: dict = {"k": k, "eps": eps, "outcome_radius": outcome_radius, "scenes": [s.scene_seed for s in scenes],
+                    "models": {}}
     for name, sampler in samplers.items():
         z_flat = sampler(x0, k, seed)
         if keep_samples is not None:
             keep_samples[name] = z_flat
         z = z_flat.view(len(scenes), k, -1)
-        per_scene = [precision_coverage(z[i], outcome_z[i], eps) | {"scene_seed": s.scene_seed}
-                     for i, s in enumerate(scenes)]
+        per_scene = [precision_coverage(z[i], outcome_z[i], eps, None if radii is None else radii[i])
+                     | {"scene_seed": s.scene_seed} for i, s in enumerate(scenes)]
         valid = [r for r in per_scene if not math.isnan(r["precision"])]
         nearest = [nearest_outcome(z[i], outcome_z[i]) for i in range(len(scenes)) if outcome_z[i]]
         median = float(torch.cat(nearest).median()) if nearest else float("nan")

@@ -53,6 +53,9 @@ class AffordanceEvalConfig:
     eps_relative: float = 0.0
     """If > 0, use eps = eps_relative x the median distance between outcome latents of different
     held-out scenes instead of `eps` (the latent scale depends on the VQ-VAE's training)."""
+    outcome_radius: float = 0.0
+    """> 0: also score each outcome with its own hit radius, this x its latent distance from the scene's
+    first frame (report key affordance_per_outcome; docs/models.md); 0: the global eps only."""
     temperature: float = 1.0
     """PixelCNN sampling temperature."""
     experts_per_task: int = 1
@@ -72,6 +75,8 @@ class AffordanceEvalConfig:
         from val_lerobot.policies.common.device import check_device_spec
 
         check_device_spec("device", self.device)
+        if not self.outcome_radius >= 0:
+            raise UserError(f"outcome_radius must be >= 0 (x an outcome's distance from the first frame), got {self.outcome_radius}")
 
 
 def _frames(scenes: list[A.SceneOutcomes]) -> np.ndarray:
@@ -150,6 +155,13 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
         eps = cfg.eps_relative * report["latent_scale"]["median_distance_across_scenes"]
     kept: dict[str, torch.Tensor] = {}
     report["affordance"] = A.evaluate_affordances(heldout, samplers, vqvae, cfg.k, eps, cfg.seed, keep_samples=kept)
+    if cfg.outcome_radius > 0:
+        same = {name: (lambda x0, k, seed, z=z: z) for name, z in kept.items()}  # the samples scored above
+        report["affordance_per_outcome"] = A.evaluate_affordances(heldout, same, vqvae, cfg.k, eps, cfg.seed,
+                                                                  outcome_radius=cfg.outcome_radius)
+        for name, m in report["affordance_per_outcome"]["models"].items():
+            log.info("%s, per-outcome radius %g x ||z_o - z_0||: precision %.3f coverage %.3f", name,
+                     cfg.outcome_radius, m["precision"], m["coverage"])
 
     decoded = {name: vqvae.decode(z) for name, z in kept.items() if name != "ref_initial_frame"}  # row 1 shows it
     initial = np.stack([s.initial_image for s in heldout])
