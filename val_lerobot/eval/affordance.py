@@ -105,13 +105,10 @@ def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float,
     """
     if not outcomes:
         return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": [], "nearest": float("nan")}
-    by_task = distances_by_task(samples, outcomes)
-    nearest = torch.stack(list(by_task.values())).min(dim=0).values  # (K,)
-    if radii is None:
-        hits = {t: d <= eps for t, d in by_task.items()}
-    else:
-        hits = {t: (torch.cdist(samples.float(), z.float()) <= radii[t][None].float()).any(dim=1)
-                for t, z in outcomes.items()}
+    dist = {t: torch.cdist(samples.float(), z.float()) for t, z in outcomes.items()}  # task -> (K, n)
+    nearest = torch.stack([d.min(dim=1).values for d in dist.values()]).min(dim=0).values  # (K,)
+    bound = {t: eps if radii is None else radii[t][None].float() for t in dist}
+    hits = {t: (d <= bound[t]).any(dim=1) for t, d in dist.items()}  # (K,) per task
     tasks_hit = sorted(t for t, h in hits.items() if bool(h.any()))
     hit_any = torch.stack(list(hits.values())).any(dim=0)  # (K,)
     return {
