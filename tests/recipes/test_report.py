@@ -51,3 +51,22 @@ def test_the_practice_plot_reads_goal_distances_and_older_runs_without_them(tmp_
     assert [2.5, 0.8, 1.7] in lines and [1.0, 1.0] in lines  # the episodes and the threshold
     title, ylabel, lines = panels["old"]
     assert title == "practice: affordance goals reached (latent)" and "%" in ylabel and len(lines) == 1
+
+
+def test_the_first_lines_say_what_practice_changed_largest_gain_first():
+    from val_lerobot.recipes.report import practice_effect
+
+    def summary(**rates):
+        out = {t: {"episodes": 10, "successes": round(10 * r), "success_rate": r, "ci95": [0, 1]} for t, r in rates.items()}
+        return {**out, "mean": {"success_rate": sum(rates.values()) / len(rates)}}
+
+    results = {"scenes": {"practised": [1000000], "other": [1000001]},
+               "policies": {"offline": {"practised": {"summary": summary(open_drawer=0.3, press_button=0.5)},
+                                        "other": {"summary": summary(open_drawer=0.2, press_button=0.6)}},
+                            "online": {"practised": {"summary": summary(open_drawer=0.4, press_button=0.9)},
+                                       "other": {"summary": summary(open_drawer=0.2, press_button=0.5)}}}}
+    practised, other = practice_effect(results)
+    assert practised == ("practised scenes [1000000]: press_button 50% -> 90% (+40 points, 9/10); "
+                         "open_drawer 30% -> 40% (+10 points, 4/10); mean +25.0 points")
+    assert other.startswith("other scenes [1000001]: open_drawer 20% -> 20% (+0 points, 2/10); press_button 60% -> 50% (-10")
+    assert practice_effect({"policies": {"offline": results["policies"]["offline"]}}) == []

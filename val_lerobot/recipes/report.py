@@ -149,6 +149,32 @@ def _success_table(results: dict, practised: bool = True) -> list[str]:
     return lines
 
 
+def practice_effect(results: dict) -> list[str]:
+    """The report's first lines: per scene group, each task's success offline -> after practice, the
+    largest gain first, e.g. "practised scenes: press_button 30% -> 70% (+40 points, 7/10)". Empty when
+    the run did not evaluate both policies."""
+    policies = results.get("policies", {})
+    if not {"offline", "online"} <= set(policies):
+        return []
+    lines = []
+    for group in _groups(policies):
+        before = policies["offline"].get(group, {}).get("summary", {})
+        after = policies["online"].get(group, {}).get("summary", {})
+        tasks = [t for t in after if t != "mean" and t in before]
+        if not tasks:
+            continue
+        change = {t: after[t]["success_rate"] - before[t]["success_rate"] for t in tasks}
+        cells = []
+        for t in sorted(tasks, key=lambda t: (-change[t], t)):
+            a, b = before[t], after[t]
+            cells.append(f"{t} {100 * a['success_rate']:.0f}% -> {100 * b['success_rate']:.0f}% "
+                         f"({100 * change[t]:+.0f} points, {b['successes']}/{b['episodes']})")
+        mean = 100 * np.mean([change[t] for t in tasks])
+        lines.append(f"{group} scenes {results.get('scenes', {}).get(group, '')}: " + "; ".join(cells)
+                     + f"; mean {mean:+.1f} points")
+    return lines
+
+
 def write_report(run: Run) -> Path:
     """Write `<run_dir>/report/` from the run directory; returns summary.md's path."""
     d = Path(run.dir)
@@ -177,8 +203,12 @@ def write_report(run: Run) -> Path:
             shutil.copyfile(src, dst)
             figures[name] = dst
 
-    lines = [f"# Run report: recipe `{run.cfg.name}`, seed {run.cfg.seed}, env {run.cfg.env}", "",
-             f"Run directory: `{d}`; resolved config: `config.yaml`.", "", "## Phases", "",
+    lines = [f"# Run report: recipe `{run.cfg.name}`, seed {run.cfg.seed}, env {run.cfg.env}", ""]
+    effect = practice_effect(results)
+    if effect:
+        lines += ["**What practice changed** (success on expert goal images, offline policy -> "
+                  "after practice):", "", *[f"- {line}" for line in effect], ""]
+    lines += [f"Run directory: `{d}`; resolved config: `config.yaml`.", "", "## Phases", "",
              "| phase | seconds | artifact |", "|---|---|---|"]
     for p, s in phases.items():
         artifact = s.get("model") or s.get("root") or s.get("results")
@@ -203,4 +233,6 @@ def write_report(run: Run) -> Path:
     tmp = path.with_name("summary.md.tmp")
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(path)
+    for line in effect:
+        log.info("practice: %s", line)
     return path
