@@ -1,22 +1,29 @@
-# The README's main job: the whole pipeline on the built-in simulator, small enough for at most
-# 15 minutes on 2 CPU cores without native bf16 (about 6 on one with it). Success rates at this
-# budget are far below the paper's; the offline_then_online recipe is the real run.
+# The README's main job, from nothing to a report in about 15 minutes on 2 CPU cores with native bf16
+# (docs/benchmarks.md): the product's recipe at small sizes. Its learner differs from offline_then_online
+# in one place: the offline phase clones without critics (about 3.6x cheaper per update, so 7,000 updates
+# fit) and practice trains the critics and weights its updates by their advantages. What practice
+# changed is the report's first lines.
+extends: offline_then_online
 data:
-  num_episodes: 200
+  num_episodes: 400
   workers: 2
 represent:
   steps: 500
 afford:
-  steps: 120  # 150 took 15.5 min in all on an AVX2-only CPU (docs/benchmarks.md)
+  steps: 300
 offline:
-  steps: 1500
+  steps: 7000
+  policy:
+    critic: false
 online:
-  eval_every: 325
+  env_steps: 1950
+  eval_every: 650
   eval_episodes_per_task: 3
-  env_steps: 650
-  scene_seeds: [1000000]
   goal_pool: 32
+  policy:
+    critic: true
 evaluate:
   episodes_per_task: 10
   other_scenes: 2
-checkpoint_every: 250
+  tasks: [open_drawer, press_button, lift_object]
+checkpoint_every: 500

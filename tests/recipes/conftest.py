@@ -115,3 +115,23 @@ def in_process(capsys, monkeypatch):
         return run
 
     return make
+
+
+@pytest.fixture(scope="session")
+def copy_finished_phases():
+    """copy_finished_phases(src, dst, phases): see _copy_finished_phases."""
+    return _copy_finished_phases
+
+
+def _copy_finished_phases(src: Path, dst: Path, phases: tuple[str, ...]) -> Path:
+    """Give `dst` (a run dir made by smoke_prior for the same command as `src`) the finished `phases` of `src`,
+    as a run of that command killed right after the last of them leaves its dir: the phase folders, config.yaml
+    and the prior's latent cache, every path in their JSON/YAML pointing into `dst`. A test whose kill lands in a
+    later phase starts there, instead of training the same models again bit for bit."""
+    for name in (*phases, "prior.latents"):
+        if (src / name).is_dir():
+            shutil.copytree(src / name, dst / name)
+    shutil.copyfile(src / "config.yaml", dst / "config.yaml")
+    for path in [dst / "config.yaml", *(p for name in phases for p in (dst / name).rglob("*.json"))]:
+        path.write_text(path.read_text().replace(str(src), str(dst)))
+    return dst

@@ -1,6 +1,8 @@
 """SIGKILL a val-train run at two moments (mid offline training, mid online practice); rerunning the
 same command each time resumes, and the run ends with exactly the models and evaluation results
-of an uninterrupted run with the same seed."""
+of an uninterrupted run with the same seed. The killed run is given the uninterrupted run's phases
+before its first kill point (the same models, bit for bit: tests/recipes/test_kill_every_phase.py kills
+inside those too), so each test trains only what its kills interrupt."""
 
 from __future__ import annotations
 
@@ -47,9 +49,10 @@ def weights(path: Path) -> dict:
     return load_file(path / "model" / "model.safetensors")
 
 
-def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior):
+def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, copy_finished_phases):
     ref, killed = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "killed")  # the same prior data
     run_to_end(ref)
+    copy_finished_phases(ref, killed, ("represent", "afford"))  # the same models: the first kill is mid-offline
 
     kill_when(killed, lambda: (killed / "offline" / "checkpoint").is_dir())
     assert not (killed / "offline" / "DONE.json").exists()
@@ -59,7 +62,7 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior):
     r = run_to_end(killed)
     assert "online: resuming after episode" in r.stderr
 
-    for phase in ("represent", "afford", "offline", "online"):
+    for phase in ("offline", "online"):  # the phases the killed run trained itself, through its two kills
         a, b = weights(ref / phase), weights(killed / phase)
         assert a.keys() == b.keys()
         for k in a:
@@ -72,7 +75,7 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior):
     assert learning_curve(ref) == learning_curve(killed) and len(learning_curve(ref)) >= 3
 
 
-def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior):
+def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_finished_phases):
     """online.workers=2: rounds of two episodes from two env processes; a kill mid-practice and a
     rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
@@ -89,6 +92,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior):
     assert r.returncode == 0, r.stderr[-3000:]
     assert "2 rollout worker processes" in r.stderr
     assert "practice by behaviour cloning without critics" in r.stderr
+    copy_finished_phases(ref, killed, ("represent", "afford", "offline"))  # the same models: the kill is mid-practice
     metrics = killed / "online" / "metrics.jsonl"
     proc = subprocess.Popen(cmd(killed), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:

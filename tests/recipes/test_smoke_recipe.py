@@ -238,9 +238,10 @@ QUICKSTART_REDUCED = [
     "afford.channels=16", "afford.num_layers=3", "offline.steps=2", "offline.batch_size=64", "online.env_steps=12",
     "online.episode_steps=6", "online.goal_pool=2", "online.eval_every=6", "online.eval_episodes_per_task=1",
     "evaluate.episodes_per_task=1", "evaluate.episode_steps=6",
+    "offline.epsilon_scale=0", "offline.reward.epsilon=3.5",  # a 2-update VQ-VAE gives no latent step to calibrate on
 ]
 """The README's main job with every size shrunk: everything else (2 collection workers, the scenes,
-the other-scenes evaluation, checkpointing) is the quickstart recipe's own."""
+the other-scenes evaluation, the learner, checkpointing) is the quickstart recipe's own."""
 
 
 def test_quickstart_recipe_in_reduced_form(tmp_path, in_process):
@@ -250,8 +251,15 @@ def test_quickstart_recipe_in_reduced_form(tmp_path, in_process):
     resolved = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert resolved["name"] == "quickstart" and resolved["data"]["workers"] == 2
     assert resolved["evaluate"]["other_scenes"] == 2  # the quickstart's own value, not shrunk
+    # offline_then_online's learner, but cloned without critics offline and critics trained in practice
+    assert resolved["offline"]["policy"] == {"beta": 1e6, "critic": False, "bf16": True}
+    assert resolved["online"]["policy"]["critic"] is True and resolved["online"]["policy"]["beta"] == 3.0
+    offline_cfg = json.loads((run_dir / "offline" / "model" / "config.json").read_text())
+    online_cfg = json.loads((run_dir / "online" / "model" / "config.json").read_text())
+    assert (offline_cfg["critic"], online_cfg["critic"], online_cfg["beta"]) == (False, True, 3.0)
     summary = (run_dir / "report" / "summary.md").read_text()
     assert "recipe `quickstart`" in summary and "practised scenes" in summary and "other scenes" in summary
+    assert summary.index("What practice changed") < summary.index("## Phases")  # the first lines say it
 
 
 def test_a_list_override_that_replaces_the_recipes_list_is_announced(caplog):
