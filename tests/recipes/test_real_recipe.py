@@ -94,24 +94,27 @@ def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data):
     assert [e["steps"] for e in report["episodes"]] == [3, 3]
 
 
-def test_real_recipe_failures_are_clear(tmp_path, server, real_data):
+def test_real_recipe_failures_are_clear(tmp_path, server, real_data, in_process):
+    """Each failure is val-train's main() run in this process (no new interpreter per case)."""
     prior, goals = real_data
     base = ["recipe=smoke", "env=real", f"data.root={prior}", "real.scene_seed=7", *robot_args(server.port)]
+    val_train_here = in_process("train")
 
     # No captured goals: refused before the robot is touched.
-    r = val_train([*base, f"run_dir={tmp_path / 'a'}", "skip=online"], "\n" * 10)
+    r = val_train_here(*base, f"run_dir={tmp_path / 'a'}", "skip=online", stdin="\n" * 10)
     assert r.returncode == 2 and "evaluate.goal_images=" in r.stderr and "Traceback" not in r.stderr
     # Captured goals that are not there: refused before the run dir is written.
-    r = val_train([*base, f"run_dir={tmp_path / 'a2'}", f"evaluate.goal_images={tmp_path / 'no_goals'}"], "\n" * 10)
+    r = val_train_here(*base, f"run_dir={tmp_path / 'a2'}", f"evaluate.goal_images={tmp_path / 'no_goals'}",
+                       stdin="\n" * 10)
     assert r.returncode == 2 and "no goals/ folder there" in r.stderr and not (tmp_path / "a2").exists()
 
     # Nobody at the terminal (stdin closed): a clear message, not a silent "yes".
-    r = val_train([*base, f"run_dir={tmp_path / 'b'}", f"evaluate.goal_images={goals}"], "")
+    r = val_train_here(*base, f"run_dir={tmp_path / 'b'}", f"evaluate.goal_images={goals}", stdin="")
     assert r.returncode == 2 and "standard input is closed" in r.stderr and "real.reset=none" in r.stderr
 
     # An unreachable robot names where it looked.
     bad = [a for a in base if not a.startswith("robot.port=")] + ["robot.port=1"]
-    r = val_train([*bad, f"run_dir={tmp_path / 'c'}", f"evaluate.goal_images={goals}"], "\n" * 10)
+    r = val_train_here(*bad, f"run_dir={tmp_path / 'c'}", f"evaluate.goal_images={goals}", stdin="\n" * 10)
     assert r.returncode == 2 and "127.0.0.1:1" in r.stderr and "Traceback" not in r.stderr
 
 
