@@ -83,16 +83,26 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
     return scenes
 
 
+def outcome_distances(samples: Tensor, outcomes: dict[str, Tensor]) -> dict[str, Tensor]:
+    """samples (K, D); outcomes task -> (n, D) -> task -> (K, n) distance of each sample to each outcome."""
+    return {t: torch.cdist(samples.float(), z.float()) for t, z in outcomes.items()}
+
+
 def distances_by_task(samples: Tensor, outcomes: dict[str, Tensor]) -> dict[str, Tensor]:
     """samples (K, D); outcomes task -> (n, D) -> task -> (K,) distance of each sample to that task's
     nearest outcome."""
-    return {t: torch.cdist(samples.float(), z.float()).min(dim=1).values for t, z in outcomes.items()}
+    return {t: d.min(dim=1).values for t, d in outcome_distances(samples, outcomes).items()}
+
+
+def _nearest(dist: dict[str, Tensor]) -> Tensor:
+    """task -> (K, n) distances, at least one task -> (K,) distance to the nearest outcome of any task."""
+    return torch.stack([d.min(dim=1).values for d in dist.values()]).min(dim=0).values
 
 
 def nearest_outcome(samples: Tensor, outcomes: dict[str, Tensor]) -> Tensor:
     """samples (K, D); outcomes task -> (n, D), at least one -> (K,) distance of each sample to its
     nearest outcome of any task."""
-    return torch.stack(list(distances_by_task(samples, outcomes).values())).min(dim=0).values
+    return _nearest(outcome_distances(samples, outcomes))
 
 
 def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float,
@@ -103,19 +113,22 @@ def precision_coverage(samples: Tensor, outcomes: dict[str, Tensor], eps: float,
     own radius. `nearest` is the median over the samples of the distance to their nearest outcome (any
     task): how far the samples miss by, which precision at one eps does not say.
     """
-    if not outcomes:
+    return _scores(outcome_distances(samples, outcomes), eps, radii)
+
+
+def _scores(dist: dict[str, Tensor], eps: float, radii: dict[str, Tensor] | None) -> dict:
+    """precision_coverage from the distance matrices task -> (K, n)."""
+    if not dist:
         return {"precision": float("nan"), "coverage": float("nan"), "tasks_hit": [], "nearest": float("nan")}
-    dist = {t: torch.cdist(samples.float(), z.float()) for t, z in outcomes.items()}  # task -> (K, n)
-    nearest = torch.stack([d.min(dim=1).values for d in dist.values()]).min(dim=0).values  # (K,)
     bound = {t: eps if radii is None else radii[t][None].float() for t in dist}
     hits = {t: (d <= bound[t]).any(dim=1) for t, d in dist.items()}  # (K,) per task
     tasks_hit = sorted(t for t, h in hits.items() if bool(h.any()))
     hit_any = torch.stack(list(hits.values())).any(dim=0)  # (K,)
     return {
         "precision": float(hit_any.float().mean()),
-        "coverage": len(tasks_hit) / len(outcomes),
+        "coverage": len(tasks_hit) / len(dist),
         "tasks_hit": tasks_hit,
-        "nearest": float(nearest.median()),
+        "nearest": float(_nearest(dist).median()),
     }
 
 
@@ -213,10 +226,11 @@ def evaluate_affordances(
         if keep_samples is not None:
             keep_samples[name] = z_flat
         z = z_flat.view(len(scenes), k, -1)
-        per_scene = [precision_coverage(z[i], outcome_z[i], eps, None if radii is None else radii[i])
-                     | {"scene_seed": s.scene_seed} for i, s in enumerate(scenes)]
+        dists = [outcome_distances(z[i], outcome_z[i]) for i in range(len(scenes))]  # each scene's, once
+        per_scene = [_scores(dists[i], eps, None if radii is None else radii[i]) | {"scene_seed": s.scene_seed}
+                     for i, s in enumerate(scenes)]
         valid = [r for r in per_scene if not math.isnan(r["precision"])]
-        nearest = [nearest_outcome(z[i], outcome_z[i]) for i in range(len(scenes)) if outcome_z[i]]
+        nearest = [_nearest(d) for d in dists if d]
         median = float(torch.cat(nearest).median()) if nearest else float("nan")
         report["models"][name] = {
             "precision": float(np.mean([r["precision"] for r in valid])) if valid else float("nan"),
