@@ -12,8 +12,11 @@ args=(recipe=quickstart threads=1 "data.root=$prior" represent.steps=50 afford.s
 .venv/bin/val-train "${args[@]}" "run_dir=$out/native"
 ATEN_CPU_CAPABILITY=avx2 ONEDNN_MAX_CPU_ISA=AVX2 MKL_ENABLE_INSTRUCTIONS=AVX2 VAL_CPU_BF16=off \
     .venv/bin/val-train "${args[@]}" "run_dir=$out/avx2_fp32"
-for phase in represent afford offline online evaluate; do
-    printf '%-10s native %7.1f s   avx2 fp32 %7.1f s\n' "$phase" \
-        "$(.venv/bin/python -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$out/native/$phase/DONE.json")" \
-        "$(.venv/bin/python -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$out/avx2_fp32/$phase/DONE.json")"
-done
+.venv/bin/python - "$out" <<'PY'
+import json, sys
+from pathlib import Path
+for phase in ("represent", "afford", "offline", "online", "evaluate"):
+    native, avx2 = (json.loads((Path(sys.argv[1]) / run / phase / "DONE.json").read_text())["seconds"]
+                    for run in ("native", "avx2_fp32"))
+    print(f"{phase:10s} native {native:7.1f} s   avx2 fp32 {avx2:7.1f} s   ratio {avx2 / native:.2f}")
+PY
