@@ -90,3 +90,28 @@ def test_a_dataset_without_the_camera_key_is_refused_by_name(policy_type):
     cfg.input_features = {"observation.images.wrist": PolicyFeature(type=FeatureType.VISUAL, shape=(3, 48, 48))}
     with pytest.raises(ValueError, match=r"no camera key 'observation.images.front' \(its cameras: \['observation.images.wrist'\]\)"):
         get_policy_class(policy_type)(cfg)
+
+
+@pytest.mark.parametrize("policy_type", sorted(BATCHES | dict.fromkeys(NOT_OURS)))
+def test_read_config_gives_what_lerobots_loader_gives(policy_type, tmp_path):
+    """A saved config.json read by read_config (our loads) and by LeRobot's PreTrainedConfig.from_pretrained
+    (LeRobot's CLIs) is the same object; a key the class does not have is refused by both."""
+    import json
+
+    import val_lerobot.policies.awac  # noqa: F401  (registers val_awac)
+    from val_lerobot.policies.common.checkpoint import read_config
+
+    _register_all()
+    cfg = make_policy_config(policy_type, device="cpu")
+    cfg._save_pretrained(tmp_path)
+    ours, theirs = read_config(tmp_path), PreTrainedConfig.from_pretrained(tmp_path)
+    assert type(ours) is type(theirs) is type(cfg) and ours == theirs
+
+    raw = json.loads((tmp_path / "config.json").read_text())
+    (tmp_path / "config.json").write_text(json.dumps({**raw, "no_such_field": 1}))
+    for load in (read_config, PreTrainedConfig.from_pretrained):
+        with pytest.raises(Exception, match="no_such_field"):
+            load(tmp_path)
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(FileNotFoundError, match="config.json not found"):
+        read_config(tmp_path / "empty")

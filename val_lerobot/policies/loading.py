@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from val_lerobot.errors import UserError
+from val_lerobot.policies.common.checkpoint import read_config
 
 MODEL_EXPECTED = ("expected a folder written by save_pretrained or a Hub repo id 'namespace/name' (a relative "
                   "folder path with one '/' reads as a repo id: write it ./a/b)")
@@ -20,7 +21,6 @@ def not_a_model(path: str) -> bool:
 
 def load_pretrained(path: str, expected_type: str):
     """A saved plugin model (folder or Hub repo id) of the expected type, or a clear error."""
-    from lerobot.configs.policies import PreTrainedConfig
     from lerobot.policies.factory import get_policy_class
 
     for sub in ("vqvae", "pixelcnn", "ccvae", "awac"):  # each sub-package registers its config type
@@ -29,7 +29,7 @@ def load_pretrained(path: str, expected_type: str):
     if not_a_model(path):
         raise UserError(f"model {path!r} not found: {MODEL_EXPECTED}")
     try:
-        cfg = PreTrainedConfig.from_pretrained(path)
+        cfg = read_config(path)
     except Exception as e:
         raise UserError(f"cannot load a model config from {path!r} ({type(e).__name__}: {e})") from e
     if cfg.type != expected_type:

@@ -30,7 +30,7 @@ from val_lerobot.constants import (
 from val_lerobot.errors import UserError
 from val_lerobot.policies.awac.configuration_awac import AWACConfig
 from val_lerobot.policies.common import AtomicSaveMixin, check_finite
-from val_lerobot.policies.common.checkpoint import model_folder
+from val_lerobot.policies.common.checkpoint import model_folder, read_config
 from val_lerobot.policies.common.precision import bf16_autocast, use_bf16
 
 LOG_2PI = math.log(2.0 * math.pi)
@@ -275,11 +275,9 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
     def from_pretrained(cls, pretrained_name_or_path, *, config=None, **kwargs):
         """Load a saved folder or Hub repo (fetched whole); the encoder copy inside it replaces the path the
         policy was trained with."""
-        from lerobot.configs.policies import PreTrainedConfig
-
         path = model_folder(pretrained_name_or_path, **kwargs)
         if config is None:
-            config = PreTrainedConfig.from_pretrained(path)
+            config = read_config(path)
         if (path / ENCODER_SUBDIRS["val_vqvae"]).is_dir():
             config.vqvae_path, config.ccvae_path = str(path / ENCODER_SUBDIRS["val_vqvae"]), None
         elif (path / ENCODER_SUBDIRS["val_ccvae"]).is_dir():

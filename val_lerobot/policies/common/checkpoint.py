@@ -41,12 +41,46 @@ def model_folder(name_or_path, **kwargs) -> Path:
     ))
 
 
+def read_config(name_or_path, **kwargs):
+    """The config of a saved model (a folder, or a Hub repo id: its config.json fetched; kwargs as
+    `from_pretrained`'s), the object LeRobot's `PreTrainedConfig.from_pretrained` returns: config.json
+    decoded into the class its "type" names. LeRobot's call builds a command-line parser twice, its help
+    text read from the config classes' source, which costs ~0.3 s per model load; decoding takes ~1 ms."""
+    import json
+
+    import draccus
+    from lerobot.configs.policies import PreTrainedConfig
+
+    path = Path(os.path.expanduser(str(name_or_path)))
+    if path.is_dir():
+        config_file = path / "config.json"
+        if not config_file.is_file():
+            raise FileNotFoundError(f"config.json not found in {path}")
+    else:
+        from huggingface_hub import hf_hub_download
+
+        config_file = Path(hf_hub_download(
+            repo_id=str(name_or_path), filename="config.json", revision=kwargs.get("revision"),
+            cache_dir=kwargs.get("cache_dir"), token=kwargs.get("token"),
+            local_files_only=kwargs.get("local_files_only", False),
+        ))
+    with draccus.config_type("json"):
+        return draccus.decode(PreTrainedConfig, json.loads(config_file.read_text()))
+
+
 class AtomicSaveMixin:
     """Mixin for a `PreTrainedPolicy`: `_save_pretrained` writes into a temp dir, then renames.
 
     The weights are renamed last, so a directory with `model.safetensors` has a complete config.
     Subclasses may override `_write_extra(tmp_dir)` to add more files (also renamed into place).
+    `from_pretrained` without a config reads it with `read_config` (the same object, ~0.3 s sooner).
     """
+
+    @classmethod
+    def from_pretrained(cls, pretrained_name_or_path, *, config=None, **kwargs):
+        if config is None:
+            config = read_config(pretrained_name_or_path, **kwargs)
+        return super().from_pretrained(pretrained_name_or_path, config=config, **kwargs)  # type: ignore[misc]
 
     def _write_extra(self, tmp_dir: Path) -> None:
         """Write additional files into `tmp_dir` (default: none)."""

@@ -26,6 +26,7 @@ from val_lerobot.policies.pixelcnn.configuration_pixelcnn import PixelCNNConfig
 from val_lerobot.policies.pixelcnn.gated_pixelcnn import ConditionalGatedPixelCNN
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
 from val_lerobot.policies.vqvae.modeling_vqvae import VQVAEPolicy, load_vqvae
+from val_lerobot.policies.common.checkpoint import read_config
 from val_lerobot.policies.common.device import module_device
 from val_lerobot.policies.common.precision import bf16_autocast
 
@@ -84,7 +85,7 @@ class PixelCNNPolicy(AtomicSaveMixin, PreTrainedPolicy):
                 local_files_only=kwargs.get("local_files_only", False),
             ))
         if config is None:
-            config = PreTrainedConfig.from_pretrained(path)
+            config = read_config(path)
         if (path / VQVAE_SUBDIR).is_dir():
             config.vqvae_path = str(path / VQVAE_SUBDIR)
         return super().from_pretrained(path, config=config, **kwargs)

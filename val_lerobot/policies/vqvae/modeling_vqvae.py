@@ -21,6 +21,7 @@ from val_lerobot.errors import UserError
 from val_lerobot.policies.common import AtomicSaveMixin, image_batch
 from val_lerobot.policies.vqvae.augment import color_jitter, random_resized_crop
 from val_lerobot.policies.vqvae.configuration_vqvae import VQVAEConfig
+from val_lerobot.policies.common.checkpoint import read_config
 from val_lerobot.policies.common.device import module_device
 from val_lerobot.policies.common.precision import bf16_autocast
 
@@ -310,9 +311,7 @@ def load_vqvae(path: str | Path, device: str | None = None) -> VQVAEPolicy:
             f"'{path}' is not a val_vqvae checkpoint: expected config.json and model.safetensors in it "
             "(a directory written by save_pretrained, e.g. <run>/checkpoints/last/pretrained_model)"
         )
-    from lerobot.configs.policies import PreTrainedConfig
-
-    cfg = PreTrainedConfig.from_pretrained(path)
+    cfg = read_config(path)
     if not isinstance(cfg, VQVAEConfig):
         raise UserError(f"'{path}/config.json' is a '{cfg.type}' checkpoint; expected type val_vqvae")
     if device is not None:

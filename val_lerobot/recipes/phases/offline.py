@@ -163,7 +163,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
     frames = prior_frames(run, art)
     z = prior_z(run, art)
     buffer = LatentReplayBuffer.from_arrays(
-        z, frames.episode_index, frames.vectors[K.ACTION], capacity=max(len(z), 1_000_000), device=run.device
+        z, frames.episode_index, frames.vectors[K.ACTION], capacity=len(z), device=run.device
     )
     generator = torch.Generator().manual_seed(seeds.stream(run.cfg.seed, "offline.batches"))
     pool = prior_goal_pool(run, art, generator)
