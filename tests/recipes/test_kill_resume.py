@@ -2,7 +2,9 @@
 same command each time resumes, and the run ends with exactly the models and evaluation results
 of an uninterrupted run with the same seed. The killed run is given the uninterrupted run's phases
 before its first kill point (the same models, bit for bit: tests/recipes/test_kill_every_phase.py kills
-inside those too), so each test trains only what its kills interrupt."""
+inside those too), so each test trains only what its kills interrupt. The uninterrupted run is val-train's
+main() in the test's own process, the killed one a new interpreter each time: their results are equal bit
+for bit, so neither depends on what ran before it in its process."""
 
 from __future__ import annotations
 
@@ -49,9 +51,15 @@ def weights(path: Path) -> dict:
     return load_file(path / "model" / "model.safetensors")
 
 
-def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, copy_finished_phases):
+def in_process_to_end(in_process, *args: str):
+    r = in_process("train")(*args)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r
+
+
+def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, copy_finished_phases, in_process):
     ref, killed = smoke_prior(3, tmp_path / "ref"), smoke_prior(3, tmp_path / "killed")  # the same prior data
-    run_to_end(ref)
+    in_process_to_end(in_process, *ARGS, f"run_dir={ref}")
     copy_finished_phases(ref, killed, ("represent", "afford"))  # the same models: the first kill is mid-offline
 
     kill_when(killed, lambda: (killed / "offline" / "checkpoint").is_dir())
@@ -75,7 +83,7 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, co
     assert learning_curve(ref) == learning_curve(killed) and len(learning_curve(ref)) >= 3
 
 
-def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_finished_phases):
+def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_finished_phases, in_process):
     """online.workers=2: rounds of two episodes from two env processes; a kill mid-practice and a
     rerun end equal to an uninterrupted run (episodes are seeded by index, not by process). Missed goals are
     dropped from the buffer, so the resumed run must rebuild it by the same rule, and each episode starts the
@@ -88,8 +96,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_fin
     def cmd(d):  # 24 env steps: 4 episodes of 6 in rounds of 2, killed after the first round
         return [a.replace("online.env_steps=36", "online.env_steps=24") for a in command(d)] + extra
 
-    r = subprocess.run(cmd(ref), capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
+    r = in_process_to_end(in_process, *cmd(ref)[3:])  # the same arguments, in this process
     assert "2 rollout worker processes" in r.stderr
     assert "practice by behaviour cloning without critics" in r.stderr
     copy_finished_phases(ref, killed, ("represent", "afford", "offline"))  # the same models: the kill is mid-practice

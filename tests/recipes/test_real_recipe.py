@@ -1,11 +1,10 @@
 """`val-train ... env=real` against the rosbridge test robot: the recipe's online and evaluate phases
-drive the product Sawyer driver through RobotEnv, with operator prompts answered on stdin."""
+drive the product Sawyer driver through RobotEnv, with operator prompts answered on stdin. Each command is
+the CLI's main() run in this process (the `in_process` fixture), its stdin given as text."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -34,11 +33,6 @@ def robot_args(port: int) -> list[str]:
     ]
 
 
-def val_train(args, stdin: str, timeout=600):
-    return subprocess.run([sys.executable, "-m", "val_lerobot.cli.train", *args], input=stdin,
-                          capture_output=True, text=True, timeout=timeout)
-
-
 @pytest.fixture
 def real_data(tmp_path):
     """A 'recorded on the robot' prior dataset (no env state) and one captured goal image."""
@@ -51,8 +45,9 @@ def real_data(tmp_path):
     return prior, goals
 
 
-def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data):
+def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data, in_process):
     prior, goals = real_data
+    val_train, val_eval = in_process("train"), in_process("eval")
     run_dir = tmp_path / "run"
     args = ["recipe=smoke", "env=real", f"run_dir={run_dir}", f"data.root={prior}", f"evaluate.goal_images={goals}",
             "real.scene_seed=7", *robot_args(server.port)]
@@ -60,7 +55,7 @@ def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data):
     # (12 steps of 6), then evaluation of the offline and the online policy on the one goal:
     # reset + "reached?" each. The operator says yes to the first and no to the second.
     answers = "\n" * 3 + "\ny\n" + "\nn\n"
-    r = val_train(args, answers)
+    r = val_train(*args, stdin=answers)
     assert r.returncode == 0, r.stderr[-4000:]
     assert r.stderr.count("reset the scene, then press Enter") == 5
     assert r.stderr.count("did the robot reach the goal (open the drawer)?") == 2
@@ -85,9 +80,8 @@ def test_offline_then_online_on_the_bridge_robot(tmp_path, server, real_data):
 
     # val-eval on the robot with the captured goal, twice: the operator's answers are the result.
     out = tmp_path / "eval.json"
-    r = subprocess.run([sys.executable, "-m", "val_lerobot.cli.eval", f"policy={run_dir / 'online' / 'model'}",
-                        "env=real", f"goal_images={goals}", "repeats=2", "episode_steps=3", f"out={out}",
-                        *robot_args(server.port)], input="\ny\n\nn\n", capture_output=True, text=True, timeout=300)
+    r = val_eval(f"policy={run_dir / 'online' / 'model'}", "env=real", f"goal_images={goals}", "repeats=2",
+                 "episode_steps=3", f"out={out}", *robot_args(server.port), stdin="\ny\n\nn\n")
     assert r.returncode == 0, r.stderr[-3000:]
     report = json.loads(out.read_text())
     assert report["judged_by"] == "operator" and report["summary"]["open the drawer"]["successes"] == 1
@@ -118,13 +112,14 @@ def test_real_recipe_failures_are_clear(tmp_path, server, real_data, in_process)
     assert r.returncode == 2 and "127.0.0.1:1" in r.stderr and "Traceback" not in r.stderr
 
 
-def test_robot_option_typo_fails_before_the_run_starts(tmp_path, real_data):
+def test_robot_option_typo_fails_before_the_run_starts(tmp_path, real_data, in_process):
     prior, goals = real_data
     run_dir = tmp_path / "run"
-    r = val_train(["recipe=real_finetune", f"data.root={prior}", f"run_dir={run_dir}", "robot.hots=10.0.0.2"], "")
+    val_train = in_process("train")
+    r = val_train("recipe=real_finetune", f"data.root={prior}", f"run_dir={run_dir}", "robot.hots=10.0.0.2", stdin="")
     assert r.returncode == 2 and "hots" in r.stderr and "SawyerConfig" in r.stderr
     assert not run_dir.exists()  # nothing trained, nothing written
-    r = val_train(["recipe=real_finetune", f"run_dir={run_dir}"], "")
+    r = val_train("recipe=real_finetune", f"run_dir={run_dir}", stdin="")
     assert r.returncode == 2 and "prior data recorded on the robot" in r.stderr
 
 
@@ -137,17 +132,18 @@ def test_real_finetune_preset_is_the_papers_ten_trials():
     assert cfg.real.reset == "prompt" and cfg.offline.steps == 25_000
 
 
-def test_operator_stop_then_the_same_command_resumes(tmp_path, server, real_data):
+def test_operator_stop_then_the_same_command_resumes(tmp_path, server, real_data, in_process):
     prior, _ = real_data
+    val_train = in_process("train")
     run_dir = tmp_path / "run"
     args = ["recipe=smoke", "env=real", f"run_dir={run_dir}", f"data.root={prior}", "skip=evaluate",
             *robot_args(server.port)]
-    r = val_train(args, "\n\nq\n")  # goals sampled, episode 1 practised, then q at the next reset
+    r = val_train(*args, stdin="\n\nq\n")  # goals sampled, episode 1 practised, then q at the next reset
     assert r.returncode == 2 and "stopped at the operator's request" in r.stderr
     assert not (run_dir / "online" / "DONE.json").exists()
     assert open_dataset(run_dir / "online" / "experience").meta.total_episodes == 1
 
-    r = val_train(args, "\n\n")  # resumes: the goals' reset, then the one episode left
+    r = val_train(*args, stdin="\n\n")  # resumes: the goals' reset, then the one episode left
     assert r.returncode == 0, r.stderr[-3000:]
     assert "resuming after episode 1" in r.stderr
     assert json.loads((run_dir / "online" / "DONE.json").read_text())["episodes"] == 2

@@ -11,7 +11,10 @@ from val_lerobot import constants as K
 
 def images_to_tensor(images: np.ndarray) -> Tensor:
     """uint8 (..., H, W, 3) frames -> float (..., 3, H, W) in [0, 1]."""
-    x = torch.from_numpy(np.ascontiguousarray(images))
+    images = np.ascontiguousarray(images)
+    if not images.flags.writeable:  # read-only frames (e.g. a camera's buffer): torch warns on those; copy
+        images = images.copy()
+    x = torch.from_numpy(images)
     return x.movedim(-1, -3).float().div_(255.0)
 
 
