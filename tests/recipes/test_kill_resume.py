@@ -2,9 +2,10 @@
 same command each time resumes, and the run ends with exactly the models and evaluation results
 of an uninterrupted run with the same seed. The killed run is given the uninterrupted run's phases
 before its first kill point (the same models, bit for bit: tests/recipes/test_kill_every_phase.py kills
-inside those too), so each test trains only what its kills interrupt. The uninterrupted run is val-train's
-main() in the test's own process, the killed one a new interpreter each time: their results are equal bit
-for bit, so neither depends on what ran before it in its process."""
+inside those too), so each test trains only what its kills interrupt. Each killed run is a new interpreter,
+SIGKILLed; the uninterrupted run and the last rerun are val-train's main() in the test's own process, which
+resumes from disk as a new process does. Their results are equal bit for bit, so none depends on what ran
+before it in its process."""
 
 from __future__ import annotations
 
@@ -23,12 +24,6 @@ ARGS = ["recipe=smoke", "seed=3", "offline.steps=40", "online.env_steps=36", "ch
 
 def command(run_dir: Path) -> list[str]:
     return [sys.executable, "-m", "val_lerobot.cli.train", *ARGS, f"run_dir={run_dir}"]
-
-
-def run_to_end(run_dir: Path) -> subprocess.CompletedProcess:
-    r = subprocess.run(command(run_dir), capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
-    return r
 
 
 def kill_when(run_dir: Path, ready, timeout: float = 300) -> None:
@@ -67,7 +62,7 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, co
     metrics = killed / "online" / "metrics.jsonl"
     kill_when(killed, lambda: metrics.is_file() and len(metrics.read_text().splitlines()) >= 2)
     assert (killed / "offline" / "DONE.json").exists() and not (killed / "online" / "DONE.json").exists()
-    r = run_to_end(killed)
+    r = in_process_to_end(in_process, *ARGS, f"run_dir={killed}")
     assert "online: resuming after episode" in r.stderr
 
     for phase in ("offline", "online"):  # the phases the killed run trained itself, through its two kills
@@ -114,8 +109,7 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_fin
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    r = subprocess.run(cmd(killed), capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
+    in_process_to_end(in_process, *cmd(killed)[3:])
     a, b = weights(ref / "online"), weights(killed / "online")
     assert all((a[k] == b[k]).all() for k in a)
     offline = weights(ref / "offline")
