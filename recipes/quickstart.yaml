@@ -24,6 +24,6 @@ online:
     critic: true
 evaluate:
   episodes_per_task: 10
-  other_scenes: 2
+  other_scenes: 1
   tasks: [open_drawer, press_button, lift_object]
 checkpoint_every: 500

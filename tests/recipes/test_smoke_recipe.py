@@ -250,7 +250,7 @@ def test_quickstart_recipe_in_reduced_form(tmp_path, in_process):
     assert r.returncode == 0, r.stderr[-3000:]
     resolved = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert resolved["name"] == "quickstart" and resolved["data"]["workers"] == 2
-    assert resolved["evaluate"]["other_scenes"] == 2  # the quickstart's own value, not shrunk
+    assert resolved["evaluate"]["other_scenes"] == 1  # the quickstart's own value, not shrunk
     # offline_then_online's learner, but cloned without critics offline and critics trained in practice
     assert resolved["offline"]["policy"] == {"beta": 1e6, "critic": False, "bf16": True}
     assert resolved["online"]["policy"]["critic"] is True and resolved["online"]["policy"]["beta"] == 3.0
