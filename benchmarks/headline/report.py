@@ -31,7 +31,8 @@ COLUMNS = {
     "paper_offline": "paper settings, offline (paper)",
 }
 """Arm of a row in the JSON -> its column (and the recipe behind it)."""
-CURVES = {"val": "VAL", "prior_only": "prior-only control", "ccrig": "CCRIG", "scratch": "from scratch"}
+CURVES = {"val": "VAL", "prior_only": "prior-only control", "ccrig": "CCRIG", "scratch": "from scratch",
+          "val_long": "VAL, one longer run"}
 
 
 def units(rows: list[dict], arm: str, task: str | None, metric: str) -> dict[tuple[int, int], float]:
@@ -149,6 +150,30 @@ def plot(res: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def long_run_lines(res: dict) -> list[str]:
+    """The longer practice run (arm val_long), if the table has one: offline -> each curve point -> its end."""
+    rows = [r for r in res["rows"] if r["arm"] == "val_long"]
+    if not rows:
+        return []
+    scene, seed = rows[0]["scene"], rows[0]["seed"]
+    offline = {r["task"]: r["horizon"] for r in res["rows"] if r["arm"] == "offline" and r["scene"] == scene
+               and r["seed"] == seed}
+    curve = rows[0].get("curve") or []
+    steps = [p["env_steps"] for p in curve]
+    head = "| task | offline | " + " | ".join(f"{n:,} steps (curve)" for n in steps) + " | after practice |"
+    n = res["settings"].get("curve_episodes")
+    lines = [f"**One longer practice run** (VAL, scene {scene}, seed {seed}, {max(steps, default=0):,} env steps; success "
+             f"at the horizon, %; the curve's points on {n or 'its'} goals per task, offline and after practice on the "
+             f"evaluation's {res['settings']['episodes_per_task']}):", "", head, "|" + "---|" * (len(steps) + 3)]
+    for r in rows:
+        pts = [p["summary"].get(r["task"], {}).get("success_rate") for p in curve]
+        cells = [f"{100 * x:.0f}" if x is not None else "-" for x in pts]
+        off = offline.get(r["task"])
+        lines.append(f"| {r['task']} | {100 * off:.0f} | " if off is not None else f"| {r['task']} | - | ")
+        lines[-1] += " | ".join(cells) + f" | {100 * r['horizon']:.0f} |"
+    return lines + [""]
+
+
 def section(res: dict, figure: str) -> list[str]:
     s = res["settings"]
     partial = ([f"**Partial table**: {len(res['missing'])} runs had not finished when it was gathered "
@@ -174,6 +199,7 @@ def section(res: dict, figure: str) -> list[str]:
         "horizon's state where it never stops):", "", *success_table(res, "at_stop"), "",
         "**VAL per scene, offline -> after practice, at the horizon** (mean over seeds):", "", *per_scene_table(res), "",
         *targets(res), "",
+        *long_run_lines(res),
         f"![learning curves]({figure})", "", END,
     ]
 

@@ -1,7 +1,7 @@
 """The headline benchmark: does practice in a new scene raise VAL's success there? (docs/headline.md)
 
     .venv/bin/python benchmarks/headline/run.py [out_dir=runs/headline] [jobs=2] [seeds=0,1] [scenes=4] \
-        [tasks=open_drawer,press_button,lift_object] [arms=...] [online.env_steps=1500 ...]
+        [tasks=open_drawer,press_button,lift_object] [arms=...] [long_steps=0] [online.env_steps=1500 ...]
 
 Every arm is a recipe (recipes/<name>.yaml) run by `val-train`; `key=value` options with a dot are
 recipe overrides for every run of the table, the others (BenchOptions below) say what it runs. The
@@ -14,6 +14,7 @@ protocol (docs/headline.md, "Protocol"):
     practice run per (scene, seed) for VAL, CCRIG and online-from-scratch, which serves every task the
     table has (VAL's practice is task-agnostic: its goals come from the PixelCNN, not from the task), and
     one prior-only control run (the same updates as practice, on the prior data alone);
+  - with long_steps=N, one longer VAL practice run (first scene, first seed) and its curve, outside the table;
   - evaluation: `evaluate.episodes_per_task` episodes per task, scene and policy on goal images of
     noisy expert rollouts; success of the state at the horizon (primary) and at the agent's own stop.
 Each run is a `val-train` run dir under out_dir; a run whose phases are all done is not started again,
@@ -71,6 +72,10 @@ class BenchOptions:
     """Run only these arms (a part of the table; the table is written from what has finished)."""
     jobs: int = 2
     """val-train runs at a time (one torch thread each)."""
+    long_steps: int = 0
+    """One more VAL practice run of this many env steps (0: none), in the first scene with the first seed, its
+    learning curve at every quarter of it: would practice beyond the table's budget change the answer? Kept out
+    of the table's cells, its compute and its time from nothing (arm `val_long`, run dir long/...)."""
     gather_only: bool = False
     """Start no run: write the JSON and the docs from the runs finished so far (marked partial)."""
     json: Path = Path("outputs/headline.json")
@@ -85,6 +90,8 @@ class BenchOptions:
             raise ArgsError(f"jobs must be >= 1, got {self.jobs}")
         if self.scenes < 1:
             raise ArgsError(f"scenes must be >= 1, got {self.scenes}")
+        if self.long_steps < 0 or (self.long_steps and "val" not in self.arms):
+            raise ArgsError(f"long_steps={self.long_steps}: expected 0, or > 0 with the val arm in arms=")
         if not self.seeds or not self.tasks:
             raise ArgsError("seeds= and tasks= must each name at least one")
 
@@ -186,6 +193,13 @@ def plan(opts: BenchOptions, overrides: list[str], scenes: list[int], out: Path)
         if "paper" in arms:  # offline only, the ablation: last of its seed (its relabelling samples PixelCNN goals)
             add(f"offline/paper-seed{s}", ARMS["paper"], [seed, *vq_goals, "skip=online", *every_scene,
                                                           "evaluate.checkpoints=[offline]"], "evaluate", ("models/vqvae",))
+    if opts.long_steps:
+        s, scene = opts.seeds[0], scenes[0]
+        add(long_run(opts, scenes), val, [
+            f"seed={s}", f"online.scene_seeds=[{scene}]", f"evaluate.scene_seeds=[{scene}]", "evaluate.other_scenes=0",
+            tasks, *vq_goals, f"offline.path={out / 'offline' / f'val-seed{s}' / 'offline' / 'model'}",
+            f"online.env_steps={opts.long_steps}", f"online.eval_every={max(1, opts.long_steps // 4)}"],
+            "evaluate", (f"offline/val-seed{s}",))
     names = {name for name, *_ in runs}
     jobs = []
     for name, cmd, run_dir, last, after in runs:
@@ -198,11 +212,21 @@ def plan(opts: BenchOptions, overrides: list[str], scenes: list[int], out: Path)
     return jobs
 
 
+def long_run(opts: BenchOptions, scenes: list[int]) -> str:
+    """The longer practice run's name (its run dir under out_dir)."""
+    return f"long/val-{scenes[0]}-seed{opts.seeds[0]}-{opts.long_steps}"
+
+
+def table_dones(out: Path) -> list[Path]:
+    """DONE.json of every phase of every run of the table (the longer practice run is not one)."""
+    return [d for d in sorted(out.glob("*/*/*/DONE.json")) if d.parents[2].name != "long"]
+
+
 def compute_profile(out: Path) -> dict[str, float]:
     """Wall seconds per phase summed over every val-train run of the table (from their DONE.json),
     whichever invocation ran them: where the time goes."""
     total: dict[str, float] = {}
-    for done in sorted(out.glob("*/*/*/DONE.json")):
+    for done in table_dones(out):
         kind, phase = done.parents[2].name, done.parent.name
         seconds = json.loads(done.read_text()).get("seconds")
         if seconds:
@@ -215,7 +239,7 @@ def from_nothing_seconds(out: Path) -> float:
     time from nothing, across every invocation that built it (0 before both exist)."""
     import datetime
 
-    log, dones = out / "models" / "val" / "run.log", list(out.glob("*/*/*/DONE.json"))
+    log, dones = out / "models" / "val" / "run.log", table_dones(out)
     if not log.is_file() or not dones:
         return 0.0
     with open(log) as f:
@@ -272,6 +296,8 @@ def gather(out: Path, opts: BenchOptions, scenes: list[int]) -> tuple[list[dict]
                 if "offline" in res["policies"]:
                     add({"val": "offline", "ccrig": "ccrig_offline"}[arm], s, res, "offline")
                 add(arm, s, res, "online", curve_of(run_dir), scene)
+    if opts.long_steps and (res := results(run_dir := out / long_run(opts, scenes))):
+        add("val_long", opts.seeds[0], res, "online", curve_of(run_dir), scenes[0])
     return rows, missing
 
 
@@ -306,7 +332,7 @@ def main(argv: list[str] | None = None) -> int:
         "recipes": ARMS, "scenes": scenes, "tasks": opts.tasks, "seeds": opts.seeds,
         "settings": {"episodes_per_task": cfg.evaluate.episodes_per_task, "episode_steps": cfg.evaluate.episode_steps,
                      "goal_noise": cfg.evaluate.goal_noise, "stop_at_goal": cfg.evaluate.stop_at_goal,
-                     "online_env_steps": cfg.online.env_steps, "updates_per_env_step": cfg.online.updates_per_env_step,
+                     "online_env_steps": cfg.online.env_steps, "curve_episodes": cfg.online.eval_episodes_per_task, "updates_per_env_step": cfg.online.updates_per_env_step,
                      "offline_steps": cfg.offline.steps, "prior_episodes": cfg.data.num_episodes,
                      "start_noise": cfg.sim.start_noise},
         "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},

@@ -60,3 +60,41 @@ def test_a_finished_run_is_not_started_again(tmp_path):
     done.write_text("{}")
     assert jobs["online/scratch-1900000-seed0"].fn() == 0.0  # no val-train started: it would fail here
     assert not (tmp_path / "logs").exists()
+
+
+def test_the_longer_practice_run_is_one_val_run_kept_out_of_the_table(tmp_path):
+    import json
+
+    from run import compute_profile, gather, table_dones
+
+    opts, overrides, _ = parse([f"out_dir={tmp_path}", "seeds=1,0", "scenes=2", "arms=val", "long_steps=6000"])
+    scenes = [1_900_000, 1_900_001]
+    jobs = {j.name: j for j, *_ in plan(opts, overrides, scenes, tmp_path)}
+    long = jobs["long/val-1900000-seed1-6000"]  # the first scene, the first seed
+    cmd = long.fn.__defaults__[0]
+    assert long.after == ("offline/val-seed1",) and "recipe=offline_then_online" in cmd
+    assert {"seed=1", "online.env_steps=6000", "online.eval_every=1500", "online.scene_seeds=[1900000]",
+            "evaluate.scene_seeds=[1900000]", "evaluate.other_scenes=0"} <= set(cmd)
+    assert f"offline.path={tmp_path / 'offline/val-seed1/offline/model'}" in cmd
+    assert sum(name.startswith("long/") for name in jobs) == 1
+
+    # Its phases count neither in the table's compute nor in its time from nothing; its rows are arm val_long.
+    for name, seconds in (("online/val-1900000-seed1", 100.0), ("long/val-1900000-seed1-6000", 400.0)):
+        (tmp_path / name / "online").mkdir(parents=True)
+        (tmp_path / name / "online" / "DONE.json").write_text(json.dumps({"seconds": seconds}))
+    assert compute_profile(tmp_path) == {"online/online": 100.0} and len(table_dones(tmp_path)) == 1
+    run_dir = tmp_path / "long/val-1900000-seed1-6000"
+    (run_dir / "evaluate").mkdir()
+    episodes = [{"scene_seed": 1_900_000, "task": "open_drawer", "success": s, "success_at_stop": s} for s in (1, 0)]
+    (run_dir / "evaluate" / "results.json").write_text(json.dumps({"policies": {
+        "online": {"practised": {"episodes": episodes}}, "offline": {"practised": {"episodes": episodes}}}}))
+    (run_dir / "online" / "curve.jsonl").write_text(json.dumps({"env_steps": 0, "summary": {}}) + "\n")
+    rows, missing = gather(tmp_path, opts, scenes)
+    [row] = [r for r in rows if r["arm"] == "val_long"]
+    assert (row["seed"], row["scene"], row["task"], row["horizon"], len(row["curve"])) == (1, 1_900_000, "open_drawer", 0.5, 1)
+    assert "long/val-1900000-seed1-6000" not in missing
+
+
+def test_long_steps_needs_the_val_arm(capsys):
+    assert main(["arms=ccrig", "long_steps=100"]) == 2
+    assert "long_steps=100" in capsys.readouterr().err

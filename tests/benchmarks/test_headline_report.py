@@ -47,3 +47,21 @@ def test_the_section_reports_means_over_units_and_paired_intervals(tmp_path, mon
     assert (tmp_path / "figures" / "headline_curves.png").is_file()
     # a second run replaces the section rather than adding one
     assert report.main() == 0 and doc.read_text().count(report.BEGIN) == 1
+
+
+def test_the_longer_practice_run_gets_its_own_lines_and_curve(tmp_path, monkeypatch):
+    res = table({"offline": {"open_drawer": [0.2, 0.4], "lift_object": [0.0, 0.0]},
+                 "val": {"open_drawer": [0.9, 1.0], "lift_object": [0.6, 0.7]}})
+    curve = [{"env_steps": k, "summary": {"open_drawer": {"success_rate": k / 6000}}} for k in (0, 3000, 6000)]
+    res["rows"].append({"arm": "val_long", "seed": 0, "scene": 1_900_000, "task": "open_drawer", "episodes": 50,
+                        "horizon": 0.96, "at_stop": 0.9, "curve": curve})
+    res["settings"]["curve_episodes"] = 10
+    lines = report.long_run_lines(res)
+    assert "scene 1900000, seed 0, 6,000 env steps" in lines[0] and "10 goals per task" in lines[0]
+    assert "| open_drawer | 20 | 0 | 50 | 100 | 96 |" in lines
+    assert report.long_run_lines(table({"val": {"open_drawer": [1.0, 1.0]}})) == []  # none in the table
+    path, doc = tmp_path / "t.json", tmp_path / "headline.md"
+    path.write_text(json.dumps(res))
+    monkeypatch.setattr(sys, "argv", ["report.py", str(path), "--doc", str(doc)])
+    assert report.main() == 0 and "**One longer practice run**" in doc.read_text()
+    assert "| mean over tasks" not in "\n".join(lines)  # the table's cells are the table's arms only
