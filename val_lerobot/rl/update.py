@@ -58,13 +58,16 @@ class AWACUpdater:
 
 def run_updates(updater: AWACUpdater, sampler: TransitionSampler, n: int, *, log_every: int = 1000,
                 on_log: Callable[[int, dict[str, float]], None] | None = None, desc: str = "AWAC updates",
-                progress: bool = True) -> dict[str, float]:
+                progress: bool = True, bar: tqdm | None = None) -> dict[str, float]:
     """n updates on batches from `sampler`; every `log_every` updates, the running means go to `on_log`
-    (and the log). Returns the means over the last logging window."""
+    (and the log). Returns the means over the last logging window. `bar`: a progress bar of a longer run
+    (e.g. a phase trained in chunks between checkpoints) that each update advances, instead of one of its own."""
     sums: dict[str, Tensor] = {}
     count, last = 0, {}
-    for i in tqdm(range(n), desc=desc, disable=not progress or n < 2, leave=False):
+    for i in tqdm(range(n), desc=desc, disable=bar is not None or not progress or n < 2, leave=False):
         stats = updater.step(sampler.sample())
+        if bar is not None:
+            bar.update(1)
         for k, v in stats.items():
             sums[k] = sums[k] + v if k in sums else v.clone()
         count += 1

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
 from safetensors.torch import load_file, save_file
+from tqdm.auto import tqdm
 
 from val_lerobot import constants as K
 from val_lerobot import seeds
@@ -188,11 +188,14 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
         torch.manual_seed(seeds.stream(run.cfg.seed, "offline.init"))
     last: dict[str, float] = {}
     log_path = out / "metrics.jsonl"
+    bar = tqdm(desc="offline AWAC", total=c.steps, initial=updater.num_updates, leave=False)  # one bar, every chunk
     while updater.num_updates < c.steps:
         n = min(run.cfg.checkpoint_every, c.steps - updater.num_updates)
-        last = run_updates(updater, sampler, n, log_every=n, desc=f"offline AWAC ({updater.num_updates}/{c.steps})")
+        last = run_updates(updater, sampler, n, log_every=n, bar=bar)
+        bar.set_postfix({k: f"{v:.3g}" for k, v in last.items() if k in ("loss_pi", "loss_q")})
         record(log_path, {"step": updater.num_updates, **last}, phase="offline", step=updater.num_updates)
         checkpoint(ckpt, policy, updater.num_updates, updater.state_dict(), generators)
+    bar.close()
     policy.eval()
     policy.save_pretrained(out / "model")
     art.policy = policy
