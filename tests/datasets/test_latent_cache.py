@@ -9,6 +9,7 @@ from val_lerobot.constants import LATENT_CODES_0, LATENT_CODES_T, OBS_IMAGE
 from val_lerobot.datasets.latent_cache import (
     build_latent_cache,
     cache_dir_for,
+    cached_z,
     cache_path_for,
     load_latent_cache,
 )
@@ -93,3 +94,31 @@ def test_missing_camera_key_and_corrupt_file_are_clear(dataset):
     with pytest.raises(UserError, match="cannot be read"):
         load_latent_cache(dataset, vq)
     assert len(build_latent_cache(dataset, vq)) == 12  # a damaged cache is rebuilt
+
+
+def test_float_latents_are_built_once_per_name_and_rebuilt_when_stale_or_damaged(tmp_path, caplog):
+    """cached_z (CCRIG's CVAE latents of a prior): computed once, then read; a file of another row count or
+    a damaged one is computed again, never used."""
+    root = tmp_path / "prior"
+    calls = []
+
+    def build(rows):
+        def make():
+            calls.append(rows)
+            return torch.arange(rows * 3, dtype=torch.float32).view(rows, 3)
+        return make
+
+    z = cached_z(root, "cvae-z-abc", 5, build(5))
+    path = cache_dir_for(root) / "cvae-z-abc.safetensors"
+    assert path.is_file() and calls == [5] and z.shape == (5, 3)
+    again = cached_z(root, "cvae-z-abc", 5, build(5))
+    assert calls == [5] and torch.equal(again, z)  # read, not built
+    assert not list(cache_dir_for(root).glob(".tmp-*"))  # written atomically, nothing left behind
+    grown = cached_z(root, "cvae-z-abc", 7, build(7))  # frames appended to the prior since
+    assert calls == [5, 7] and grown.shape == (7, 3)
+    cached_z(root, "cvae-z-other", 7, build(7))  # another encoder: its own file
+    assert calls == [5, 7, 7] and len(list(cache_dir_for(root).glob("cvae-z-*.safetensors"))) == 2
+    path.write_bytes(b"not a safetensors file")
+    with caplog.at_level("WARNING"):
+        fixed = cached_z(root, "cvae-z-abc", 7, build(7))
+    assert calls == [5, 7, 7, 7] and torch.equal(fixed, grown) and "unreadable" in caplog.text

@@ -176,6 +176,12 @@ def test_ccrig_baseline_runs_every_phase_on_cvae_latents(tmp_path, capsys, smoke
     online = open_dataset(run_dir / "online" / "experience")
     assert online.meta.features[K.GOAL_LATENT]["shape"] in ([goal_dim], (goal_dim,))
     assert (run_dir / "report" / "affordance_goals.png").is_file()  # the CVAE's goals, decoded
+    # the prior's CVAE latents, encoded once, are kept beside the prior for every later run with this CVAE
+    [cache] = (run_dir / "prior.latents").glob("cvae-z-*.safetensors")
+    assert f"latent cache: 33 frames -> {cache}" in r.stderr
+    from safetensors.torch import load_file
+
+    assert load_file(cache)["z"].shape == (33, goal_dim)
     results = json.loads((run_dir / "evaluate" / "results.json").read_text())
     assert set(results["policies"]) == {"offline", "online"}
     # Stopping: each practice episode ended after its first action, by the agent's own choice; each evaluation

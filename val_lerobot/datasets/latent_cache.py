@@ -14,6 +14,7 @@ from __future__ import annotations
 import logging
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -231,6 +232,37 @@ def build_latent_cache(
     return cache
 
 
+def cached_z(dataset_root: str | Path, name: str, rows: int, build: Callable[[], Tensor]) -> Tensor:
+    """(rows, D) float latents of every frame of a dataset, for an encoder whose latents are not code indices
+    (CCRIG's CVAE: the latent of a frame given its episode's first), kept in `<root>.latents/<name>.safetensors`.
+    Read when that file holds `rows` rows; otherwise `build()` computes them and they are written atomically
+    (runs that build the same file at once write the same tensor; the last rename wins). `name` must identify
+    the encoder (its weights' hash), as the code caches' file names do."""
+    path = cache_dir_for(dataset_root) / f"{name}.safetensors"
+    if path.is_file():
+        try:
+            with safe_open(str(path), framework="pt") as f:
+                z = f.get_tensor("z")
+            if z.ndim == 2 and z.shape[0] == rows:
+                log.info("latent cache: %d frames read from %s", rows, path)
+                return z
+            log.info("latent cache %s holds %s latents for %d frames: encoding again", path, tuple(z.shape), rows)
+        except Exception as e:  # a cache: damaged or foreign, it is rebuilt
+            log.warning("latent cache %s is unreadable (%s: %s): encoding again", path, type(e).__name__, e)
+    z = build()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".safetensors", dir=path.parent)
+    os.close(fd)
+    try:
+        save_file({"z": z.float().contiguous()}, tmp, metadata={"format_version": FORMAT_VERSION, "name": name})
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    log.info("latent cache: %d frames -> %s", rows, path)
+    return z
+
+
 def describe(path: str | Path) -> dict:
     """Metadata of a cache file (for `val-dataset info`-style tools)."""
     tensors, meta = _read(Path(path))
@@ -241,6 +273,7 @@ __all__ = [
     "LatentCache",
     "build_latent_cache",
     "cache_dir_for",
+    "cached_z",
     "cache_path_for",
     "describe",
     "load_latent_cache",

@@ -143,6 +143,19 @@ class CCVAEPolicy(AtomicSaveMixin, PreTrainedPolicy):
         mu, _ = self.model.posterior(torch.cat([xt, x0], dim=1)).chunk(2, dim=1)
         return torch.cat([mu, self.model.context_encoder(x0)], dim=1)
 
+    def encoder_hash(self) -> str:
+        """SHA-256 over the image size, the device type and the weights `encode` uses (posterior and context
+        encoder): identifies which CVAE produced a cache of latents (datasets/latent_cache.py: cached_z)."""
+        import hashlib
+
+        h = hashlib.sha256(repr((self.config.image_size, self.config.goal_dim, module_device(self).type)).encode())
+        state = {**self.model.posterior.state_dict(prefix="posterior."),
+                 **self.model.context_encoder.state_dict(prefix="context_encoder.")}
+        for name in sorted(state):
+            h.update(name.encode())
+            h.update(state[name].detach().cpu().float().contiguous().numpy().tobytes())
+        return h.hexdigest()
+
     @torch.no_grad()
     def decode(self, goal: Tensor) -> Tensor:
         """Goal latents (B, goal_dim) -> images (B, 3, S, S) in [0, 1]."""

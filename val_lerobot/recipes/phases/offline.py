@@ -42,8 +42,12 @@ def prior_z(run: Run, art: Artifacts) -> torch.Tensor:
     """z (N, D) of every prior frame, on the CPU: the codebook vectors of its cached code indices (VAL), or
     the CVAE latent of each frame given its episode's first frame (CCRIG)."""
     if art.z is None:
-        if run.cfg.represent.model == "ccvae":
-            art.z = _cvae_z(latent_space(run, art), prior_frames(run, art))
+        if run.cfg.represent.model == "ccvae":  # encoded once per prior and CVAE, beside the prior (as the codes)
+            from val_lerobot.datasets.latent_cache import cached_z
+
+            space, frames = latent_space(run, art), prior_frames(run, art)
+            art.z = cached_z(art.prior_root, f"cvae-z-{space.ccvae.encoder_hash()[:16]}", len(frames),
+                             lambda: _cvae_z(space, frames))
         else:
             art.z = prior_latents(run, art).z()
     return art.z
