@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -217,16 +218,23 @@ def long_run(opts: BenchOptions, scenes: list[int]) -> str:
     return f"long/val-{scenes[0]}-seed{opts.seeds[0]}-{opts.long_steps}"
 
 
-def table_dones(out: Path) -> list[Path]:
-    """DONE.json of every phase of every run of the table (the longer practice run is not one)."""
-    return [d for d in sorted(out.glob("*/*/*/DONE.json")) if d.parents[2].name != "long"]
+def table_dones(out: Path, seeds: list[int] | None = None) -> list[Path]:
+    """DONE.json of every phase of every run of the table: the shared models and, with `seeds`, the runs of those
+    seeds only (a table gathered while other seeds run counts what it reports). The longer practice run is none."""
+    def counted(run_dir: Path) -> bool:
+        if run_dir.parent.name == "long":
+            return False
+        seed = re.search(r"-seed(\d+)$", run_dir.name)
+        return seeds is None or seed is None or int(seed.group(1)) in seeds
+
+    return [d for d in sorted(out.glob("*/*/*/DONE.json")) if counted(d.parents[1])]
 
 
-def compute_profile(out: Path) -> dict[str, float]:
+def compute_profile(out: Path, seeds: list[int] | None = None) -> dict[str, float]:
     """Wall seconds per phase summed over every val-train run of the table (from their DONE.json),
     whichever invocation ran them: where the time goes."""
     total: dict[str, float] = {}
-    for done in table_dones(out):
+    for done in table_dones(out, seeds):
         kind, phase = done.parents[2].name, done.parent.name
         seconds = json.loads(done.read_text()).get("seconds")
         if seconds:
@@ -234,12 +242,12 @@ def compute_profile(out: Path) -> dict[str, float]:
     return dict(sorted(total.items()))
 
 
-def from_nothing_seconds(out: Path) -> float:
+def from_nothing_seconds(out: Path, seeds: list[int] | None = None) -> float:
     """From the first line the prior's collection logged to the last DONE.json of any run: the table's wall
     time from nothing, across every invocation that built it (0 before both exist)."""
     import datetime
 
-    log, dones = out / "models" / "val" / "run.log", table_dones(out)
+    log, dones = out / "models" / "val" / "run.log", table_dones(out, seeds)
     if not log.is_file() or not dones:
         return 0.0
     with open(log) as f:
@@ -336,7 +344,8 @@ def main(argv: list[str] | None = None) -> int:
                      "offline_steps": cfg.offline.steps, "prior_episodes": cfg.data.num_episodes,
                      "start_noise": cfg.sim.start_noise},
         "machine": {"cpus": os.cpu_count(), "load_at_end": os.getloadavg()[0]},
-        "stage_seconds": stages, "compute_seconds": compute_profile(out), "from_nothing_seconds": from_nothing_seconds(out),
+        "stage_seconds": stages, "compute_seconds": compute_profile(out, opts.seeds),
+        "from_nothing_seconds": from_nothing_seconds(out, opts.seeds),
         "rows": rows, "missing": missing,
         "total_seconds": time.perf_counter() - t_start,
     }

@@ -83,6 +83,9 @@ def test_the_longer_practice_run_is_one_val_run_kept_out_of_the_table(tmp_path):
         (tmp_path / name / "online").mkdir(parents=True)
         (tmp_path / name / "online" / "DONE.json").write_text(json.dumps({"seconds": seconds}))
     assert compute_profile(tmp_path) == {"online/online": 100.0} and len(table_dones(tmp_path)) == 1
+    (tmp_path / "online/val-1900000-seed0/online").mkdir(parents=True)  # another seed's run, still going on
+    (tmp_path / "online/val-1900000-seed0/online/DONE.json").write_text(json.dumps({"seconds": 50.0}))
+    assert compute_profile(tmp_path, [1]) == {"online/online": 100.0} and compute_profile(tmp_path)["online/online"] == 150.0
     run_dir = tmp_path / "long/val-1900000-seed1-6000"
     (run_dir / "evaluate").mkdir()
     episodes = [{"scene_seed": 1_900_000, "task": "open_drawer", "success": s, "success_at_stop": s} for s in (1, 0)]
