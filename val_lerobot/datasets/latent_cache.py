@@ -91,30 +91,35 @@ def _read(path: Path) -> tuple[dict[str, Tensor], dict[str, str]]:
     return tensors, meta
 
 
-def _write(path: Path, cache: LatentCache, num_frames: int) -> None:
+def _save_atomic(path: Path, tensors: dict[str, Tensor], metadata: dict[str, str]) -> None:
+    """safetensors file written under a temporary name beside `path`, then renamed into place."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".safetensors", dir=path.parent)
     os.close(fd)
     try:
-        save_file(
-            {
-                "codes": cache.codes.to(torch.int16).contiguous(),
-                "episode_index": cache.episode_index.contiguous(),
-                "frame_index": cache.frame_index.contiguous(),
-                "codebook": cache.codebook.float().contiguous(),
-            },
-            tmp,
-            metadata={
-                "format_version": FORMAT_VERSION,
-                "encoder_hash": cache.encoder_hash,
-                "image_key": cache.image_key,
-                "num_frames": str(num_frames),
-            },
-        )
+        save_file(tensors, tmp, metadata=metadata)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _write(path: Path, cache: LatentCache, num_frames: int) -> None:
+    _save_atomic(
+        path,
+        {
+            "codes": cache.codes.to(torch.int16).contiguous(),
+            "episode_index": cache.episode_index.contiguous(),
+            "frame_index": cache.frame_index.contiguous(),
+            "codebook": cache.codebook.float().contiguous(),
+        },
+        {
+            "format_version": FORMAT_VERSION,
+            "encoder_hash": cache.encoder_hash,
+            "image_key": cache.image_key,
+            "num_frames": str(num_frames),
+        },
+    )
 
 
 def _encode_frames(dataset, vqvae, image_key: str, start: int, batch_size: int, num_workers: int):
@@ -250,15 +255,7 @@ def cached_z(dataset_root: str | Path, name: str, rows: int, build: Callable[[],
         except Exception as e:  # a cache: damaged or foreign, it is rebuilt
             log.warning("latent cache %s is unreadable (%s: %s): encoding again", path, type(e).__name__, e)
     z = build()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".safetensors", dir=path.parent)
-    os.close(fd)
-    try:
-        save_file({"z": z.float().contiguous()}, tmp, metadata={"format_version": FORMAT_VERSION, "name": name})
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    _save_atomic(path, {"z": z.float().contiguous()}, {"format_version": FORMAT_VERSION, "name": name})
     log.info("latent cache: %d frames -> %s", rows, path)
     return z
 
