@@ -8,6 +8,8 @@ in a subprocess with HF_ENDPOINT pointing at it and HF_HUB_OFFLINE=0.
 import os
 import tempfile
 
+import pytest
+
 os.environ["HF_HUB_OFFLINE"] = "1"  # an accidental Hub call fails fast instead of hanging
 os.environ["WANDB_MODE"] = "offline"  # no W&B run ever leaves the machine
 os.environ["WANDB_ERROR_REPORTING"] = "false"  # nor wandb's crash reports
@@ -58,3 +60,20 @@ def pytest_collection_modifyitems(config, items):
         return len(SLOWEST_FIRST)
 
     items[:] = sorted(items, key=rank)  # stable: the same order on every worker, file order within a rank
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _forkserver_with_every_worker_module():
+    """Start this test process's forkserver with what both kinds of worker pool import (collection's
+    and practice's), so that every in-process pool forks ready workers. A process has one forkserver,
+    and it keeps the preload of whoever started it: left to the first collection, practice workers would
+    import torch and LeRobot themselves, ~8 s each. Only start-up time changes, never what a worker does."""
+    import multiprocessing as mp
+    from multiprocessing import forkserver
+
+    from val_lerobot.datasets.collect import WORKER_PRELOAD as COLLECT
+    from val_lerobot.rl.practice import WORKER_PRELOAD as PRACTICE
+
+    mp.get_context("forkserver").set_forkserver_preload([*COLLECT, *PRACTICE])
+    forkserver.ensure_running()
+    yield

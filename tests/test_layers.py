@@ -7,7 +7,8 @@ The layers, lowest first (a package may import its own modules and those of any 
 - the foundation: `constants`, `errors` (what every layer names), then `actions` (the end-effector
   action dict of the Robot/Teleoperator API), `rollout` (the one rollout loop, written against the
   gymnasium API only), `options` (the typed `key=value` option parser, used by the CLIs and by the
-  recipe layer) and `seeds` (every seed derivation): they import nothing of the project but the first two;
+  recipe layer), `seeds` (every seed derivation) and `draccus_help` (the faster help-text lookup that
+  LeRobot's CLI parsers get from our plugins): they import nothing of the project but the first two;
 - `sim` (the simulator) and `viz` (drawing episodes: needs only frames);
 - `datasets`, `robots`, `teleoperators`: beside each other, none imports another;
 - `envs`: what a policy acts in (the simulator, or a robot wrapped as an env) and the builders of
@@ -27,7 +28,7 @@ import val_lerobot
 
 LAYERS: list[tuple[str, ...]] = [
     ("constants", "errors"),
-    ("actions", "rollout", "options", "seeds"),
+    ("actions", "rollout", "options", "seeds", "draccus_help"),
     ("sim", "viz"),
     ("datasets", "robots", "teleoperators"),
     ("envs",),

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import logging
-import multiprocessing as mp
 import signal
 import sys
 import threading
@@ -348,14 +347,6 @@ WORKER_PRELOAD = ["numpy", "pyarrow", "PIL.Image", "gymnasium", "val_lerobot.dat
 import LeRobot (torch: seconds per process on this CPU); MuJoCo and EGL start in each worker."""
 
 
-def worker_context() -> Any:
-    """Multiprocessing context of the workers: a forkserver (plain fork is unsafe once the parent
-    has torch threads; spawn would re-import everything in every worker)."""
-    ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload(WORKER_PRELOAD)
-    return ctx
-
-
 def collect(cfg: CollectConfig, progress: bool = True) -> CollectResult:
     """Collect `cfg.num_episodes` episodes into the dataset at `cfg.root` (create or resume)."""
     check_policy_name(cfg.policy)
@@ -372,7 +363,7 @@ def _collect_locked(cfg: CollectConfig, root: Path, seed_start: int, manifest: d
     from tqdm import tqdm
 
     from val_lerobot.datasets.features import FPS
-    from val_lerobot.datasets.workers import EpisodeWorkers
+    from val_lerobot.datasets.workers import EpisodeWorkers, forkserver_context
     from val_lerobot.datasets.writer import DatasetWriter, write_json_atomic
 
     mode = prepare_root(cfg, root, manifest)
@@ -385,7 +376,7 @@ def _collect_locked(cfg: CollectConfig, root: Path, seed_start: int, manifest: d
     writer = None
     bar = None
     added = added_frames = 0
-    workers = EpisodeWorkers(cfg.workers, _worker_init, (cfg,), _worker_episode, worker_context())
+    workers = EpisodeWorkers(cfg.workers, _worker_init, (cfg,), _worker_episode, forkserver_context(WORKER_PRELOAD))
     old_term = signal.signal(signal.SIGTERM, _stop_on_sigterm) if threading.current_thread() is threading.main_thread() else None
     try:
         import lerobot.datasets.utils  # noqa: F401,I001  (slow import: torch; overlapped with the workers' start)

@@ -54,9 +54,9 @@ def no_hub_fallback(root: Path) -> Iterator[None]:
 
 def open_dataset(root: Path, repo_id: str | None = None, **kwargs):
     """`LeRobotDataset` for a local folder, after `check_dataset_root`; video decoding via pyav; never the Hub."""
+    check_dataset_root(root)  # first: a wrong folder is reported before seconds of importing LeRobot
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    check_dataset_root(root)
     kwargs.setdefault("video_backend", "pyav")  # torchcodec cannot load without system FFmpeg
     with no_hub_fallback(root):
         try:

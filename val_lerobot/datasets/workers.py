@@ -88,6 +88,18 @@ def _worker_main(init: Callable, init_args: tuple, run: Callable, tasks: Any, re
             results.put(("error", ticket, _portable(e)))
 
 
+def forkserver_context(preload: list[str]) -> Any:
+    """The forkserver multiprocessing context, its server asked to import `preload` once, so that each
+    worker forks with those modules loaded instead of importing them itself (plain fork is unsafe once
+    the parent has torch threads; spawn would re-import everything in every worker).
+
+    A process has one forkserver, and it keeps the preload of the pool that started it: a later pool's
+    workers import what that server lacks themselves (correct, only slower to start)."""
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(preload)
+    return ctx
+
+
 class EpisodeWorkers:
     """A fixed set of worker processes; `submit(task)` and `next_result()` in submission order."""
 

@@ -7,7 +7,10 @@ import it through the `lerobot_policy_val` plugin distribution (plugins/ in the 
 folder or a Hub repo id.
 """
 
+from val_lerobot.draccus_help import cache_help_sources
 from val_lerobot.policies import awac, ccvae, pixelcnn, vqvae  # noqa: F401
 from val_lerobot.policies.loading import MODEL_EXPECTED, load_pretrained, not_a_model
+
+cache_help_sources()  # LeRobot's CLIs parse after importing this: ~10x faster (val_lerobot/draccus_help.py)
 
 __all__ = ["MODEL_EXPECTED", "load_pretrained", "not_a_model"]

@@ -51,6 +51,12 @@ def encode_episode(space, images: np.ndarray) -> Tensor:
 
 
 # ----------------------------------------------------------------------------- worker side
+WORKER_PRELOAD = ["val_lerobot.rl.practice", "val_lerobot.policies.awac.modeling_awac", "val_lerobot.policies",
+                  "val_lerobot.rl.latent_space", "val_lerobot.envs"]
+"""What a practice worker imports (torch and LeRobot: ~7 s per process on this CPU), loaded once by the
+forkserver when a practice pool is the first to start it, instead of once per worker."""
+
+
 def _worker_init(image_size: int, rep_path: str, rep_type: str, policy_config: Any, threads: int):
     from val_lerobot.policies.awac.modeling_awac import AWACPolicy
     from val_lerobot.envs import make_sim_env
@@ -82,10 +88,11 @@ class Practice:
         self.env, self.policy, self.space, self.workers = env, policy, space, max(1, workers)
         self.pool = None
         if self.workers > 1:
-            from val_lerobot.datasets.workers import EpisodeWorkers
+            from val_lerobot.datasets.workers import EpisodeWorkers, forkserver_context
 
             self.pool = EpisodeWorkers(self.workers, _worker_init,
-                                       (image_size, rep_path, rep_type, policy.config, threads), _worker_run)
+                                       (image_size, rep_path, rep_type, policy.config, threads), _worker_run,
+                                       forkserver_context(WORKER_PRELOAD))
             for _ in range(self.workers):
                 self.pool.wait_ready()
 
