@@ -64,16 +64,18 @@ def pytest_collection_modifyitems(config, items):
 
 @pytest.fixture(scope="session", autouse=True)
 def _forkserver_with_every_worker_module():
-    """Start this test process's forkserver with what both kinds of worker pool import (collection's
-    and practice's), so that every in-process pool forks ready workers. A process has one forkserver,
-    and it keeps the preload of whoever started it: left to the first collection, practice workers would
-    import torch and LeRobot themselves, ~8 s each. Only start-up time changes, never what a worker does."""
+    """Start this test process's forkserver with what its children import: both kinds of worker pool
+    (collection's, practice's) and the val-train and val-record CLIs that the kill tests fork
+    (val_lerobot/testing/forked_cli.py). A process has one forkserver, and it keeps the preload of whoever
+    started it: left to the first collection, practice workers would import torch and LeRobot themselves,
+    ~8 s each. Only start-up time changes, never what a child does."""
     import multiprocessing as mp
     from multiprocessing import forkserver
 
     from val_lerobot.datasets.collect import WORKER_PRELOAD as COLLECT
     from val_lerobot.rl.practice import WORKER_PRELOAD as PRACTICE
 
-    mp.get_context("forkserver").set_forkserver_preload([*COLLECT, *PRACTICE])
+    clis = ["val_lerobot.cli.train", "val_lerobot.cli.record"]
+    mp.get_context("forkserver").set_forkserver_preload([*COLLECT, *PRACTICE, *clis])
     forkserver.ensure_running()
     yield

@@ -16,6 +16,7 @@ import pytest
 from val_lerobot.cli.record import main
 from val_lerobot.constants import ACTION, DONE, OBS_ENV_STATE, OBS_IMAGE, SCENE_SEED, SCENE_SPLIT
 from val_lerobot.datasets.open import open_dataset
+from val_lerobot.testing import forked_cli
 
 # Wall-clock timing (threads, real-time episodes): one xdist worker runs this group, one test at a time.
 pytestmark = pytest.mark.xdist_group("realtime")
@@ -124,11 +125,11 @@ def test_sigkill_mid_episode_loses_only_that_episode_and_resume_recovers(tmp_pat
     root = tmp_path / "ds"
     args = [f"dataset.root={root}", "dataset.num_episodes=5", "dataset.fps=20", "dataset.episode_time_s=3",
             "view.mode=off", "progress=false", "teleop.policy=random"]
-    proc = _spawn(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = forked_cli.start("record", args)  # a process of its own, its imports done (testing/forked_cli.py)
     try:
         _wait_for_episodes(root, 1, proc)
         time.sleep(0.4)  # well inside episode 1 (3 s long: room for a late poll on a loaded machine)
-        proc.send_signal(signal.SIGKILL)
+        os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=30)
     finally:
         if proc.poll() is None:

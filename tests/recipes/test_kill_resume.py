@@ -2,33 +2,34 @@
 same command each time resumes, and the run ends with exactly the models and evaluation results
 of an uninterrupted run with the same seed. The killed run is given the uninterrupted run's phases
 before its first kill point (the same models, bit for bit: tests/recipes/test_kill_every_phase.py kills
-inside those too), so each test trains only what its kills interrupt. Each killed run is a new interpreter,
-SIGKILLed; the uninterrupted run and the last rerun are val-train's main() in the test's own process, which
-resumes from disk as a new process does. Their results are equal bit for bit, so none depends on what ran
-before it in its process."""
+inside those too), so each test trains only what its kills interrupt. Each killed run is a process of its
+own, SIGKILLed: val-train's main() forked from the session's forkserver, which has imported val-train
+already (val_lerobot/testing/forked_cli.py), so it skips only the interpreter's start-up imports. The
+uninterrupted run and the last rerun are main() in the test's own process, which resumes from disk as a
+new process does. Their results are equal bit for bit, so none depends on what ran before it in its process."""
 
 from __future__ import annotations
 
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 from safetensors.torch import load_file
 
+from val_lerobot.testing import forked_cli
+
 ARGS = ["recipe=smoke", "seed=3", "offline.steps=40", "online.env_steps=36", "checkpoint_every=2", "threads=1"]
 
 
 def command(run_dir: Path) -> list[str]:
-    return [sys.executable, "-m", "val_lerobot.cli.train", *ARGS, f"run_dir={run_dir}"]
+    return [*ARGS, f"run_dir={run_dir}"]
 
 
-def kill_when(run_dir: Path, ready, timeout: float = 300) -> None:
-    """Start the command and SIGKILL it as soon as `ready()` holds."""
-    proc = subprocess.Popen(command(run_dir), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def kill_when(args: list[str], ready, timeout: float = 300) -> None:
+    """Start `val-train args` in a process of its own and SIGKILL it as soon as `ready()` holds."""
+    proc = forked_cli.start("train", args)
     deadline = time.monotonic() + timeout
     try:
         while not ready() and proc.poll() is None and time.monotonic() < deadline:
@@ -57,10 +58,10 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, co
     in_process_to_end(in_process, *ARGS, f"run_dir={ref}")
     copy_finished_phases(ref, killed, ("represent", "afford"))  # the same models: the first kill is mid-offline
 
-    kill_when(killed, lambda: (killed / "offline" / "checkpoint").is_dir())
+    kill_when(command(killed), lambda: (killed / "offline" / "checkpoint").is_dir())
     assert not (killed / "offline" / "DONE.json").exists()
     metrics = killed / "online" / "metrics.jsonl"
-    kill_when(killed, lambda: metrics.is_file() and len(metrics.read_text().splitlines()) >= 2)
+    kill_when(command(killed), lambda: metrics.is_file() and len(metrics.read_text().splitlines()) >= 2)
     assert (killed / "offline" / "DONE.json").exists() and not (killed / "online" / "DONE.json").exists()
     r = in_process_to_end(in_process, *ARGS, f"run_dir={killed}")
     assert "online: resuming after episode" in r.stderr
@@ -91,25 +92,13 @@ def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_fin
     def cmd(d):  # 24 env steps: 4 episodes of 6 in rounds of 2, killed after the first round
         return [a.replace("online.env_steps=36", "online.env_steps=24") for a in command(d)] + extra
 
-    r = in_process_to_end(in_process, *cmd(ref)[3:])  # the same arguments, in this process
+    r = in_process_to_end(in_process, *cmd(ref))
     assert "2 rollout worker processes" in r.stderr
     assert "practice by behaviour cloning without critics" in r.stderr
     copy_finished_phases(ref, killed, ("represent", "afford", "offline"))  # the same models: the kill is mid-practice
     metrics = killed / "online" / "metrics.jsonl"
-    proc = subprocess.Popen(cmd(killed), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.monotonic() + 300
-        while not (metrics.is_file() and len(metrics.read_text().splitlines()) >= 2) and proc.poll() is None:
-            assert time.monotonic() < deadline
-            time.sleep(0.01)
-        assert proc.poll() is None, "the run finished before the kill point"
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    in_process_to_end(in_process, *cmd(killed)[3:])
+    kill_when(cmd(killed), lambda: metrics.is_file() and len(metrics.read_text().splitlines()) >= 2)
+    in_process_to_end(in_process, *cmd(killed))
     a, b = weights(ref / "online"), weights(killed / "online")
     assert all((a[k] == b[k]).all() for k in a)
     offline = weights(ref / "offline")

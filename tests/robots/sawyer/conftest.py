@@ -29,10 +29,12 @@ def sawyer_config(server: RosbridgeTestServer, **overrides) -> SawyerConfig:
         host="127.0.0.1",
         port=server.port,
         cameras={"front": SyntheticCameraConfig(width=64, height=48)},
-        connect_timeout_s=3.0,
-        # The product's defaults (3 s): a loaded machine can take over a second to deliver the first messages.
-        topic_timeout_s=3.0,
-        enable_timeout_s=3.0,
+        # Upper bounds on waits that end as soon as the bridge answers: generous, because a loaded machine can
+        # take seconds to accept the websocket or deliver the first messages (the product's defaults: 5 s and
+        # 3 s). The tests of these timeouts set their own, short ones.
+        connect_timeout_s=15.0,
+        topic_timeout_s=10.0,
+        enable_timeout_s=10.0,
         # Stale joint states stop the arm after 0.5 s by default; the test server's publisher thread can stall that
         # long on a loaded machine. The staleness test sets its own limit.
         state_stale_s=3.0,
