@@ -5,10 +5,16 @@ from __future__ import annotations
 
 import logging
 import sys
+from typing import TYPE_CHECKING
 
 from val_lerobot.options import run_cli
-from val_lerobot.recipes.config import RecipeConfig
-from val_lerobot.recipes.registry import available_recipes, load_recipe
+
+if TYPE_CHECKING:
+    from val_lerobot.recipes.config import RecipeConfig
+
+# Only main() imports the recipe layer (torch, LeRobot: seconds): this module is imported again by every
+# worker process val-train starts (multiprocessing re-runs the main module in each child), and there it
+# must cost nothing.
 
 
 def train(cfg: RecipeConfig) -> int:
@@ -42,6 +48,9 @@ def main(argv: list[str] | None = None) -> int:
 
         return run_cli(PushConfig, push, argv[1:], prog="val-train push",
                        description="Push a finished run's models (one Hub model repo per phase, with a model card).")
+    from val_lerobot.recipes.config import RecipeConfig
+    from val_lerobot.recipes.registry import available_recipes, load_recipe
+
     doc = f"{__doc__}\nrecipes: {', '.join(available_recipes())}\nOptions below are the defaults before the recipe's YAML is applied."
     return run_cli(RecipeConfig, train, argv, prog="val-train", description=doc, parse=load_recipe)
 
