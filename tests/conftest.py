@@ -62,20 +62,34 @@ def pytest_collection_modifyitems(config, items):
     items[:] = sorted(items, key=rank)  # stable: the same order on every worker, file order within a rank
 
 
+def _worker_preload(relpath: str) -> list[str]:
+    """`WORKER_PRELOAD` of a module of the package, read from its source: importing rl/practice.py here would
+    cost every pytest run, even of one light test file, seconds of torch and LeRobot."""
+    import ast
+    from pathlib import Path
+
+    import val_lerobot
+
+    tree = ast.parse((Path(val_lerobot.__file__).parent / relpath).read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "WORKER_PRELOAD" for t in node.targets):
+            return list(ast.literal_eval(node.value))
+    raise AssertionError(f"no WORKER_PRELOAD in {relpath}")
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _forkserver_with_every_worker_module():
     """Start this test process's forkserver with what its children import: both kinds of worker pool
     (collection's, practice's) and the val-train and val-record CLIs that the kill tests fork
     (val_lerobot/testing/forked_cli.py). A process has one forkserver, and it keeps the preload of whoever
     started it: left to the first collection, practice workers would import torch and LeRobot themselves,
-    ~8 s each. Only start-up time changes, never what a child does."""
+    ~8 s each. The server imports them in the background, so a run of a few light tests does not wait for
+    it. Only start-up time changes, never what a child does."""
     import multiprocessing as mp
     from multiprocessing import forkserver
 
-    from val_lerobot.datasets.collect import WORKER_PRELOAD as COLLECT
-    from val_lerobot.rl.practice import WORKER_PRELOAD as PRACTICE
-
-    clis = ["val_lerobot.cli.train", "val_lerobot.cli.record"]
-    mp.get_context("forkserver").set_forkserver_preload([*COLLECT, *PRACTICE, *clis])
+    modules = [*_worker_preload("datasets/collect.py"), *_worker_preload("rl/practice.py"),
+               "val_lerobot.cli.train", "val_lerobot.cli.record"]
+    mp.get_context("forkserver").set_forkserver_preload(modules)
     forkserver.ensure_running()
     yield
