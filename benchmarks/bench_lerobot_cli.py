@@ -42,6 +42,7 @@ def main() -> None:
     import importlib
     import inspect
     import logging
+    import os
     import platform
 
     import draccus
@@ -79,9 +80,7 @@ def main() -> None:
         print(f"{name}: parser {med['uncached']:.2f} s as draccus comes -> {med['cached']:.2f} s cached "
               f"({results[name]['speedup']}x), median of {args.rounds}")
     docstring.inspect = _SourceCachingInspect()
-    import os
-
-    meta = {"rounds": args.rounds, "python": platform.python_version(), "draccus": draccus.__version__ if hasattr(draccus, "__version__") else "?",
+    meta = {"rounds": args.rounds, "python": platform.python_version(), "draccus": getattr(draccus, "__version__", "?"),
             "machine": f"{platform.machine()} {os.cpu_count()} cpus", "load_avg_1m": round(os.getloadavg()[0], 2)}
     print(f"{meta['machine']}, load average {meta['load_avg_1m']}")
     if args.out:

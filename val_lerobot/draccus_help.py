@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import functools
 import inspect
-import sys
 from typing import Any
 
 
@@ -33,12 +32,10 @@ class _SourceCachingInspect:
 
 def cache_help_sources() -> bool:
     """Give draccus's docstring lookup a per-class source cache; True when it is in place."""
-    docstring = sys.modules.get("draccus.wrappers.docstring")
-    if docstring is None:
-        try:
-            from draccus.wrappers import docstring
-        except ImportError:
-            return False
+    try:
+        from draccus.wrappers import docstring
+    except ImportError:
+        return False
     current = getattr(docstring, "inspect", None)
     if isinstance(current, _SourceCachingInspect):
         return True
