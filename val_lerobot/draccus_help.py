@@ -4,10 +4,10 @@ LeRobot's CLIs (`lerobot-train`, `lerobot-record`, `lerobot-eval`) build their a
 draccus before reading any argument. For every option it looks up the help text in the source of the
 config class that declares it, with `inspect.getsource(cls)`, and on Python 3.11 that call parses the
 class's whole module file. With every registered policy, env, robot and teleoperator that is thousands
-of parses of the same files: ~7 s of each `lerobot-train` start on a 2-core CPU
-(`benchmarks/bench_lerobot_cli.py`). A class's source cannot change while the process runs, so
-`cache_help_sources()` makes draccus's module keep it per class: the same parser and the same help
-texts, built in about a tenth of the time. Nothing else in draccus or `inspect` changes.
+of parses of the same files: on a 2-core CPU 3 s of each `lerobot-train` start, 14-16 s of
+`lerobot-record` and `lerobot-eval` (`benchmarks/bench_lerobot_cli.py`). A class's source cannot change
+while the process runs, so `cache_help_sources()` makes draccus's module keep it per class: the same
+parser and the same help texts, built 10-22x faster. Nothing else in draccus or `inspect` changes.
 
 Importing a val_lerobot plugin does this (LeRobot imports them before it parses), and only when
 draccus looks the way this was written for; otherwise it leaves draccus alone.
