@@ -21,13 +21,15 @@ import numpy as np
 N_GEOMETRIES = 120
 """Number of procedurally generated object geometries (ids 0 .. N_GEOMETRIES - 1)."""
 
-MAX_FOOTPRINT_RADIUS = 0.036
+MAX_FOOTPRINT_RADIUS = 0.038
 """Every part lies within this horizontal radius of the object's axis (m)."""
-MIN_GRASP_WIDTH = 0.04
-"""Smallest horizontal width of an object's base part (m): every object is at least 4 cm across, about
-4 pixels of the 48x48 image."""
-MIN_HEIGHT = 0.03
-MAX_HEIGHT = 0.07
+MIN_GRASP_WIDTH = 0.048
+"""Smallest horizontal width of an object's base part (m): every object is at least 4.8 cm across, about
+5 pixels of the 48x48 image (the open fingers leave 8 cm)."""
+MIN_HEIGHT = 0.045
+"""Lowest object top above its bottom (m)."""
+MAX_HEIGHT = 0.075
+"""Highest object top above its bottom (m)."""
 
 PART_TYPES = ("box", "cylinder", "capsule", "sphere")
 

@@ -1,6 +1,6 @@
 """Randomized scenes: `sample_scene(seed)` draws a `SceneSpec`; `compile_scene` turns it into MuJoCo.
 
-Scene version 2. The Sawyer arm stands on a table with a structured layout, randomised within
+Scene version 4. The Sawyer arm stands on a table with a structured layout, randomised within
 its structure by the seed:
 
 - a back row of three columns side by side (across the robot's view, y), near the robot, whose order
@@ -11,7 +11,9 @@ its structure by the seed:
   camera), never where a drawer sweeps.
 
 Column positions, yaws and colours are jittered per seed; every scene affords at least three
-tasks (the object is always there, and at least two of the three back-row items are). The camera
+tasks (the object is always there, and at least two of the three back-row items are). The palette
+makes what a task changes stand out from the table: a near-black table, saturated cabinets, box
+walls and buttons, white drawer fronts, a dark box floor and a pale object. The camera
 looks down at the workspace from the far side of the table (elevation about 64 degrees), so the
 hand workspace fills the 48x48 image at about 1 cm per pixel, and the arm's home pose is above the
 back row, outside the view.
@@ -33,12 +35,14 @@ from val_lerobot.sim import arm
 from val_lerobot.sim.objects import MAX_FOOTPRINT_RADIUS, geometry, geometry_mjcf
 from val_lerobot.sim.splits import geometries_of, split_of
 
-SCENE_VERSION = 3
+SCENE_VERSION = 4
 """Version of the scene's layout, camera and rendering; datasets record it and recipes refuse a prior of
 another version. 1: the scene before the layout and camera were rebuilt (items anywhere on a wide
 table, a side camera at about 2 cm per pixel, no anti-aliasing); 2: this layout and camera on a brown
-table, the whole arm drawn in red and dark grey; 3: this one (dark table, brighter items, the camera
-drawing only the hand: a control step's motion changes the image less, a task's effect more)."""
+table, the whole arm drawn in red and dark grey; 3: a dark grey table, brighter items, the camera
+drawing only the hand; 4: this one (a near-black table, white drawer fronts, a dark box floor, pale
+and larger objects: each task's effect changes the image more against one control step of the hand,
+whose contrast to the table stays version 3's)."""
 
 # --- timing ----------------------------------------------------------------------------------
 TIMESTEP = 0.004
@@ -53,6 +57,15 @@ WORKSPACE_HIGH = np.array([0.84, 0.22, 0.28])
 """Upper bound of the end-effector target (x, y, z in m)."""
 EE_HOME = np.array([0.44, 0.0, 0.26])
 """End-effector position at reset: above the back row, outside the camera's view."""
+
+# --- palette ------------------------------------------------------------------------------------
+TABLE_RGBA = (0.03, 0.03, 0.035, 1.0)
+"""The table: near black, so that every item, and every change to one, stands out from it."""
+DRAWER_FRONT_RGBA = (0.95, 0.95, 0.95, 1.0)
+"""Every drawer's front panel: white against the drawer's coloured floor and cabinet, so that opening
+or closing a drawer moves a bright edge across the image, not one colour over itself."""
+BOX_FLOOR_RGBA = (0.05, 0.05, 0.06, 1.0)
+"""The box's floor (its walls take the box's colour): dark, so that the pale object shows inside it."""
 
 # --- item dimensions (fixed; only pose and colour are randomized) ---------------------------
 CABINET_HALF = 0.08
@@ -149,7 +162,7 @@ class SceneSpec:
     object: ObjectSpec | None
     button_pressed_rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     """Colour of the button's cap once pressed (latched)."""
-    table_rgba: tuple[float, float, float, float] = field(default=(0.22, 0.22, 0.24, 1.0))
+    table_rgba: tuple[float, float, float, float] = field(default=TABLE_RGBA)
 
     @property
     def items(self) -> list[str]:
@@ -163,6 +176,15 @@ def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
     s = float(rng.uniform(0.6, 1.0))
     v = float(rng.uniform(0.65, 1.0))  # bright items on a dark table: their changes stand out
     r, g, b = colorsys.hsv_to_rgb(h, s, v)
+    return (round(r, 4), round(g, 4), round(b, 4), 1.0)
+
+
+def object_colour(rgba) -> tuple[float, float, float, float]:
+    """The object's colour from an item colour: the same hue, paler (saturation 0.25-0.55) and bright
+    (value 0.90-1.0), so that it stands out from the near-black table, the box's dark floor, a drawer's
+    saturated floor and the grey hand alike."""
+    h, s, v = colorsys.rgb_to_hsv(*rgba[:3])
+    r, g, b = colorsys.hsv_to_rgb(h, 0.25 + (s - 0.6) * 0.75, 0.9 + (v - 0.65) * 0.28)
     return (round(r, 4), round(g, 4), round(b, 4), 1.0)
 
 
@@ -195,6 +217,7 @@ def sample_scene(seed: int) -> SceneSpec:
         if sum(present.values()) < 2:
             present[k] = True
     colours = {k: _colour(rng) for k in ["handle_drawer", "button", "button_drawer", "box", "object"]}
+    colours["object"] = object_colour(colours["object"])
     geoms = geometries_of(split)
     geometry_id = int(geoms[int(rng.integers(len(geoms)))])
     start_open = bool(rng.uniform() < DRAWER_START_OPEN_PROB)
@@ -274,7 +297,7 @@ def _cabinet(name: str, p: ItemPose, with_handle: bool) -> str:
         _box((DRAWER_FLOOR_X, w - 0.016, 0.04), (0.072, 0.003, 0.023), c),
         _box((DRAWER_FLOOR_X, -(w - 0.016), 0.04), (0.072, 0.003, 0.023), c),
         _box((-0.066, 0, 0.04), (0.003, w - 0.019, 0.023), c),
-        _box((0.083, 0, 0.05), (0.005, w - 0.002, 0.042), c),
+        _box((0.083, 0, 0.05), (0.005, w - 0.002, 0.042), DRAWER_FRONT_RGBA),
     ]
     if with_handle:
         post_len = (HANDLE_X - DRAWER_FRONT_X) / 2
@@ -320,7 +343,7 @@ def _tray(p: ItemPose) -> str:
     return "\n".join(
         [
             f'<body name="box" pos="{p.x:.6g} {p.y:.6g} 0" quat="{_yaw_quat(p.yaw)}">',
-            _box((0, 0, 0.003), (h, h, 0.003), c),
+            _box((0, 0, 0.003), (h, h, 0.003), BOX_FLOOR_RGBA),
             _box((h - t, 0, wh / 2), (t, h, wh / 2), c),
             _box((-(h - t), 0, wh / 2), (t, h, wh / 2), c),
             _box((0, h - t, wh / 2), (h - 2 * t, t, wh / 2), c),
