@@ -43,10 +43,11 @@ reaching towards it: the links' motion would otherwise be most of what a control
 image (docs/scene.md, "Visibility"). A geom's group decides only whether it is drawn: physics is unchanged."""
 
 HAND_RGBA = "0.31 0.31 0.33 1"
-"""Colour of the hand's bridge and fingers: a mid grey, 0.28 brighter than the near-black table, as the
-hand of scene version 3 was than its table and about as far as version 2's dark hand was from its brown table. A fainter hand would make every task's effect larger
-than a step of the hand in the latent, but the latent would then lose where the hand is, and the
-policy sees only the latent (docs/scene.md, "Visibility")."""
+"""Colour of the hand's bridge and fingers: a mid grey, 0.28 brighter than the near-black table, as scene
+version 3's hand was than its table and about as far as version 2's dark hand was from its brown table.
+A fainter hand would make every task's effect larger than a step of the hand in the latent, but the
+latent would then lose where the hand is, and the policy sees only the latent (docs/scene.md,
+"Visibility")."""
 
 
 @dataclass(frozen=True)

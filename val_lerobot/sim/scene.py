@@ -171,28 +171,36 @@ class SceneSpec:
         return [n for n in names if getattr(self, n) is not None]
 
 
-def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
-    h = float(rng.uniform(0, 1))
-    s = float(rng.uniform(0.6, 1.0))
-    v = float(rng.uniform(0.65, 1.0))  # bright items on a dark table: their changes stand out
+ITEM_SATURATION = (0.6, 1.0)
+"""Range of an item colour's saturation."""
+ITEM_VALUE = (0.65, 1.0)
+"""Range of an item colour's value: bright items on a dark table, so that their changes stand out."""
+
+
+def _hsv_rgba(h: float, s: float, v: float) -> tuple[float, float, float, float]:
     r, g, b = colorsys.hsv_to_rgb(h, s, v)
     return (round(r, 4), round(g, 4), round(b, 4), 1.0)
 
 
+def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
+    h = float(rng.uniform(0, 1))
+    s = float(rng.uniform(*ITEM_SATURATION))
+    v = float(rng.uniform(*ITEM_VALUE))
+    return _hsv_rgba(h, s, v)
+
+
 def object_colour(rgba) -> tuple[float, float, float, float]:
-    """The object's colour from an item colour: the same hue, paler (saturation 0.25-0.55) and bright
-    (value 0.90-1.0), so that it stands out from the near-black table, the box's dark floor, a drawer's
-    saturated floor and the grey hand alike."""
+    """The object's colour from an item colour: the same hue, paler (the item saturation range mapped to
+    0.25-0.55) and bright (value 0.90-1.0), so that it stands out from the near-black table, the box's dark
+    floor, a drawer's saturated floor and the grey hand alike."""
     h, s, v = colorsys.rgb_to_hsv(*rgba[:3])
-    r, g, b = colorsys.hsv_to_rgb(h, 0.25 + (s - 0.6) * 0.75, 0.9 + (v - 0.65) * 0.28)
-    return (round(r, 4), round(g, 4), round(b, 4), 1.0)
+    return _hsv_rgba(h, 0.25 + (s - ITEM_SATURATION[0]) * 0.75, 0.9 + (v - ITEM_VALUE[0]) * 0.28)
 
 
 def pressed_colour(rgba) -> tuple[float, float, float, float]:
     """The latched button's colour: the opposite hue, with the brightness flipped (dark <-> bright)."""
     h, s, v = colorsys.rgb_to_hsv(*rgba[:3])
-    r, g, b = colorsys.hsv_to_rgb((h + 0.5) % 1.0, max(s, 0.6), 0.3 if v > 0.7 else 1.0)
-    return (round(r, 4), round(g, 4), round(b, 4), 1.0)
+    return _hsv_rgba((h + 0.5) % 1.0, max(s, 0.6), 0.3 if v > 0.7 else 1.0)
 
 
 def _in_sweep(x: float, y: float, cabinet: ItemPose, margin: float) -> bool:
