@@ -122,3 +122,28 @@ def test_float_latents_are_built_once_per_name_and_rebuilt_when_stale_or_damaged
     with caplog.at_level("WARNING"):
         fixed = cached_z(root, "cvae-z-abc", 7, build(7))
     assert calls == [5, 7, 7, 7] and torch.equal(fixed, grown) and "unreadable" in caplog.text
+
+
+def test_frames_in_memory_give_the_same_cache_and_extend_a_prefix(dataset, tmp_path):
+    """The recipes hand the prior's in-memory frames to the cache builder: the same codes, rows and
+    file as encoding through LeRobotDataset, and a cache of a prefix is extended, not rebuilt."""
+    from val_lerobot.datasets.frames import load_frames
+
+    vq = _vqvae()
+    via_dataset = build_latent_cache(dataset, vq, batch_size=5)
+    cache_path_for(dataset, vq.encoder_hash()).unlink()
+    frames = load_frames(dataset)
+    in_memory = build_latent_cache(dataset, vq, batch_size=5, frames=frames)
+    assert torch.equal(in_memory.codes, via_dataset.codes)
+    assert torch.equal(in_memory.episode_index, via_dataset.episode_index)
+    assert torch.equal(in_memory.frame_index, via_dataset.frame_index)
+    assert torch.equal(load_latent_cache(dataset, vq).codes, via_dataset.codes)
+    bigger = write_tiny_dataset(tmp_path / "bigger", episodes=4, frames=4)
+    cache_dir_for(bigger).mkdir()
+    cache_path_for(dataset, vq.encoder_hash()).rename(cache_path_for(bigger, vq.encoder_hash()))
+    grown = build_latent_cache(bigger, vq, frames=load_frames(bigger))
+    assert len(grown) == 16 and grown.episode_index[12:].tolist() == [3] * 4
+    ds = open_dataset(bigger)
+    assert torch.equal(grown.codes[12:], vq.encode_indices(torch.stack([ds[i][OBS_IMAGE] for i in range(12, 16)])))
+    with pytest.raises(UserError, match="this encoder reads 'observation.images.wrist'"):
+        build_latent_cache(dataset, _vqvae(image_key="observation.images.wrist"), frames=frames)

@@ -136,6 +136,21 @@ def _encode_frames(dataset, vqvae, image_key: str, start: int, batch_size: int, 
     return torch.cat(codes), torch.cat(ep), torch.cat(fr)
 
 
+def _encode_images(frames, vqvae, start: int, batch_size: int):
+    """Encode rows start..N-1 of an in-memory FrameTable -> (codes, episode_index, frame_index).
+
+    Twice as fast as reading the frames back through LeRobotDataset (docs/benchmarks.md): no
+    per-frame __getitem__, the uint8 frames go to the encoder a batch at a time."""
+    codes = []
+    rows = range(start, len(frames))
+    for i in tqdm(range(0, len(rows), batch_size), desc="encoding frames", unit="batch", leave=False):
+        batch = torch.from_numpy(frames.images[start + i : start + i + batch_size])
+        codes.append(vqvae.encode_indices(batch).cpu())
+    empty = torch.zeros((0, vqvae.config.grid_size, vqvae.config.grid_size), dtype=torch.long)
+    return (torch.cat(codes) if codes else empty, torch.from_numpy(frames.episode_index[start:]).long(),
+            torch.from_numpy(frames.frame_index[start:]).long())
+
+
 def _open(dataset_root: Path, image_key: str):
     from val_lerobot.datasets.open import open_dataset
 
@@ -190,16 +205,20 @@ def load_latent_cache(dataset_root: str | Path, vqvae, *, check_frames: bool = T
 
 
 def build_latent_cache(
-    dataset_root: str | Path, vqvae, *, batch_size: int = 256, num_workers: int = 0
+    dataset_root: str | Path, vqvae, *, batch_size: int = 256, num_workers: int = 0, frames=None
 ) -> LatentCache:
     """Encode every frame not yet cached for this encoder; write atomically; return the cache.
 
     An existing cache of the same encoder whose frames are a prefix of the dataset (episodes
-    appended since, e.g. by online fine-tuning) is extended rather than rebuilt.
+    appended since, e.g. by online fine-tuning) is extended rather than rebuilt. `frames`: the
+    dataset already in memory (`load_frames(dataset_root)` with the encoder's camera), encoded
+    from there instead of through LeRobotDataset.
     """
     dataset_root = Path(dataset_root)
     image_key = vqvae.config.image_key
-    ds = _open(dataset_root, image_key)
+    if frames is not None and frames.image_key != image_key:
+        raise UserError(f"the frames given hold '{frames.image_key}'; this encoder reads '{image_key}'")
+    ds = frames if frames is not None else _open(dataset_root, image_key)
     h = vqvae.encoder_hash()
     path = cache_path_for(dataset_root, h)
     start, old = 0, None
@@ -218,7 +237,10 @@ def build_latent_cache(
     was_training = vqvae.training
     vqvae.eval()
     try:
-        codes, ep, fr = _encode_frames(ds, vqvae, image_key, start, batch_size, num_workers)
+        if frames is not None:
+            codes, ep, fr = _encode_images(frames, vqvae, start, batch_size)
+        else:
+            codes, ep, fr = _encode_frames(ds, vqvae, image_key, start, batch_size, num_workers)
     finally:
         vqvae.train(was_training)
     if old is not None:

@@ -139,7 +139,9 @@ def prior_latents(run: Run, art: Artifacts):
         from val_lerobot.datasets.latent_cache import build_latent_cache
 
         frames = prior_frames(run, art)
-        art.latents = build_latent_cache(art.prior_root, representation(run, art))
+        rep = representation(run, art)
+        in_memory = frames if frames.image_key == rep.config.image_key else None
+        art.latents = build_latent_cache(art.prior_root, rep, frames=in_memory)
         if len(art.latents) != len(frames):
             raise UserError(f"latent cache {art.latents.path} has {len(art.latents)} rows for {len(frames)} frames")
     return art.latents
