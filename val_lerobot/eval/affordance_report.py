@@ -57,6 +57,10 @@ class AffordanceEvalConfig:
     outcome_radius: float = 0.0
     """> 0: also score each outcome with its own hit radius, this x its latent distance from the scene's
     first frame (report key affordance_per_outcome; docs/models.md); 0: the global eps only."""
+    region_radius: float = 0.0
+    """> 0: also score each outcome over its task region only (the latent cells the task's effect changed,
+    the hand excluded), hit within this x the effect's size there (report key affordance_task_regions;
+    docs/models.md); 0: skip."""
     prior: str = ""
     """Prior dataset (with environment states) to train the effect probes on (eval/effects.py): scores
     each goal by which task's effect it shows (report key affordance_effects); empty: skip."""
@@ -85,6 +89,8 @@ class AffordanceEvalConfig:
             raise UserError(f"probe_frames must be >= 100 (prior frames the effect probes are fit on), got {self.probe_frames}")
         if self.prior and not Path(self.prior).is_dir():
             raise UserError(f"prior={self.prior} is not a directory; expected the root of a prior dataset")
+        if not self.region_radius >= 0:
+            raise UserError(f"region_radius must be >= 0 (x an effect's size over its task region), got {self.region_radius}")
         if not self.outcome_radius >= 0:
             raise UserError(f"outcome_radius must be >= 0 (x an outcome's distance from the first frame), got {self.outcome_radius}")
 
@@ -197,6 +203,13 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
             log.info("%s, per-outcome radius %g x ||z_o - z_0||: precision %.3f coverage %.3f", name,
                      cfg.outcome_radius, m["precision"], m["coverage"])
 
+    if cfg.region_radius > 0:
+        same = {name: (lambda x0, k, seed, z=z: z) for name, z in kept.items()}
+        report["affordance_task_regions"] = A.evaluate_affordances(heldout, same, vqvae, cfg.k, eps, cfg.seed,
+                                                                   region_radius=cfg.region_radius)
+        for name, m in report["affordance_task_regions"]["models"].items():
+            log.info("%s, over task regions, radius %g x the effect's size: precision %.3f coverage %.3f", name,
+                     cfg.region_radius, m["precision"], m["coverage"])
     if cfg.prior:
         report["affordance_effects"] = _effects(cfg, vqvae, heldout, kept)
 
