@@ -46,9 +46,6 @@ class SceneOutcomes:
     """uint8 (H, W, 3)."""
     outcomes: dict[str, np.ndarray] = field(default_factory=dict)
     """task -> uint8 (n, H, W, 3) final frames of successful expert runs."""
-    undone: dict[str, np.ndarray] = field(default_factory=dict)
-    """task -> uint8 (n, H, W, 3) the same frames with the task's items put back as at reset, the arm left
-    where it is (`env.restore_items`): what differs from its outcome is the task's effect alone."""
 
 
 def to_tensor(images: np.ndarray) -> Tensor:
@@ -65,25 +62,21 @@ def collect_scene_outcomes(env, scene_seeds: list[int], experts_per_task: int = 
     "at_object", the hand left where the task put it: the frames evaluation's goal images are.
     """
     from val_lerobot.sim.experts import run_expert
-    from val_lerobot.sim.tasks import TASK_ITEMS
 
     park = expert_park(goal_frame)
-    u = env.unwrapped
+
     scenes = []
     for s in tqdm(scene_seeds, desc="expert outcomes", leave=False):
         obs, info = env.reset(options={"scene_seed": int(s)})
-        at_reset = u.item_state()
         scene = SceneOutcomes(int(s), np.asarray(obs[ENV_OBS_IMAGE]).copy())
         for task in info["tasks"]:
-            frames, undone = [], []
+            frames = []
             for k in range(experts_per_task):
                 run = run_expert(env, task, int(s), seed + k, park=park)
                 if run.success:
                     frames.append(np.asarray(run.episode.final_observation[ENV_OBS_IMAGE]))
-                    undone.append(np.asarray(u.restore_items(at_reset, TASK_ITEMS[task])).copy())
             if frames:
                 scene.outcomes[task] = np.stack(frames)
-                scene.undone[task] = np.stack(undone)
             else:
                 log.warning("scene %d: the %s expert failed; task left out of its coverage", s, task)
         scenes.append(scene)
@@ -137,28 +130,6 @@ def _scores(dist: dict[str, Tensor], eps: float, radii: dict[str, Tensor] | None
         "tasks_hit": tasks_hit,
         "nearest": float(_nearest(dist).median()),
     }
-
-
-def task_region(outcome: np.ndarray, undone: np.ndarray, grid: int, threshold: int = 8) -> Tensor:
-    """(n, H, W, 3) outcomes and their undone frames -> (n, grid, grid) bool: the latent cells over pixels
-    the task's effect changed (> `threshold`/255 in any channel), the hand excluded (it is in both)."""
-    changed = (np.abs(outcome.astype(np.int16) - undone.astype(np.int16)) > threshold).any(axis=-1)  # (n, H, W)
-    n, h, w = changed.shape
-    cells = changed.reshape(n, grid, h // grid, grid, w // grid).any(axis=(2, 4))
-    return torch.from_numpy(cells)
-
-
-def region_distances(samples: Tensor, outcome_z: Tensor, undone_z: Tensor, regions: Tensor,
-                     code_dim: int) -> tuple[Tensor, Tensor]:
-    """Distances over each outcome's task region only. samples (K, D); outcome_z, undone_z (n, D); regions
-    (n, G, G) -> ((K, n) ||z_s - z_o|| over o's region, (n,) ||z_o - u_o|| over it: the effect's size)."""
-    g = regions.shape[-1]
-    mask = regions.to(samples.device)[:, None].expand(-1, code_dim, -1, -1).reshape(len(regions), -1).float()  # (n, D)
-    diff = samples.float()[:, None] - outcome_z.float()[None]  # (K, n, D)
-    dist = ((diff ** 2) * mask[None]).sum(-1).sqrt()
-    size = (((outcome_z.float() - undone_z.float()) ** 2) * mask).sum(-1).sqrt()
-    assert mask.shape[-1] == code_dim * g * g
-    return dist, size
 
 
 # ----------------------------------------------------------------------------- samplers
@@ -231,7 +202,6 @@ def evaluate_affordances(
     seed: int = 0,
     keep_samples: dict[str, Tensor] | None = None,
     outcome_radius: float = 0.0,
-    region_radius: float = 0.0,
 ) -> dict:
     """Precision and coverage per sampler, mean over scenes and per scene, and the median distance
     of the samples to their scene's nearest outcome (`nearest`, in latent units; `nearest_eps` in eps).
@@ -240,46 +210,23 @@ def evaluate_affordances(
     scene's first frame), its own radius, instead of one global eps: outcomes lie at different
     distances from the start, and at one eps the start itself "hits" the near ones (docs/models.md).
 
-    `region_radius` > 0 (needs each scene's `undone` frames): distances are taken over the outcome's task
-    region only (the latent cells its effect changed, `task_region`), and o is hit within region_radius x
-    the effect's size there (||z_o - u_o|| over the region, u_o its undone frame). The hand's position,
-    which dominates whole-latent distances, then counts only where it overlaps the task's items.
-
     `keep_samples`, if given, receives each sampler's goal latents (S*K, D) (for the grids).
     """
-    if outcome_radius > 0 and region_radius > 0:
-        raise ValueError("give outcome_radius or region_radius, not both: each defines the hit radius")
     x0 = to_tensor(np.stack([s.initial_image for s in scenes]))
     outcome_z = [{t: vqvae.encode(to_tensor(f)) for t, f in s.outcomes.items()} for s in scenes]
-    regions = None
-    if region_radius > 0:
-        grid, code_dim = vqvae.config.grid_size, vqvae.config.embedding_dim
-        regions = []
-        for s, oz in zip(scenes, outcome_z):
-            per_task = {}
-            for t, f in s.outcomes.items():
-                uz = vqvae.encode(to_tensor(s.undone[t]))
-                per_task[t] = (oz[t], uz, task_region(f, s.undone[t], grid))
-            regions.append(per_task)
     radii = None
     if outcome_radius > 0:
         z0 = vqvae.encode(x0)
         radii = [{t: outcome_radius * torch.linalg.vector_norm(z.float() - z0[i].float(), dim=-1) for t, z in oz.items()}
                  for i, oz in enumerate(outcome_z)]
-    report: dict = {"k": k, "eps": eps, "outcome_radius": outcome_radius, "region_radius": region_radius,
-                    "scenes": [s.scene_seed for s in scenes], "models": {}}
+    report: dict = {"k": k, "eps": eps, "outcome_radius": outcome_radius, "scenes": [s.scene_seed for s in scenes],
+                    "models": {}}
     for name, sampler in samplers.items():
         z_flat = sampler(x0, k, seed)
         if keep_samples is not None:
             keep_samples[name] = z_flat
         z = z_flat.view(len(scenes), k, -1)
-        if regions is not None:
-            pairs = [{t: region_distances(z[i], o, u, m, code_dim) for t, (o, u, m) in regions[i].items()}
-                     for i in range(len(scenes))]
-            dists = [{t: d for t, (d, _) in p.items()} for p in pairs]
-            radii = [{t: region_radius * size for t, (_, size) in p.items()} for p in pairs]
-        else:
-            dists = [outcome_distances(z[i], outcome_z[i]) for i in range(len(scenes))]  # each scene's, once
+        dists = [outcome_distances(z[i], outcome_z[i]) for i in range(len(scenes))]  # each scene's, once
         per_scene = [_scores(dists[i], eps, None if radii is None else radii[i]) | {"scene_seed": s.scene_seed}
                      for i, s in enumerate(scenes)]
         valid = [r for r in per_scene if not math.isnan(r["precision"])]

@@ -12,7 +12,6 @@ grids `affordance_grid.png` and `reconstruction_grid.png` into `out_dir`.
 from __future__ import annotations
 
 import json
-import math
 import logging
 import os
 import time
@@ -57,15 +56,6 @@ class AffordanceEvalConfig:
     outcome_radius: float = 0.0
     """> 0: also score each outcome with its own hit radius, this x its latent distance from the scene's
     first frame (report key affordance_per_outcome; docs/models.md); 0: the global eps only."""
-    region_radius: float = 0.0
-    """> 0: also score each outcome over its task region only (the latent cells the task's effect changed,
-    the hand excluded), hit within this x the effect's size there (report key affordance_task_regions;
-    docs/models.md); 0: skip."""
-    prior: str = ""
-    """Prior dataset (with environment states) to train the effect probes on (eval/effects.py): scores
-    each goal by which task's effect it shows (report key affordance_effects); empty: skip."""
-    probe_frames: int = 60_000
-    """Prior frames (drawn at random) the effect probes are fit on."""
     temperature: float = 1.0
     """PixelCNN sampling temperature."""
     experts_per_task: int = 1
@@ -85,42 +75,12 @@ class AffordanceEvalConfig:
         from val_lerobot.policies.common.device import check_device_spec
 
         check_device_spec("device", self.device)
-        if self.probe_frames < 100:
-            raise UserError(f"probe_frames must be >= 100 (prior frames the effect probes are fit on), got {self.probe_frames}")
-        if self.prior and not Path(self.prior).is_dir():
-            raise UserError(f"prior={self.prior} is not a directory; expected the root of a prior dataset")
-        if not self.region_radius >= 0:
-            raise UserError(f"region_radius must be >= 0 (x an effect's size over its task region), got {self.region_radius}")
         if not self.outcome_radius >= 0:
             raise UserError(f"outcome_radius must be >= 0 (x an outcome's distance from the first frame), got {self.outcome_radius}")
 
 
 def _frames(scenes: list[A.SceneOutcomes]) -> np.ndarray:
     return np.concatenate([np.concatenate([s.initial_image[None], *s.outcomes.values()]) for s in scenes])
-
-
-def _effects(cfg: AffordanceEvalConfig, vqvae, heldout: list[A.SceneOutcomes], kept: dict) -> dict:
-    """Effect probes fit on the prior, checked on the held-out scenes' real frames, then scoring every sampler."""
-    from val_lerobot.eval import effects as E
-    from val_lerobot.sim.tasks import TASK_NAMES
-
-    probe, on_prior = E.probe_from_prior(cfg.prior, vqvae, TASK_NAMES, max_frames=cfg.probe_frames, seed=cfg.seed)
-    initial_z = vqvae.encode(A.to_tensor(np.stack([s.initial_image for s in heldout])))
-    outcome_z = [{t: vqvae.encode(A.to_tensor(f)) for t, f in s.outcomes.items()} for s in heldout]
-    check = E.validate_probe(probe, initial_z, outcome_z)
-    for t, c in check.items():
-        c["prior_frames_not_fit"] = on_prior.get(t)
-        log.info("effect probe %s: %d training positives of %d; held-out outcomes read as done %.2f (nearest their "
-                 "own first frame %.2f), first frames %.2f; other prior frames: tpr %.2f fpr %.2f", t,
-                 c["train_positives"], probe.frames, c["tpr"], c["outcomes_in_own_scene"], c["fpr"],
-                 *((on_prior[t]["tpr"], on_prior[t]["fpr"]) if t in on_prior else (math.nan, math.nan)))
-    models = E.evaluate_effects(probe, kept, [list(s.outcomes) for s in heldout], [s.scene_seed for s in heldout],
-                                initial_z)
-    for name, m in models.items():
-        log.info("%s: effect precision %.3f coverage %.3f (of its own scene: %.2f of the goals; any scene: "
-                 "precision %.3f coverage %.3f) %s", name, m["precision"], m["coverage"], m["in_scene"],
-                 m["precision_any_scene"], m["coverage_any_scene"], {t: round(v, 2) for t, v in m["coverage_by_task"].items()})
-    return {"prior": cfg.prior, "probe_frames": probe.frames, "probe": check, "models": models}
 
 
 def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
@@ -202,16 +162,6 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
         for name, m in report["affordance_per_outcome"]["models"].items():
             log.info("%s, per-outcome radius %g x ||z_o - z_0||: precision %.3f coverage %.3f", name,
                      cfg.outcome_radius, m["precision"], m["coverage"])
-
-    if cfg.region_radius > 0:
-        same = {name: (lambda x0, k, seed, z=z: z) for name, z in kept.items()}
-        report["affordance_task_regions"] = A.evaluate_affordances(heldout, same, vqvae, cfg.k, eps, cfg.seed,
-                                                                   region_radius=cfg.region_radius)
-        for name, m in report["affordance_task_regions"]["models"].items():
-            log.info("%s, over task regions, radius %g x the effect's size: precision %.3f coverage %.3f", name,
-                     cfg.region_radius, m["precision"], m["coverage"])
-    if cfg.prior:
-        report["affordance_effects"] = _effects(cfg, vqvae, heldout, kept)
 
     decoded = {name: vqvae.decode(z) for name, z in kept.items() if name != "ref_initial_frame"}  # row 1 shows it
     initial = np.stack([s.initial_image for s in heldout])

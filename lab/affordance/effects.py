@@ -1,22 +1,14 @@
-"""Which tasks' effects a latent shows: one linear probe per task on the VQ-VAE latent.
+"""Lab: which tasks' effects a latent shows, one linear probe per task on the VQ-VAE latent.
 
-The distance metrics of `affordance.py` ask whether an imagined goal lands within eps of one
-expert's final frame. At 48x48 the hand's position dominates latent distances (frames of one
-scene lie a median 3 eps apart, docs/models.md), so a goal that shows the drawer open with the hand
-anywhere but where that expert left it counts as a miss. This module asks what the paper's
-affordance model is for instead: does the goal show the task done?
+Not part of the product: it was `val-eval affordance prior=` at commit 0c29086 and was taken out after
+the controls of lab/notes/affordance-v4-judges.md showed it scores scene-consistent noise as highly as
+the PixelCNN's goals (the first frame with 20% of its codes replaced at random: coverage 0.83).
 
-A probe per task (logistic regression on the standardized 720-d latent z) is trained on frames of the
-prior, each labelled by the simulator's ground truth `Task.effect(env_state)` (drawer open, button
-pressed, object lifted, ...). It is checked on held-out scenes before it judges anything: the expert
-outcomes of a task are its positives, the scenes' first frames (where the task is still to be done)
-its negatives. Then a sampler's K goals per held-out scene are scored:
-
+A probe per task (class-balanced logistic regression on the standardized 720-d latent z) is trained on
+prior frames labelled by the simulator's `Task.effect(env_state)`. Scores of K goals per scene:
     effect coverage  = fraction of the scene's afforded tasks whose effect at least one goal shows,
-    effect precision = fraction of goals that show the effect of at least one task the scene affords.
-
-The first frame ("change nothing") shows no task's effect, so it scores near the probe's false
-positive rate; a sampler that imagines only changes the scene cannot afford scores low on precision.
+    effect precision = fraction of goals that show the effect of at least one task the scene affords,
+where a goal counts only if it is of its own scene (its nearest first frame is that scene's).
 """
 
 from __future__ import annotations
