@@ -99,6 +99,31 @@ def test_fused_twin_q_equals_two_separate_mlps_and_clamps():
     assert (clamped <= 0).all() and (clamped[0] == 0).all()
 
 
+def test_a_critic_whose_outputs_all_start_above_q_max_still_learns():
+    """The clamp to q_max bounds the target and the advantages, not the regression: an untrained critic's
+    outputs are small and can all be positive, and a clamped output has no gradient (such critics stayed at
+    exactly 0 for a whole practice phase before)."""
+    torch.manual_seed(0)
+    policy = AWACPolicy(small_config(q_max=0.0))
+    with torch.no_grad():
+        for q in (policy.q, policy.q_target):
+            q.biases[-1].fill_(0.5)  # every output of both twins now starts above q_max = 0
+    b = batch(0) | {REWARD: -torch.ones(B), DONE: torch.ones(B)}  # y = -1 everywhere
+    s = torch.cat([b[OBS_LATENT], b[GOAL_LATENT]], -1)
+    assert (policy.q(s, b[ACTION]) == 0).all() and (policy.q.from_features(policy.q.obs_features(s), b[ACTION], clamp=False) > 0).all()
+    loss, stats = policy.loss_terms(b)
+    assert stats["q_mean"] > 0  # the statistic reports what the critics predict, unclamped
+    loss.backward()
+    assert policy.q.biases[-1].grad.abs().sum() > 0  # the regression reaches the critics
+    opt = torch.optim.Adam(policy.q.parameters(), lr=1e-2)
+    for _ in range(200):
+        opt.zero_grad()
+        policy.loss_terms(b)[0].backward()
+        opt.step()
+    raw = policy.q.from_features(policy.q.obs_features(s), b[ACTION], clamp=False)
+    assert (raw - (-1.0)).abs().max() < 0.2  # learned y = -1 from above q_max
+
+
 def reference_losses(policy: AWACPolicy, b: dict) -> tuple[torch.Tensor, torch.Tensor]:
     """AWAC written out plainly from the networks (target_action = value_action = mean)."""
     c = policy.config

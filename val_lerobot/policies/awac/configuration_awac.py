@@ -38,8 +38,9 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
         L_\pi = -\mathbb{E}_{(s, a) \sim \mathcal{R}} [\, w \log \pi(a | s) \,]
 
     with c = `advantage_clip` (an upper clip of A, applied before the division by beta) and B the
-    batch size, so the weights average to 1. Q outputs are clamped to <= `q_max` (rewards are in
-    {-1, 0}). Targets are computed under `torch.no_grad()`.
+    batch size, so the weights average to 1. The Q values in the target and the advantages are clamped
+    to <= `q_max` (rewards are in {-1, 0}); the critic loss takes the critics' unclamped output. Targets
+    are computed under `torch.no_grad()`.
 
     References: A. Nair, M. Dalal, A. Gupta, S. Levine, "Accelerating Online Reinforcement Learning
     with Offline Datasets" (AWAC), arXiv:2006.09359, 2020; A. Khazatsky, A. Nair, D. Jing,
@@ -90,8 +91,9 @@ class AWACConfig(NoActionRewardDeltasMixin, PreTrainedConfig):
     tau: float = 5e-3
     """Polyak rate of the target critics: target <- (1 - tau) target + tau online, once per update."""
     q_max: float | None = 0.0
-    """Critic outputs (online and target) are clamped to <= q_max; rewards are in {-1, 0}, so 0.
-    None disables the clamp."""
+    """Q values the update uses (the target critics' in the Bellman target, the critics' in the advantages)
+    are clamped to <= q_max; rewards are in {-1, 0}, so 0. The critics regress with their unclamped output,
+    so that one starting above q_max still gets a gradient. None disables the clamp."""
     target_action: str = "sample"
     """a' in the target: "sample" (a' ~ pi(s'), the authors' code) or "mean" (mu_pi(s'))."""
 

@@ -193,8 +193,12 @@ class TwinQ(nn.Module):
         """s (B, 2D) -> s @ W_s + b (B, 2H): the action-independent part of layer 1."""
         return torch.addmm(self.b_in, s if self.grid is None else self.grid(s), self.w_obs)
 
-    def from_features(self, s_features: Tensor, a: Tensor) -> Tensor:
-        """(B, 2H) features and actions (B, A) -> Q values (2, B), clamped to <= q_max."""
+    def from_features(self, s_features: Tensor, a: Tensor, clamp: bool = True) -> Tensor:
+        """(B, 2H) features and actions (B, A) -> Q values (2, B), clamped to <= q_max unless `clamp` is False.
+
+        The critic loss takes the unclamped values: a clamped output has no gradient, so a critic whose
+        outputs all start above q_max (at initialisation they are small and often all positive) would never
+        learn. The clamp bounds the values the update uses: the Bellman target and the advantages."""
         B = s_features.shape[0]
         h = torch.relu(torch.addmm(s_features, a, self.w_act))  # (B, 2H)
         h = h.view(B, 2, self.h0).transpose(0, 1)  # (2, B, H): twin-major
@@ -206,7 +210,7 @@ class TwinQ(nn.Module):
                 with float32_region(h.device):  # Note: 1-wide output in float32: Q differences feed exp()
                     h = torch.baddbmm(b, h.float(), w)  # (2, B, 1)
         q = h.squeeze(-1)  # (2, B)
-        return q if self.q_max is None else q.clamp(max=self.q_max)
+        return q if self.q_max is None or not clamp else q.clamp(max=self.q_max)
 
     def forward(self, s: Tensor, a: Tensor) -> Tensor:
         """Q_1(s, a), Q_2(s, a) stacked: (2, B)."""
@@ -312,8 +316,9 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
         with self.autocast():
             # --- critic: both twins regress on y --------------------------------------------------
             s_features = self.q.obs_features(s)  # (B, 2H), shared with V(s) below
-            q = self.q.from_features(s_features, a)  # (2, B)
-            loss_q = critic_loss(q, y)
+            q_raw = self.q.from_features(s_features, a, clamp=False)  # (2, B)
+            loss_q = critic_loss(q_raw, y)
+            q = q_raw.detach() if c.q_max is None else q_raw.detach().clamp(max=c.q_max)
             # --- actor: weighted log-likelihood of the data actions -----------------------------
             mu, log_std = self.pi(self.policy_state(z, z_g, s))
             with torch.no_grad():
@@ -324,7 +329,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             log_pi = gaussian_log_prob(batch.get(POLICY_TARGET_ACTION, a), mu, log_std)
             loss_pi = policy_loss(log_pi, w)
         stats = {
-            "loss_q": loss_q.detach(), "loss_pi": loss_pi.detach(), "q_mean": q.detach().mean(),
+            "loss_q": loss_q.detach(), "loss_pi": loss_pi.detach(), "q_mean": q_raw.detach().mean(),
             "target_mean": y.mean(), "advantage_mean": advantage.mean(), "weight_max": w.max(),
             "log_pi_mean": log_pi.detach().mean(), "log_std_mean": log_std.detach().mean(),
         }
