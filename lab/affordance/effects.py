@@ -5,7 +5,7 @@ the controls of lab/notes/affordance-v4-judges.md showed it scores scene-consist
 the PixelCNN's goals (the first frame with 20% of its codes replaced at random: coverage 0.83).
 
 A probe per task (class-balanced logistic regression on the standardized 720-d latent z) is trained on
-prior frames labelled by the simulator's `Task.effect(env_state)`. Scores of K goals per scene:
+prior frames labelled by the simulator's state (`EFFECTS`). Scores of K goals per scene:
     effect coverage  = fraction of the scene's afforded tasks whose effect at least one goal shows,
     effect precision = fraction of goals that show the effect of at least one task the scene affords,
 where a goal counts only if it is of its own scene (its nearest first frame is that scene's).
@@ -20,12 +20,16 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from val_lerobot.sim.tasks import TASKS
+from val_lerobot.sim import tasks as T
+
+EFFECTS = {"open_drawer": T.drawer_open, "close_drawer": T.drawer_closed, "press_button": T.button_pressed,
+           "lift_object": T.object_lifted, "place_in_box": T.object_in_box, "place_in_drawer": T.object_in_any_drawer}
+"""The condition each task's success requires of the state (the first argument of its `_goal_cond`)."""
 
 
 def effect_labels(env_states: np.ndarray, tasks: list[str]) -> np.ndarray:
     """(N, S) environment states -> (N, T) bool: does state i show task t's effect."""
-    return np.array([[TASKS[t].effect(s) for t in tasks] for s in env_states], dtype=bool).reshape(len(env_states), len(tasks))
+    return np.array([[EFFECTS[t](s) for t in tasks] for s in env_states], dtype=bool).reshape(len(env_states), len(tasks))
 
 
 @dataclass
@@ -197,8 +201,8 @@ def probe_from_prior(prior_root, vqvae, tasks: list[str], *, max_frames: int = 6
     from pathlib import Path
 
     from val_lerobot import constants as K
-    from val_lerobot.datasets.frames import load_frames, load_vectors
-    from val_lerobot.datasets.latent_cache import build_latent_cache, cache_path_for
+    from val_lerobot.datasets.frames import load_frames
+    from val_lerobot.datasets.latent_cache import build_latent_cache
 
     from val_lerobot.datasets.open import check_dataset_root
     from val_lerobot.errors import UserError
@@ -211,12 +215,9 @@ def probe_from_prior(prior_root, vqvae, tasks: list[str], *, max_frames: int = 6
         raise UserError(f"prior {root} has {have}; the effect probes are labelled from the simulator's "
                         f"'{K.OBS_ENV_STATE}' ({len(ENV_STATE_NAMES)} entries: {', '.join(ENV_STATE_NAMES[:3])}, ...): "
                         "give a prior collected in the simulator")
-    states = load_vectors(root, (K.OBS_ENV_STATE,))[K.OBS_ENV_STATE]
-    if cache_path_for(root, vqvae.encoder_hash()).is_file():
-        cache = build_latent_cache(root, vqvae)  # read (extended if frames were appended since)
-    else:
-        frames = load_frames(root, image_key=vqvae.config.image_key, vector_keys=())
-        cache = build_latent_cache(root, vqvae, frames=frames)
+    frames = load_frames(root, image_key=vqvae.config.image_key, vector_keys=(K.OBS_ENV_STATE,))
+    states = frames.vectors[K.OBS_ENV_STATE]
+    cache = build_latent_cache(root, vqvae, frames=frames)  # read if there, else encoded from memory
     g = torch.Generator().manual_seed(seed)
     order = torch.randperm(len(cache), generator=g)
     fit_rows, check_rows = order[:max_frames].sort().values, order[max_frames : max_frames + 20_000].sort().values

@@ -36,15 +36,3 @@ def test_episode_bounds(synthetic):
 def test_missing_camera_is_named(synthetic):
     with pytest.raises(UserError, match="no camera feature 'observation.images.wrist'.*observation.images.front"):
         load_frames(synthetic, image_key="observation.images.wrist")
-
-
-def test_vectors_alone_match_the_frame_table(synthetic):
-    from val_lerobot.datasets.frames import load_vectors
-
-    table = load_frames(synthetic)
-    vectors = load_vectors(synthetic, (K.ACTION, K.SCENE_SEED))
-    assert set(vectors) == {K.ACTION, K.SCENE_SEED}
-    for k, v in vectors.items():
-        np.testing.assert_array_equal(v, table.vectors[k])
-    with pytest.raises(UserError, match="no feature \\['observation.wrist_state'\\]"):
-        load_vectors(synthetic, ("observation.wrist_state",))

@@ -102,34 +102,15 @@ def load_frames(
 
     with ThreadPoolExecutor(max(1, threads)) as pool:  # cv2 releases the GIL while decoding
         images = np.stack(list(pool.map(decode, range(len(cells)), chunksize=256)))
-    return FrameTable(
-        images=images[order],
-        episode_index=np.concatenate([t.column("episode_index").to_numpy() for t in tables])[order],
-        frame_index=np.concatenate([t.column("frame_index").to_numpy() for t in tables])[order],
-        vectors=_vectors(tables, keys, order),
-        image_key=image_key,
-    )
-
-
-def _vectors(tables: list, keys: list[str], order: np.ndarray) -> dict[str, np.ndarray]:
     vectors = {}
     for k in keys:
         col = [t.column(k).to_numpy(zero_copy_only=False) for t in tables]
         arr = np.concatenate([np.stack(c) if c.dtype == object else c for c in col])
         vectors[k] = arr.reshape(len(arr), -1)[order]
-    return vectors
-
-
-def load_vectors(root: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """The numeric features `keys` of every frame of a dataset, (N, D) each in global frame order,
-    without decoding a single image (a quarter of a million frames' states in about a second)."""
-    features = check_dataset_root(root)["features"]
-    missing = [k for k in keys if k not in features]
-    if missing:
-        raise UserError(f"{root} has no feature {missing} (its features: {', '.join(features)})")
-    files = sorted((Path(root) / "data").glob("chunk-*/file-*.parquet"))
-    if not files:
-        raise UserError(f"{root}/data holds no parquet files")
-    tables = [pq.read_table(f, columns=["index", *keys]) for f in files]
-    order = np.argsort(np.concatenate([t.column("index").to_numpy() for t in tables]), kind="stable")
-    return _vectors(tables, list(keys), order)
+    return FrameTable(
+        images=images[order],
+        episode_index=np.concatenate([t.column("episode_index").to_numpy() for t in tables])[order],
+        frame_index=np.concatenate([t.column("frame_index").to_numpy() for t in tables])[order],
+        vectors=vectors,
+        image_key=image_key,
+    )

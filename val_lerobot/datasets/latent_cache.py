@@ -141,13 +141,9 @@ def _encode_images(frames, vqvae, start: int, batch_size: int):
 
     Twice as fast as reading the frames back through LeRobotDataset (docs/benchmarks.md): no
     per-frame __getitem__, the uint8 frames go to the encoder a batch at a time."""
-    codes = []
-    rows = range(start, len(frames))
-    for i in tqdm(range(0, len(rows), batch_size), desc="encoding frames", unit="batch", leave=False):
-        batch = torch.from_numpy(frames.images[start + i : start + i + batch_size])
-        codes.append(vqvae.encode_indices(batch).cpu())
-    empty = torch.zeros((0, vqvae.config.grid_size, vqvae.config.grid_size), dtype=torch.long)
-    return (torch.cat(codes) if codes else empty, torch.from_numpy(frames.episode_index[start:]).long(),
+    codes = [vqvae.encode_indices(torch.from_numpy(frames.images[i : i + batch_size])).cpu()
+             for i in tqdm(range(start, len(frames), batch_size), desc="encoding frames", unit="batch", leave=False)]
+    return (torch.cat(codes), torch.from_numpy(frames.episode_index[start:]).long(),
             torch.from_numpy(frames.frame_index[start:]).long())
 
 

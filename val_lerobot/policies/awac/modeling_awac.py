@@ -210,7 +210,11 @@ class TwinQ(nn.Module):
                 with float32_region(h.device):  # Note: 1-wide output in float32: Q differences feed exp()
                     h = torch.baddbmm(b, h.float(), w)  # (2, B, 1)
         q = h.squeeze(-1)  # (2, B)
-        return q if self.q_max is None or not clamp else q.clamp(max=self.q_max)
+        return self.bound(q) if clamp else q
+
+    def bound(self, q: Tensor) -> Tensor:
+        """Q values clamped to <= q_max (unchanged without one)."""
+        return q if self.q_max is None else q.clamp(max=self.q_max)
 
     def forward(self, s: Tensor, a: Tensor) -> Tensor:
         """Q_1(s, a), Q_2(s, a) stacked: (2, B)."""
@@ -318,7 +322,7 @@ class AWACPolicy(AtomicSaveMixin, PreTrainedPolicy):
             s_features = self.q.obs_features(s)  # (B, 2H), shared with V(s) below
             q_raw = self.q.from_features(s_features, a, clamp=False)  # (2, B)
             loss_q = critic_loss(q_raw, y)
-            q = q_raw.detach() if c.q_max is None else q_raw.detach().clamp(max=c.q_max)
+            q = self.q.bound(q_raw.detach())
             # --- actor: weighted log-likelihood of the data actions -----------------------------
             mu, log_std = self.pi(self.policy_state(z, z_g, s))
             with torch.no_grad():
