@@ -5,7 +5,7 @@ the controls of lab/notes/affordance-v4-judges.md showed it scores scene-consist
 the PixelCNN's goals (the first frame with 20% of its codes replaced at random: coverage 0.83).
 
 A probe per task (class-balanced logistic regression on the standardized 720-d latent z) is trained on
-prior frames labelled by the simulator's state (`EFFECTS`). Scores of K goals per scene:
+prior frames labelled by the simulator's `Task.effect(env_state)`. Scores of K goals per scene:
     effect coverage  = fraction of the scene's afforded tasks whose effect at least one goal shows,
     effect precision = fraction of goals that show the effect of at least one task the scene affords,
 where a goal counts only if it is of its own scene (its nearest first frame is that scene's).
@@ -20,16 +20,12 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from val_lerobot.sim import tasks as T
-
-EFFECTS = {"open_drawer": T.drawer_open, "close_drawer": T.drawer_closed, "press_button": T.button_pressed,
-           "lift_object": T.object_lifted, "place_in_box": T.object_in_box, "place_in_drawer": T.object_in_any_drawer}
-"""The condition each task's success requires of the state (the first argument of its `_goal_cond`)."""
+from val_lerobot.sim.tasks import TASKS
 
 
 def effect_labels(env_states: np.ndarray, tasks: list[str]) -> np.ndarray:
     """(N, S) environment states -> (N, T) bool: does state i show task t's effect."""
-    return np.array([[EFFECTS[t](s) for t in tasks] for s in env_states], dtype=bool).reshape(len(env_states), len(tasks))
+    return np.array([[TASKS[t].effect(s) for t in tasks] for s in env_states], dtype=bool).reshape(len(env_states), len(tasks))
 
 
 @dataclass

@@ -201,17 +201,24 @@ def test_one_command_writes_the_report_and_grids(tmp_path, capsys):
     pc.save_pretrained(tmp_path / "pc")
     CCVAEPolicy(CCVAEConfig(device="cpu", channels=(8, 8, 8))).save_pretrained(tmp_path / "cc")
     rc = main([f"vqvae={tmp_path / 'vq'}", f"pixelcnn={tmp_path / 'pc'}", f"ccvae={tmp_path / 'cc'}",
-               f"out_dir={tmp_path / 'out'}", "heldout_scenes=2", "train_scenes=1", "k=4", "show=2"])
+               f"out_dir={tmp_path / 'out'}", "heldout_scenes=2", "train_scenes=1", "k=4", "show=2", "scene_frames=1"])
     assert rc == 0
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert set(report["affordance"]["models"]) == {"val_pixelcnn", "ccrig_ccvae", "ref_initial_frame",
-                                                   "ref_marginal_codes", "ref_other_scenes"}
+                                                   "ref_noisy_initial_frame", "ref_marginal_codes", "ref_other_scenes"}
     for m in report["affordance"]["models"].values():
         assert 0 <= m["precision"] <= 1 and 0 <= m["coverage"] <= 1 and len(m["per_scene"]) >= 1
         assert m["nearest_eps"] == pytest.approx(m["nearest"] / report["affordance"]["eps"])
+    judged = report["affordance_scene_frames"]
+    assert set(judged["models"]) == set(report["affordance"]["models"]) | {"ref_scene_frames"}
+    assert judged["scenes"] == report["affordance"]["scenes"] and min(judged["pool_frames"]) > 50
+    first = judged["models"]["ref_initial_frame"]  # every pool episode starts at the first frame: real, shows nothing
+    assert first["real"] == 1.0 and first["precision"] == 0.0 and first["coverage"] == 0.0
     assert report["vqvae"]["recon_mse_heldout_scenes_heldout_objects"] > 0
     assert report["latent_scale"]["median_distance_across_scenes"] > 0
     assert report["pixelcnn"]["test_nll_bits_per_code"] > 0
     assert (tmp_path / "out" / "affordance_grid.png").is_file() and (tmp_path / "out" / "reconstruction_grid.png").is_file()
     assert "precision" in capsys.readouterr().out
     assert main([f"vqvae={tmp_path / 'nothing'}", f"out_dir={tmp_path / 'o2'}"]) == 2  # clear error, exit 2
+    assert main([f"vqvae={tmp_path / 'vq'}", "scene_frames=-1", f"out_dir={tmp_path / 'o3'}"]) == 2
+    assert "scene_frames must be >= 0" in capsys.readouterr().err

@@ -66,7 +66,8 @@ def test_one_episode_is_scored_at_the_horizon_and_at_the_agents_own_stop(monkeyp
     fake = gym.make(FAKE_ENV_ID, image_size=16, max_episode_steps=100)
     # success: the drawer_opening entry within 1e-4 of the goal's, i.e. exactly at frame 3 of the episode
     monkeypatch.setitem(tasks.TASKS, "open_drawer",
-                        tasks.Task("open_drawer", "fake", lambda s: True, lambda g, s: abs(float(s[0]) - float(g[0])) < 1e-4))
+                        tasks.Task("open_drawer", "fake", lambda s: True, lambda g, s: abs(float(s[0]) - float(g[0])) < 1e-4,
+                                   lambda s: True))
     obs, _ = fake.reset(options={"scene_seed": 0})
     z0 = float(obs["env_state"][0])
     for _ in range(3):

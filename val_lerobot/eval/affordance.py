@@ -8,9 +8,9 @@ the reward threshold eps:
     coverage  = fraction of the scene's tasks with at least one sample within eps of one of
                 that task's outcomes.
 Samplers: VQ-VAE + PixelCNN (VAL), CC-VAE (its decoded goals, re-encoded by the VQ-VAE so all
-models are judged in one latent space), and three references: the initial frame itself (the goal
-"change nothing"), codes drawn independently per position from their marginal over training
-frames, and latents of frames of other scenes. Beside precision and coverage at one eps: the
+models are judged in one latent space), and four references: the initial frame itself (the goal
+"change nothing"), the same with a fifth of its codes random, codes drawn independently per position
+from their marginal over training frames, and latents of frames of other scenes. Beside precision and coverage at one eps: the
 median distance of the samples to their nearest outcome, in latent units and in eps.
 Also: VQ-VAE reconstruction MSE, PixelCNN test NLL in bits per code, and PNG grids.
 """
@@ -172,6 +172,20 @@ def initial_frame_sampler(vqvae) -> Sampler:
 
     def sample(x0: Tensor, k: int, seed: int) -> Tensor:
         return vqvae.encode(x0).repeat_interleave(k, dim=0)
+
+    return sample
+
+
+def noisy_initial_frame_sampler(vqvae, fraction: float = 0.2) -> Sampler:
+    """The scene's first frame with `fraction` of its codes replaced by random ones: goals of the right
+    scene that show nothing the scene affords, the control a judge of imagined goals must score low."""
+
+    def sample(x0: Tensor, k: int, seed: int) -> Tensor:
+        g = torch.Generator().manual_seed(seed)
+        codes = vqvae.encode_indices(x0).cpu().repeat_interleave(k, dim=0)
+        swap = torch.rand(codes.shape, generator=g) < fraction
+        codes[swap] = torch.randint(0, vqvae.config.num_embeddings, (int(swap.sum()),), generator=g)
+        return vqvae.indices_to_latent(codes.to(vqvae.code_usage.device))
 
     return sample
 

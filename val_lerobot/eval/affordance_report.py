@@ -64,6 +64,9 @@ class AffordanceEvalConfig:
     """Which frame of an expert run is the outcome: 'home' (the hand back at the reset pose; on the
     headline's VQ-VAE often within eps of the first frame) or 'at_object' (the hand where the task
     left it: the frames `val-eval`'s goal images are)."""
+    scene_frames: int = 40
+    """Play episodes in each held-out scene's pool of real frames for the scene-frame judge (report key
+    affordance_scene_frames; val_lerobot/eval/scene_frames.py, docs/models.md); 0: skip it."""
     show: int = 4
     """Samples per model shown in the affordance grid."""
     seed: int = 0
@@ -77,10 +80,35 @@ class AffordanceEvalConfig:
         check_device_spec("device", self.device)
         if not self.outcome_radius >= 0:
             raise UserError(f"outcome_radius must be >= 0 (x an outcome's distance from the first frame), got {self.outcome_radius}")
+        if self.scene_frames < 0:
+            raise UserError(f"scene_frames must be >= 0 (play episodes per scene pool; 0 skips the judge), got {self.scene_frames}")
 
 
 def _frames(scenes: list[A.SceneOutcomes]) -> np.ndarray:
     return np.concatenate([np.concatenate([s.initial_image[None], *s.outcomes.values()]) for s in scenes])
+
+
+def _scene_frame_judge(cfg: AffordanceEvalConfig, heldout: list[A.SceneOutcomes], kept: dict[str, torch.Tensor],
+                       vqvae, eps: float) -> dict:
+    """The samples scored above, and real frames of the same scenes, judged by each scene's pool."""
+    import gymnasium as gym
+
+    from val_lerobot.constants import GYM_ENV_ID
+    from val_lerobot.eval import scene_frames as F
+
+    env = gym.make(GYM_ENV_ID, image_size=vqvae.config.image_size, max_episode_steps=200)
+    try:
+        pools = F.collect_scene_pools(env, [s.scene_seed for s in heldout], cfg.scene_frames,
+                                      max(cfg.experts_per_task, 1), cfg.seed)
+        samplers = {name: (lambda x0, k, seed, z=z: z) for name, z in kept.items()}
+        samplers["ref_scene_frames"] = F.real_frames_sampler(env, pools, vqvae, seed=cfg.seed)
+    finally:
+        env.close()
+    judged = F.evaluate_on_scene_frames(pools, samplers, vqvae, cfg.k, eps, cfg.seed)
+    for name, m in judged["models"].items():
+        log.info("%s, judged by the scene's frames: precision %.3f coverage %.3f real %.3f, median nearest frame %.2f eps",
+                 name, m["precision"], m["coverage"], m["real"], m["nearest_eps"])
+    return judged
 
 
 def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
@@ -145,6 +173,7 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
     if ccvae is not None:
         samplers["ccrig_ccvae"] = A.ccvae_sampler(ccvae, vqvae)
     samplers["ref_initial_frame"] = A.initial_frame_sampler(vqvae)
+    samplers["ref_noisy_initial_frame"] = A.noisy_initial_frame_sampler(vqvae)
     samplers["ref_marginal_codes"] = A.marginal_sampler(vqvae, vqvae.encode_indices(A.to_tensor(train_frames)))
     if len(heldout) > 1:
         pool = {s.scene_seed: vqvae.encode(A.to_tensor(_frames([s]))) for s in heldout}
@@ -162,6 +191,9 @@ def run_affordance_eval(cfg: AffordanceEvalConfig) -> dict:
         for name, m in report["affordance_per_outcome"]["models"].items():
             log.info("%s, per-outcome radius %g x ||z_o - z_0||: precision %.3f coverage %.3f", name,
                      cfg.outcome_radius, m["precision"], m["coverage"])
+
+    if cfg.scene_frames > 0:
+        report["affordance_scene_frames"] = _scene_frame_judge(cfg, heldout, kept, vqvae, eps)
 
     decoded = {name: vqvae.decode(z) for name, z in kept.items() if name != "ref_initial_frame"}  # row 1 shows it
     initial = np.stack([s.initial_image for s in heldout])

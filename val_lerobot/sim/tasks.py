@@ -128,6 +128,9 @@ class Task:
     """is_possible(env_state) -> bool"""
     success: Callable[[np.ndarray, np.ndarray], bool]
     """success(goal_env_state, env_state) -> bool"""
+    effect: Callable[[np.ndarray], bool]
+    """effect(env_state) -> bool: the condition success requires of the state (the drawer open, the
+    object in the box, ...) wherever the hand is; what a frame must show for the task to be done."""
 
 
 def _goal_cond(cond, near):
@@ -147,12 +150,14 @@ TASKS: dict[str, Task] = {
         "pull the handle drawer open",
         lambda s: drawer_closed(s),
         _goal_cond(drawer_open, _near_drawer),
+        drawer_open,
     ),
     "close_drawer": Task(
         "close_drawer",
         "push the handle drawer closed",
         lambda s: drawer_open(s),
         _goal_cond(drawer_closed, _near_drawer),
+        drawer_closed,
     ),
     "press_button": Task(
         "press_button",
@@ -161,18 +166,21 @@ TASKS: dict[str, Task] = {
         # press leaves no trace in any image and no goal image can ask for it (lab/notes/headline-history.md, 2026-12-20).
         lambda s: _get(s, "button_present") > 0.5 and _get(s, "button_drawer_present") > 0.5 and not button_pressed(s),
         _goal_cond(button_pressed, lambda g, s: True),
+        button_pressed,
     ),
     "lift_object": Task(
         "lift_object",
         "pick the object up and hold it in the air",
         lambda s: _get(s, "object_present") > 0.5 and not object_lifted(s),
         _goal_cond(object_lifted, _near_object),
+        object_lifted,
     ),
     "place_in_box": Task(
         "place_in_box",
         "put the object into the box",
         lambda s: _get(s, "box_present") > 0.5 and _get(s, "object_present") > 0.5 and not object_in_box(s),
         _goal_cond(object_in_box, lambda g, s: _near_object(g, s, dims=2)),
+        object_in_box,
     ),
     "place_in_drawer": Task(
         "place_in_drawer",
@@ -181,6 +189,7 @@ TASKS: dict[str, Task] = {
         and not object_in_any_drawer(s)
         and (_drawer_is_open(s, "handle_drawer") or _drawer_is_open(s, "button_drawer")),
         _goal_cond(object_in_any_drawer, lambda g, s: _near_object(g, s, dims=2)),
+        object_in_any_drawer,
     ),
 }
 """Every task by name."""
