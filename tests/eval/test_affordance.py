@@ -218,7 +218,8 @@ def test_one_command_writes_the_report_and_grids(tmp_path, capsys):
     assert report["latent_scale"]["median_distance_across_scenes"] > 0
     assert report["pixelcnn"]["test_nll_bits_per_code"] > 0
     assert (tmp_path / "out" / "affordance_grid.png").is_file() and (tmp_path / "out" / "reconstruction_grid.png").is_file()
-    assert "precision" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "precision" in out and "judged by each scene's own frames" in out and "ref_scene_frames" in out
     assert main([f"vqvae={tmp_path / 'nothing'}", f"out_dir={tmp_path / 'o2'}"]) == 2  # clear error, exit 2
     assert main([f"vqvae={tmp_path / 'vq'}", "scene_frames=-1", f"out_dir={tmp_path / 'o3'}"]) == 2
     assert "scene_frames must be >= 0" in capsys.readouterr().err

@@ -17,6 +17,11 @@ def _run(cfg: AffordanceEvalConfig) -> None:
     for name, m in report["affordance"]["models"].items():
         print(f"{name:22s} precision {m['precision']:.3f}  coverage {m['coverage']:.3f}  "
               f"median nearest outcome {m['nearest_eps']:.2f} eps")
+    if "affordance_scene_frames" in report:
+        print("judged by each scene's own frames (a goal shows a task when its nearest real frame, within eps, does):")
+        for name, m in report["affordance_scene_frames"]["models"].items():
+            print(f"{name:22s} precision {m['precision']:.3f}  coverage {m['coverage']:.3f}  real {m['real']:.3f}  "
+                  f"median nearest frame {m['nearest_eps']:.2f} eps")
     print(f"report: {cfg.out_dir}/report.json")
 
 

@@ -2,7 +2,8 @@
 
 Runs the scripted experts in held-out scenes (held-out objects) and in a few training scenes,
 then writes `report.json` (reconstruction MSE train vs held-out, codebook perplexity, PixelCNN
-test NLL in bits per code, affordance precision/coverage at K for every sampler) and the PNG
+test NLL in bits per code, affordance precision/coverage at K for every sampler, and the same samples
+judged by each scene's own labelled frames, val_lerobot/eval/scene_frames.py) and the PNG
 grids `affordance_grid.png` and `reconstruction_grid.png` into `out_dir`.
 
     python -m val_lerobot.cli.eval_affordance vqvae=RUN/represent/model pixelcnn=RUN/afford/model \\
