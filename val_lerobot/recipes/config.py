@@ -271,7 +271,8 @@ class EvaluateConfig:
     scene_seeds: list[int] = field(default_factory=list)
     """Scenes to evaluate in; default: the online scenes, plus as many other held-out scenes."""
     other_scenes: int = 5
-    """Held-out scenes never practised in, reported separately (generalization vs practice)."""
+    """Held-out scenes never practised in, reported separately (generalization vs practice); in the
+    sim with `tasks` named, the first (from a seed-dependent start) that afford every one of them."""
     tasks: list[str] = field(default_factory=list)
     """Tasks to evaluate; default: every task the scenes afford."""
     episode_steps: int = 65

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, goals_per_scene, load_goals, save_goals
+from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, goals_per_scene, load_goals, save_goals, scene_tasks
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.policies import load_pretrained
 from val_lerobot.recipes.phases.common import Artifacts, latent_space
@@ -29,19 +29,37 @@ from val_lerobot.robots.robot_env import HumanPrompt
 log = logging.getLogger(__name__)
 
 
-def evaluation_scenes(cfg: RecipeConfig) -> dict[str, list[int]]:
-    """'practised': the online scenes (or the given ones); 'other': held-out scenes never practised in."""
+OTHER_SCENE_TRIES = 1000
+"""Held-out seeds looked at, from the first, to find the other evaluation scenes that afford evaluate.tasks."""
+
+
+def evaluation_scenes(cfg: RecipeConfig, env=None) -> dict[str, list[int]]:
+    """'practised': the online scenes (or the given ones); 'other': held-out scenes never practised in.
+
+    The other scenes are consecutive held-out seeds from one that depends on the run's seed; in the sim,
+    with evaluate.tasks named, only those that afford every one of them (`env`, a sim env, resets into
+    each candidate), so that any seed's run evaluates every task it names in every group.
+    """
     from val_lerobot.sim.splits import HELDOUT_SEEDS
 
     e, practised = cfg.evaluate, list(cfg.evaluate.scene_seeds or cfg.online.scene_seeds)
     bad = [s for s in practised if s not in HELDOUT_SEEDS]
     if bad:
         raise UserError(f"evaluation scenes {bad} are not held-out seeds ({HELDOUT_SEEDS.start}..{HELDOUT_SEEDS.stop - 1})")
-    others, s = [], HELDOUT_SEEDS.start + 500_000 + cfg.seed * 1000  # far from the practised seeds
-    while len(others) < e.other_scenes:
-        if s not in practised:
+    wanted = set(e.tasks) if cfg.env == "sim" and e.other_scenes else set()
+    if wanted and env is None:
+        raise ValueError("evaluation_scenes needs a sim env to choose other scenes that afford evaluate.tasks")
+    first = HELDOUT_SEEDS.start + 500_000 + cfg.seed * 1000  # far from the practised seeds
+    others = []
+    for s in range(first, first + OTHER_SCENE_TRIES):
+        if len(others) == e.other_scenes:
+            break
+        if s not in practised and (not wanted or wanted <= set(scene_tasks(env, s))):
             others.append(s)
-        s += 1
+    if len(others) < e.other_scenes:
+        raise UserError(f"evaluate.other_scenes={e.other_scenes}: only {len(others)} of the {OTHER_SCENE_TRIES} "
+                        f"held-out scenes from {first} afford every one of evaluate.tasks ({', '.join(e.tasks)}); "
+                        "ask for fewer other scenes or fewer tasks")
     return {"practised": practised, "other": others}
 
 
@@ -60,9 +78,9 @@ def check_evaluation_tasks(cfg: RecipeConfig) -> None:
                         "recorded with `val-record ... goal_image=true`")
     if cfg.env != "sim" or not cfg.evaluate.tasks:
         return
-    groups = {g: scenes for g, scenes in evaluation_scenes(cfg).items() if scenes}
     env = make_sim_env(cfg.data.image_size)
     try:
+        groups = {g: scenes for g, scenes in evaluation_scenes(cfg, env).items() if scenes}
         possible = {g: afforded_tasks(env, scenes) for g, scenes in groups.items()}
     finally:
         env.close()
@@ -80,7 +98,7 @@ def check_evaluation_tasks(cfg: RecipeConfig) -> None:
 def sim_goals(run: Run, env, out) -> tuple[dict[str, list[int]], dict[str, list]]:
     """Expert goal images per scene group (made once, then read back from goals_<group>.npz)."""
     e = run.cfg.evaluate
-    groups = evaluation_scenes(run.cfg)
+    groups = evaluation_scenes(run.cfg, env)
     goals = {}
     for group, scenes in groups.items():
         if not scenes:
@@ -106,7 +124,7 @@ def practised_goals(run: Run, env) -> list:
     if path.is_file():
         return load_goals(path)
     e = run.cfg.evaluate
-    goals = goals_per_scene(env, evaluation_scenes(run.cfg)["practised"], e.episodes_per_task, e.tasks or None,
+    goals = goals_per_scene(env, evaluation_scenes(run.cfg, env)["practised"], e.episodes_per_task, e.tasks or None,
                             seed=run.cfg.seed, goal_frame=e.goal_frame, noise=e.goal_noise)
     if goals:
         save_goals(path, goals)
