@@ -77,6 +77,10 @@ def test_sigkill_twice_then_rerun_equals_uninterrupted(tmp_path, smoke_prior, co
     from val_lerobot.recipes.report import learning_curve
 
     assert learning_curve(ref) == learning_curve(killed) and len(learning_curve(ref)) >= 3
+    for phase, key in (("offline", "step"), ("online", "env_steps")):  # no row twice after the resumes
+        steps = [[json.loads(line)[key] for line in (d / phase / "metrics.jsonl").read_text().splitlines()]
+                 for d in (ref, killed)]
+        assert steps[0] == steps[1], phase
 
 
 def test_parallel_rollout_workers_resume_exactly(tmp_path, smoke_prior, copy_finished_phases, in_process):

@@ -49,3 +49,17 @@ def test_without_a_backend_only_the_file_is_written(tmp_path):
     tracking.open_tracker("none", tmp_path)
     tracking.record(tmp_path / "m.jsonl", {"step": 1, "loss": 1.0}, phase="afford", step=1)
     assert (tmp_path / "m.jsonl").is_file() and not (tmp_path / "tensorboard").exists()
+
+
+def test_rows_past_a_resumed_checkpoint_are_dropped(tmp_path):
+    from val_lerobot.recipes.tracking import drop_rows_after
+
+    path = tmp_path / "metrics.jsonl"
+    assert drop_rows_after(path, "step", 5) == 0 and not path.exists()  # nothing there yet
+    for step in (100, 200, 300, 400):
+        tracking.record(path, {"step": step, "loss": step / 100}, phase="represent", step=step)
+    tracking.record(path, {"note": "no step"}, phase="represent", step=0)
+    assert drop_rows_after(path, "step", 200) == 2
+    rows = [json.loads(line) for line in path.read_text().splitlines()]
+    assert [r.get("step") for r in rows] == [100, 200, None]
+    assert drop_rows_after(path, "step", 200) == 0 and not list(tmp_path.glob("*.tmp"))

@@ -20,7 +20,7 @@ from tqdm.auto import tqdm
 from val_lerobot.errors import UserError
 from val_lerobot.policies.common.device import module_device, to_device
 from val_lerobot.recipes import distributed
-from val_lerobot.recipes.tracking import record
+from val_lerobot.recipes.tracking import drop_rows_after, record
 from val_lerobot.recipes.checkpoint import checkpoint, resume, training_generators
 
 log = logging.getLogger(__name__)
@@ -79,6 +79,8 @@ def fit(
     metrics_path = out_dir / "metrics.jsonl"
     if start == 0 and metrics_path.exists() and main:
         metrics_path.unlink()
+    elif main:
+        drop_rows_after(metrics_path, "step", start)  # rows a killed run logged past its last checkpoint
 
     sums: dict[str, float] = {}
     count, last, t0 = 0, {}, time.perf_counter()

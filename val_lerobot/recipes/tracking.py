@@ -86,6 +86,23 @@ def record(path: Path, row: dict[str, Any], phase: str, step: int) -> None:
         _backend.log(scalars, int(step))
 
 
+def drop_rows_after(path: Path, key: str, value: int) -> int:
+    """Remove the rows of the jsonl file at `path` whose `key` is above `value`: those a killed run wrote
+    after the checkpoint it is resumed from, which the resumed run writes again. Returns how many went
+    (the file is rewritten atomically; a missing file, or one with nothing to drop, is left alone)."""
+    path = Path(path)
+    if not path.is_file():
+        return 0
+    lines = path.read_text().splitlines()
+    keep = [line for line in lines if line.strip() and not json.loads(line).get(key, value) > value]
+    dropped = sum(1 for line in lines if line.strip()) - len(keep)
+    if dropped:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text("".join(line + "\n" for line in keep))
+        os.replace(tmp, path)
+    return dropped
+
+
 _COUNTERS = {"step", "env_steps", "episode", "scene"}
 """Row keys that are the x axis or a label, not a metric."""
 

@@ -25,7 +25,7 @@ from val_lerobot.recipes.phases.common import (
     prior_latents,
 )
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.tracking import record
+from val_lerobot.recipes.tracking import drop_rows_after, record
 from val_lerobot.rl.goal_pool import GoalPool, presample
 from val_lerobot.rl.relabel import TransitionSampler
 from val_lerobot.rl.replay_buffer import LatentReplayBuffer
@@ -192,6 +192,7 @@ def phase_offline(run: Run, art: Artifacts) -> dict[str, Any]:
         torch.manual_seed(seeds.stream(run.cfg.seed, "offline.init"))
     last: dict[str, float] = {}
     log_path = out / "metrics.jsonl"
+    drop_rows_after(log_path, "step", updater.num_updates)  # rows a killed run logged past its last checkpoint
     bar = tqdm(desc="offline AWAC", total=c.steps, initial=updater.num_updates, leave=False)  # one bar, every chunk
     while updater.num_updates < c.steps:
         n = min(run.cfg.checkpoint_every, c.steps - updater.num_updates)

@@ -27,7 +27,7 @@ from val_lerobot.recipes.phases.common import Artifacts, latent_space, prior_fra
 from val_lerobot.recipes.phases.offline import (awac_policy, make_awac, offline_optimizer_state, prior_goal_pool, prior_z,
                                                 reward_epsilon)
 from val_lerobot.recipes.run import Run
-from val_lerobot.recipes.tracking import record
+from val_lerobot.recipes.tracking import drop_rows_after, record
 from val_lerobot.rl.agent import images_to_tensor
 from val_lerobot.rl.goal_pool import GoalPool
 from val_lerobot.rl.online import PracticeProgress, PracticeRound, Practised, practice_online, replay_episodes
@@ -208,6 +208,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         progress, writer = start_or_resume(run, env, policy, updater, generators, space, buffer, epsilon, features)
 
         metrics_path = out / "metrics.jsonl"
+        for path in (metrics_path, out / "curve.jsonl"):  # rows a killed run logged past its last checkpoint
+            drop_rows_after(path, "env_steps", progress.env_steps)
         from val_lerobot.recipes.phases.evaluate import stop_distance
 
         curve = LearningCurve(run, env, policy, space, out / "curve.jsonl", stop_distance(run, art))
