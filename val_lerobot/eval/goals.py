@@ -52,6 +52,18 @@ def scene_tasks(env, scene_seed: int) -> list[str]:
     return list(info["tasks"])
 
 
+def scenes_affording(env, tasks, candidates, count: int) -> list[int]:
+    """The first `count` scene seeds of `candidates` (in order) whose reset affords every one of `tasks`;
+    fewer if the candidates run out. With no tasks, the first `count` candidates (no reset)."""
+    found: list[int] = []
+    for seed in candidates:
+        if len(found) == count:
+            break
+        if not tasks or set(tasks) <= set(scene_tasks(env, seed)):
+            found.append(int(seed))
+    return found
+
+
 def afforded_tasks(env, scene_seeds) -> set[str]:
     """The tasks possible in at least one of `scene_seeds` (one reset each)."""
     return set().union(*(scene_tasks(env, s) for s in scene_seeds))

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import scene_tasks
+from val_lerobot.eval.goals import scenes_affording
 from val_lerobot.sim.splits import EVALUATION_SEEDS
 
 
@@ -23,14 +23,11 @@ def evaluation_scenes(env, tasks: Sequence[str], count: int, start: int = EVALUA
     if start not in EVALUATION_SEEDS:
         raise UserError(f"evaluation scenes start at a seed in {EVALUATION_SEEDS.start}..{EVALUATION_SEEDS.stop - 1}, "
                         f"got {start}")
-    found: list[int] = []
-    for seed in range(start, min(start + tries, EVALUATION_SEEDS.stop)):
-        if set(tasks) <= set(scene_tasks(env, seed)):
-            found.append(seed)
-            if len(found) == count:
-                return found
-    raise UserError(f"only {len(found)} of the {tries} evaluation scenes from {start} afford all of "
-                    f"{', '.join(tasks)}; expected {count}")
+    found = scenes_affording(env, tasks, range(start, min(start + tries, EVALUATION_SEEDS.stop)), count)
+    if len(found) < count:
+        raise UserError(f"only {len(found)} of the {tries} evaluation scenes from {start} afford all of "
+                        f"{', '.join(tasks)}; expected {count}")
+    return found
 
 
 def paired_bootstrap(a: Sequence[float], b: Sequence[float], resamples: int = 10_000, seed: int = 0,

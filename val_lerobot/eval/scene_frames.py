@@ -82,8 +82,8 @@ def collect_scene_pools(env, scene_seeds: list[int], play_episodes: int = 40, ex
         obs, info = env.reset(options={"scene_seed": int(s)})
         tasks = list(info["tasks"])
         initial = np.asarray(obs[ENV_OBS_IMAGE]).copy()
-        images, states = play_frames(env, int(s), play_episodes, POOL_PLAY_SEED + seed * play_episodes)
-        images, states = [images], [states]
+        play_images, play_states = play_frames(env, int(s), play_episodes, POOL_PLAY_SEED + seed * play_episodes)
+        images, states = [play_images], [play_states]
         for t in tasks:
             for k in range(experts_per_task):
                 frames, st = _episode_frames(run_expert(env, t, int(s), seed + k, park=False).episode)
@@ -99,20 +99,13 @@ def real_frames_sampler(env, pools: list[ScenePool], vqvae, episodes: int = 8, s
     """Latents of random frames of other play episodes in each goal's own scene (not in its pool):
     goals that are real by construction, the ceiling of the scores."""
     frames = [play_frames(env, p.scene_seed, episodes, REFERENCE_PLAY_SEED + seed * episodes)[0] for p in pools]
-    with torch.no_grad():
-        latents = [encode_frames(vqvae, f) for f in frames]
+    latents = [vqvae.encode(torch.from_numpy(f)) for f in frames]
 
     def sample(x0: Tensor, k: int, seed: int) -> Tensor:
         g = torch.Generator().manual_seed(seed)
         return torch.cat([z[torch.randint(0, len(z), (k,), generator=g)] for z in latents[: x0.shape[0]]])
 
     return sample
-
-
-@torch.no_grad()
-def encode_frames(vqvae, frames: np.ndarray, chunk: int = 256) -> Tensor:
-    """uint8 (N, H, W, 3) -> (N, D) latents, in chunks."""
-    return torch.cat([vqvae.encode(to_tensor(frames[i : i + chunk])) for i in range(0, len(frames), chunk)])
 
 
 def judge_goals(samples: Tensor, pool_z: Tensor, shows: np.ndarray, eps: float) -> tuple[dict, Tensor]:
@@ -138,7 +131,7 @@ def evaluate_on_scene_frames(pools: list[ScenePool], samplers: dict[str, Sampler
     that afford a task), per scene, and the median distance of the samples to their nearest pool frame
     (`nearest_eps`, in eps)."""
     x0 = to_tensor(np.stack([p.initial_image for p in pools]))
-    pool_z = [encode_frames(vqvae, p.frames) for p in pools]
+    pool_z = [vqvae.encode(torch.from_numpy(p.frames)) for p in pools]  # uint8 HWC, encoded in chunks
     report: dict = {"k": k, "eps": eps, "scenes": [p.scene_seed for p in pools],
                     "pool_frames": [len(p.frames) for p in pools],
                     "pool_frames_showing": [dict(zip(p.tasks, p.shows.sum(axis=0).tolist())) for p in pools],

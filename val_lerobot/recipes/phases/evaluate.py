@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from val_lerobot.errors import UserError
-from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, goals_per_scene, load_goals, save_goals, scene_tasks
+from val_lerobot.eval.goals import afforded_tasks, captured_goal_set, goals_per_scene, load_goals, save_goals, scenes_affording
 from val_lerobot.eval.success import predicate_judge, results_table, run_goals, summarize
 from val_lerobot.policies import load_pretrained
 from val_lerobot.recipes.phases.common import Artifacts, latent_space
@@ -46,16 +46,12 @@ def evaluation_scenes(cfg: RecipeConfig, env=None) -> dict[str, list[int]]:
     bad = [s for s in practised if s not in HELDOUT_SEEDS]
     if bad:
         raise UserError(f"evaluation scenes {bad} are not held-out seeds ({HELDOUT_SEEDS.start}..{HELDOUT_SEEDS.stop - 1})")
-    wanted = set(e.tasks) if cfg.env == "sim" and e.other_scenes else set()
+    wanted = e.tasks if cfg.env == "sim" and e.other_scenes else []
     if wanted and env is None:
         raise ValueError("evaluation_scenes needs a sim env to choose other scenes that afford evaluate.tasks")
     first = HELDOUT_SEEDS.start + 500_000 + cfg.seed * 1000  # far from the practised seeds
-    others = []
-    for s in range(first, first + OTHER_SCENE_TRIES):
-        if len(others) == e.other_scenes:
-            break
-        if s not in practised and (not wanted or wanted <= set(scene_tasks(env, s))):
-            others.append(s)
+    candidates = (s for s in range(first, first + OTHER_SCENE_TRIES) if s not in practised)
+    others = scenes_affording(env, wanted, candidates, e.other_scenes)
     if len(others) < e.other_scenes:
         raise UserError(f"evaluate.other_scenes={e.other_scenes}: only {len(others)} of the {OTHER_SCENE_TRIES} "
                         f"held-out scenes from {first} afford every one of evaluate.tasks ({', '.join(e.tasks)}); "
