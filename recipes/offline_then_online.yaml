@@ -1,16 +1,17 @@
 # VAL, the product's recipe: the whole pipeline at the settings that measured best on 2 CPU cores
 # (docs/findings.md). 4,000 play trajectories, a VQ-VAE (2,000 updates), a small PixelCNN conditioned
-# per position; the policy cloned offline (AWAC at beta 1e6) beside twin critics trained 20,000 updates,
-# then practice in a new scene on goals the PixelCNN imagines there, weighted by AWAC's advantages
-# (beta 3) with less exploration noise, each practice episode ending at the agent's own stop within eps
-# of its goal and starting the hand near home; eps calibrated to the latent. The paper's own settings
-# are recipes/paper.yaml.
+# per position and trained at ten times the paper's learning rate; the policy cloned offline (AWAC at
+# beta 1e6) beside twin critics trained 20,000 updates, then practice in a new scene on goals the
+# PixelCNN imagines there, weighted by AWAC's advantages (beta 3) with less exploration noise, each
+# practice episode ending at the agent's own stop within eps of its goal and starting the hand near
+# home; eps calibrated to the latent. The paper's own settings are recipes/paper.yaml.
 data:
   num_episodes: 4000
 represent:
   steps: 2000
 afford:
   steps: 1000
+  lr: 3.0e-3  # the paper's 3e-4 covers 0.14 of the afforded tasks at 1,000 updates, 3e-3 covers 0.47 (docs/findings.md)
   channels: 64
   num_layers: 10
   conditioning: spatial
