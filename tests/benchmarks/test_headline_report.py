@@ -65,3 +65,21 @@ def test_the_longer_practice_run_gets_its_own_lines_and_curve(tmp_path, monkeypa
     monkeypatch.setattr(sys, "argv", ["report.py", str(path), "--doc", str(doc)])
     assert report.main() == 0 and "**One longer practice run**" in doc.read_text()
     assert "| mean over tasks" not in "\n".join(lines)  # the table's cells are the table's arms only
+
+
+def test_a_table_without_a_baseline_says_which_it_was_compared_with(tmp_path, monkeypatch):
+    base = {"offline": {"open_drawer": [0.2, 0.4], "lift_object": [0.0, 0.0]},
+            "prior_only": {"open_drawer": [0.3, 0.4], "lift_object": [0.0, 0.1]}}
+    losing = table({**base, "val": {"open_drawer": [0.5, 0.5], "lift_object": [0.0, 0.0]},
+                    "ccrig": {"open_drawer": [0.6, 0.6], "lift_object": [0.0, 0.0]}})
+    losing["from_nothing_seconds"] = 0.0  # shared models trained by earlier runs: no wall time from nothing
+    rows = report.targets(losing)
+    beats = next(r for r in rows if "beats CCRIG" in r)
+    # VAL loses to CCRIG on the drawer: not met, whatever the arm that did not run would have scored
+    assert "open_drawer: no" in beats and "(against ccrig only: scratch not run)" in beats and beats.endswith("| no |")
+    assert "| the table from nothing <= 3 h on 2 cores | not measured | - |" in rows
+    winning = table({**base, "val": {"open_drawer": [0.9, 0.9], "lift_object": [0.1, 0.1]},
+                     "ccrig": {"open_drawer": [0.6, 0.6], "lift_object": [0.0, 0.0]}})
+    beats = next(r for r in report.targets(winning) if "beats CCRIG" in r)
+    # better than CCRIG on every task, but the scratch arm is unknown: not shown as met
+    assert "open_drawer: yes, lift_object: yes (against ccrig only" in beats and beats.endswith("| - |")
