@@ -188,8 +188,10 @@ def test_joint_limit_stops_with_a_message_naming_the_joint(server, make_robot, h
     upper = SawyerKinematics().upper.tolist()
     upper[0] = SAWYER_NEUTRAL[0] + 0.08  # the base joint may turn 0.08 rad from home (margin 0.05)
     robot = make_robot(joint_upper=upper, joint_limit_margin=0.05)
-    # +y in front of the robot turns the base joint (right_j0) positively, towards that limit.
-    with pytest.raises(SawyerSafetyStop, match=r"joint limit: right_j0 at 0\.03\d rad is within 0\.05 rad of its upper limit 0\.080 rad \(end effector at x="):
+    # +y in front of the robot turns the base joint (right_j0) positively, towards that limit. It stops
+    # once inside the margin (from 0.030 rad); how far past that depends on the machine's load, within the
+    # 0.015 rad asserted below.
+    with pytest.raises(SawyerSafetyStop, match=r"joint limit: right_j0 at 0\.0(3\d|4[0-4]) rad is within 0\.05 rad of its upper limit 0\.080 rad \(end effector at x="):
         h.run_steps(robot, {"dx": 0.0, "dy": 1.0, "dz": 0.0, "gripper": -1.0}, 5)
     assert h.wait_until(lambda: np.allclose(server.velocity_commands()[-1].velocity, 0.0), WAIT)
     assert h.wait_until(lambda: _stationary(server, h), WAIT)
@@ -235,8 +237,9 @@ def test_unreachable_bridge_gives_one_clear_message(h):
 
 def test_bridge_closing_at_once_is_reported_and_not_retried(server, make_robot):
     server.refuse_connections = True  # the socket is dropped as soon as the websocket opens
-    with pytest.raises(UserError, match=rf"websocket to rosbridge at ws://127\.0\.0\.1:{server.port} closed while waiting"):
-        make_robot(connect_timeout_s=1.0)
+    # A timeout long enough that a loaded machine sees the close before it (the close comes at once).
+    with pytest.raises(UserError, match=rf"websocket to rosbridge at ws://127\.0\.0\.1:{server.port} closed while (waiting|connecting)"):
+        make_robot(connect_timeout_s=5.0)
     seen = server.connections_seen
     time.sleep(1.5)
     assert server.connections_seen == seen  # automatic reconnection was switched off

@@ -73,6 +73,9 @@ class InteraBridge:
             if self._ros is not None:
                 _stop_reconnecting(self._ros)
             self._ros = None
+            if self.lost_reason is not None:  # something answered, then dropped the socket before it was ready
+                raise UserError(f"{self.lost_reason} while connecting: rosbridge accepted the websocket and dropped it; "
+                                "check its log on the robot's ROS machine") from exc
             raise UserError(
                 f"rosbridge unreachable at {self.url}: no websocket connection within {timeout:g} s ({exc}). "
                 "Start it on the robot's ROS machine (`roslaunch rosbridge_server rosbridge_websocket.launch`) "
