@@ -103,10 +103,11 @@ def test_unknown_recipe_and_key_fail_clearly(tmp_path, capsys, in_process):
     assert "Traceback" not in r.stderr
     for old, new in (("online.beta", "online.policy.beta"), ("offline.critic", "offline.policy.critic"),
                      ("online.critic", "online.policy.critic"), ("offline.bf16", "offline.policy.bf16"),
-                     ("online.exploration_scale", "online.policy.exploration_scale"), ("offline.keep", "offline.relabel.keep")):
+                     ("online.exploration_scale", "online.policy.exploration_scale"), ("offline.keep", "offline.relabel.keep"),
+                     ("online.online_fraction", "online.practice_share")):
         r = val_train("recipe=smoke", f"--{old}=1")
         assert r.returncode == 2 and f"option '{old}' is now {new}" in r.stderr, old
-    for gone in ("offline.n_step", "offline.trunk", "offline.policy_avg_tau", "online.online_fraction", "online.policy_lr"):
+    for gone in ("offline.n_step", "offline.trunk", "offline.policy_avg_tau", "online.policy_lr"):
         r = val_train("recipe=smoke", f"{gone}=1")
         assert r.returncode == 2 and f"option '{gone}' was removed" in r.stderr, gone
     # A task the evaluation scenes cannot show is refused before anything trains or is written.

@@ -115,3 +115,28 @@ def test_affordance_goals_need_a_sampler(tagged):
     bad = TransitionSampler(tagged.buffer([5]), 8, affordance=lambda z0: z0[:, :2])
     with pytest.raises(UserError, match="shape"):
         bad.sample()
+
+
+def test_practice_share_draws_that_part_of_each_batch_from_episodes_added_after_the_sampler(tagged):
+    prior = [60] * 50  # 2,950 prior transitions beside 2 practice episodes of 9: 0.6% of a uniform batch
+    buf = tagged.buffer(prior, capacity=sum(prior) + 100)
+    relabel = RelabelConfig(keep=0.2, future=0.8, affordance=0.0)
+    uniform = TransitionSampler(buf, 200, relabel, generator=torch.Generator().manual_seed(0))
+    shared = TransitionSampler(buf, 200, relabel, generator=torch.Generator().manual_seed(0), practice_share=0.5)
+    # before any practice episode the share falls back to the whole buffer: the same draws as uniform
+    assert torch.equal(uniform.sample()[OBS_LATENT], shared.sample()[OBS_LATENT])
+    for e in (50, 51):
+        buf.add_episode(tagged.episode(e, 10), torch.zeros(10, 2))
+    practice_rows, keep_rows = [], []
+    for _ in range(20):
+        b = shared.sample()
+        from_practice = b[OBS_LATENT][:, 0] >= 50
+        practice_rows.append(int(from_practice.sum()))
+        keep_rows.append(int(from_practice[shared.rows["keep"]].sum()))
+        assert (b[OBS_LATENT][from_practice, 1] < 9).all()  # transitions only: never an episode's last frame
+    # 100 of 200 rows are practice's, plus the few the uniform rows draw there; every goal source gets its part
+    assert all(100 <= n <= 110 for n in practice_rows)
+    assert all(18 <= n <= 24 for n in keep_rows)  # the keep rows are 40 of 200
+    assert sum(int((uniform.sample()[OBS_LATENT][:, 0] >= 50).sum()) for _ in range(20)) < 100
+    with pytest.raises(UserError, match=r"in \[0, 1\]"):
+        TransitionSampler(buf, 8, relabel, practice_share=1.5)

@@ -211,6 +211,10 @@ class OnlineConfig:
     """Affordance goals presampled per scene and drawn from during practice (code: 5,000)."""
     prior_in_buffer: bool = True
     """Seed the replay buffer with the prior data (VAL); false for the online-from-scratch baseline."""
+    practice_share: float = 0.0
+    """Fraction of each practice update's batch drawn from the practice episodes, the rest uniformly from the
+    whole buffer; 0: uniform over the buffer, prior data included (the paper's), where 1,500 practice steps
+    beside 4,000 prior trajectories are 0.6% of a batch."""
     workers: int = 1
     """Sim env worker processes for online rollouts: a round of `workers` episodes runs at once with the
     same policy weights, then the round's updates; 1 = rollouts in this process (always on a real robot)."""
@@ -241,8 +245,7 @@ class OnlineConfig:
         "beta": "is now online.policy.beta",
         "critic": "is now online.policy.critic",
         "exploration_scale": "is now online.policy.exploration_scale",
-        "online_fraction": "was removed: practice batches are uniform over the replay buffer, prior data included "
-                           "(the paper's)",
+        "online_fraction": "is now online.practice_share",
         "policy_lr": "was removed: practice keeps the offline policy's learning rate",
     }
     """Keys of this section that moved or went, with the one line a user who gives one reads."""
@@ -252,6 +255,9 @@ class OnlineConfig:
         _at_least("online.episode_steps", self.episode_steps, 1)
         _at_least("online.updates_per_env_step", self.updates_per_env_step, 0)
         _at_least("online.goal_pool", self.goal_pool, 1)
+        if not 0.0 <= self.practice_share <= 1.0:
+            raise ArgsError(f"online.practice_share must be in [0, 1] (the fraction of a batch from practice), "
+                            f"got {self.practice_share}")
         _at_least("online.workers", self.workers, 1)
         _at_least("online.eval_every", self.eval_every, 0, "0: no learning curve")
         _at_least("online.eval_episodes_per_task", self.eval_episodes_per_task, 1)

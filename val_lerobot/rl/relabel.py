@@ -76,13 +76,23 @@ class TransitionSampler:
     The returned tensors are preallocated and overwritten by the next `sample()` call (the update
     consumes a batch before the next one is drawn); clone them to keep a batch.
 
-    Transitions are drawn uniformly from the buffer.
+    Transitions are drawn uniformly from the buffer; with `practice_share` > 0, that fraction of each
+    batch (rounded) comes instead from the episodes added to the buffer after this sampler was made
+    (online practice's, once the prior data is in), spread evenly over the goal sources' rows, as soon
+    as there is one.
     """
 
     def __init__(self, buffer: LatentReplayBuffer, batch_size: int, relabel: RelabelConfig | None = None,
                  reward: RewardConfig | None = None, affordance: AffordanceSampler | None = None,
-                 generator: torch.Generator | None = None):
+                 generator: torch.Generator | None = None, practice_share: float = 0.0):
+        if not 0.0 <= practice_share <= 1.0:
+            raise UserError(f"the practice share of a batch must be in [0, 1], got {practice_share}")
         self.buffer, self.batch_size = buffer, batch_size
+        self.practice_from = buffer.next_episode_id
+        """Id of the first episode added after this sampler was made: practice's, where practice_share draws."""
+        k = round(practice_share * batch_size)
+        self.practice_rows = (torch.arange(k, device=buffer.device) * batch_size) // max(k, 1)
+        """Batch rows drawn from practice episodes, evenly spaced so every goal source gets its share."""
         self.relabel = relabel or RelabelConfig()
         self.reward = reward or RewardConfig()
         self.affordance = affordance
@@ -115,6 +125,8 @@ class TransitionSampler:
         """One batch: OBS_LATENT, NEXT_OBS_LATENT, GOAL_LATENT (B, D), ACTION (B, A), REWARD, DONE (B,)."""
         buf, gen, out, rows = self.buffer, self.generator, self._out, self.rows
         idx = buf.sample_transitions(self.batch_size, gen)
+        if len(self.practice_rows) and buf.next_episode_id > self.practice_from:
+            idx[self.practice_rows] = buf.sample_transitions(len(self.practice_rows), gen, self.practice_from)
         self.last_slots = idx  # which stored transitions the batch's rows are (for callers' own per-row data)
         torch.index_select(buf.z, 0, idx, out=out[OBS_LATENT])
         torch.index_select(buf.z, 0, buf.next_slots(idx), out=out[NEXT_OBS_LATENT])

@@ -185,12 +185,25 @@ class LatentReplayBuffer:
             have += cand.numel()
         return torch.cat(out)[:n]
 
-    def sample_transitions(self, n: int, generator: torch.Generator | None = None) -> Tensor:
-        """Slots of n transitions drawn uniformly (with replacement) from all stored transitions."""
+    def sample_transitions(self, n: int, generator: torch.Generator | None = None, from_episode: int = 0) -> Tensor:
+        """Slots of n transitions drawn uniformly (with replacement) from all stored transitions, or with
+        `from_episode` > 0 from those of the episodes added since the one with that id (`next_episode_id`
+        before them): online practice's, in a buffer seeded with the prior data."""
+        if from_episode > 0:
+            stored = self.transitions_since(from_episode)
+            if stored == 0:
+                raise UserError(f"the replay buffer holds no transitions of episode {from_episode} or later")
+            return self._rejection_sample(n, lambda s: (self.steps_left[s] >= 1) & (self.episode[s] >= from_episode),
+                                          stored / self.high_water, generator)
         if self.num_transitions == 0:
             raise UserError("the replay buffer holds no transitions (add episodes of >= 2 frames first)")
         return self._rejection_sample(n, lambda s: self.steps_left[s] >= 1,
                                       self.num_transitions / self.high_water, generator)
+
+    def transitions_since(self, from_episode: int) -> int:
+        """How many stored transitions belong to episodes with id >= from_episode."""
+        hw = self.high_water
+        return int(((self.steps_left[:hw] >= 1) & (self.episode[:hw] >= from_episode)).sum())
 
     def sample_frames(self, n: int, generator: torch.Generator | None = None) -> Tensor:
         """Slots of n stored frames drawn uniformly: states some rollout reached."""

@@ -201,7 +201,8 @@ def phase_online(run: Run, art: Artifacts) -> dict[str, Any]:
         epsilon = reward_epsilon(run, art)
         stop_within = reward_stop_within(c.stop_at_goal, epsilon)
         reward = dataclasses.replace(off.reward, epsilon=epsilon)
-        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, reward, affordance=pool, generator=generator)
+        sampler = TransitionSampler(buffer, off.batch_size, off.relabel, reward, affordance=pool, generator=generator,
+                                    practice_share=c.practice_share)
         data_root, ckpt = out / "experience", out / "checkpoint"
         features = online_features(run, env, space.latent_dim)
         generators = training_generators(policy, generator)
