@@ -27,9 +27,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from practice_goals import _frames, _image
+from practice_goals import practice_episodes
 
-from val_lerobot import constants as K
 from val_lerobot.policies import load_pretrained
 from val_lerobot.policies.awac.modeling_awac import AWACPolicy
 from val_lerobot.rl.latent_space import VQLatents
@@ -56,13 +55,8 @@ def scene_frames(pools: Path, space: VQLatents) -> dict[int, torch.Tensor]:
 def episodes(run: Path, space: VQLatents, policy: AWACPolicy, eps: float,
              frames: dict[int, torch.Tensor] | None = None) -> list[dict]:
     rows = []
-    df = _frames(run / "online" / "experience")
     with torch.no_grad():
-        for _, ep in df.groupby("episode_index"):
-            ep = ep.sort_values("frame_index")
-            z = encode_episode(space, np.stack([_image(c) for c in ep[K.OBS_IMAGE]]))
-            goal = torch.tensor(np.asarray(ep[K.GOAL_LATENT].iloc[0]), dtype=torch.float32)
-            d = torch.linalg.vector_norm(z - goal, dim=1) / eps
+        for ep, z, goal, d in practice_episodes(run, space, eps):
             with policy.autocast():
                 s = policy.state(z[:1], goal[None])
                 mu, _ = policy.pi(s)

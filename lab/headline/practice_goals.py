@@ -57,19 +57,25 @@ def drawer_opening_column(root: Path) -> int | None:
     return names.index("handle_drawer_opening") if "handle_drawer_opening" in names else None
 
 
-def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
-    from val_lerobot.sim.tasks import DRAWER_OPEN
-
-    root = run / "online" / "experience"
-    df = _frames(root)
-    opening = drawer_opening_column(root)
-    first, last, closest, goals, open_any, open_end, open_closest = [], [], [], [], 0, 0, 0
+def practice_episodes(run: Path, space: VQLatents, eps: float):
+    """Per practice episode of a run: (its frames' rows, latents z (T+1, D), its goal (D,), the distance of
+    every frame from the goal in eps units)."""
+    df = _frames(run / "online" / "experience")
     with torch.no_grad():
         for _, ep in df.groupby("episode_index"):
             ep = ep.sort_values("frame_index")
             z = encode_episode(space, np.stack([_image(c) for c in ep[K.OBS_IMAGE]]))
             goal = torch.tensor(np.asarray(ep[K.GOAL_LATENT].iloc[0]), dtype=torch.float32)
-            d = torch.linalg.vector_norm(z - goal, dim=1) / eps
+            yield ep, z, goal, torch.linalg.vector_norm(z - goal, dim=1) / eps
+
+
+def practice_distances(run: Path, space: VQLatents, eps: float) -> dict:
+    from val_lerobot.sim.tasks import DRAWER_OPEN
+
+    opening = drawer_opening_column(run / "online" / "experience")
+    first, last, closest, goals, open_any, open_end, open_closest = [], [], [], [], 0, 0, 0
+    with torch.no_grad():
+        for ep, z, goal, d in practice_episodes(run, space, eps):
             first.append(float(d[0]))
             last.append(float(d[-1]))
             closest.append(float(d.min()))
