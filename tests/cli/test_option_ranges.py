@@ -24,6 +24,7 @@ from val_lerobot.cli.train import main as train_main
         ("online.online_fraction=0.5", "option 'online.online_fraction' is now online.practice_share"),
         ("online.practice_share=1.5", "online.practice_share must be in [0, 1]"),
         ("afford.temperature=0", "afford.temperature must be a finite number > 0"),
+        ("afford.rest_quantile=0", "afford.rest_quantile must be in (0, 1]"),
         ("represent.lr=inf", "lr must be a finite number > 0"),
         ("evaluate.episodes_per_task=0", "evaluate.episodes_per_task must be a finite number >= 1"),
         ("evaluate.tasks=[fly]", "evaluate.tasks: unknown task(s) 'fly'; the tasks are open_drawer, close_drawer"),

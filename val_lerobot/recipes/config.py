@@ -130,6 +130,12 @@ class AffordConfig(TrainConfig):
     conditioning: Literal["global", "spatial"] = "global"
     """How z_0 enters every PixelCNN layer: 'global' = a Linear(720, 2C) bias at every position (the
     paper); 'spatial' = a 1x1 conv of z_0's code grid, a bias per position (docs/paper_deviations.md)."""
+    targets: Literal["all", "rest"] = "all"
+    """Which frames x_t of the pairs (x_0, x_t) the PixelCNN learns to imagine: all of them (the paper's), or
+    rest frames, those after which the latent moves least (the lowest afford.rest_quantile of the prior's
+    consecutive-frame steps): where play's moves end, the states a goal-conditioned policy learns to reach."""
+    rest_quantile: float = 0.2
+    """With afford.targets=rest: the fraction of prior frames that count as rest frames."""
     val_episodes: int = 0
     """The last N prior episodes are held out of the PixelCNN's training (the other phases still use them),
     and the NLL of their (z_0, z_t) pairs in bits per code is logged at every checkpoint and at the end:
@@ -143,6 +149,9 @@ class AffordConfig(TrainConfig):
         _positive("afford.temperature", self.temperature, "the softmax temperature of goal sampling")
         _at_least("afford.channels", self.channels, 1)
         _at_least("afford.num_layers", self.num_layers, 1)
+        if not 0.0 < self.rest_quantile <= 1.0:
+            raise ArgsError(f"afford.rest_quantile must be in (0, 1] (the fraction of frames that are rest frames), "
+                            f"got {self.rest_quantile}")
 
 
 @dataclass

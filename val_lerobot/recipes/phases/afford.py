@@ -50,6 +50,34 @@ def split_episodes(latents, val_episodes: int, seed: int) -> tuple[torch.Tensor,
     return rows[~held], val
 
 
+def latent_steps(latents, chunk: int = 16_384) -> torch.Tensor:
+    """(N,) distance from each frame's latent to the next frame's in the same episode; NaN on last frames."""
+    n = len(latents)
+    steps = torch.full((n,), float("nan"))
+    for start in range(0, n - 1, chunk):
+        stop = min(start + chunk, n - 1)
+        steps[start:stop] = torch.linalg.vector_norm(latents.z(slice(start + 1, stop + 1)) - latents.z(slice(start, stop)), dim=1)
+    last = torch.ones(n, dtype=torch.bool)
+    last[:-1] = latents.episode_index[1:] != latents.episode_index[:-1]
+    steps[last] = float("nan")
+    return steps
+
+
+def rest_frames(latents, quantile: float) -> torch.Tensor:
+    """(N,) bool: frames whose latent step to the next frame is within the lowest `quantile` of all such
+    steps (a scripted move's end, a pause, a grasp closing): the targets of afford.targets=rest."""
+    steps = latent_steps(latents)
+    known = steps[~steps.isnan()]
+    if not len(known):
+        raise UserError("afford.targets=rest needs prior episodes of at least 2 frames")
+    sample = known[torch.randperm(len(known), generator=torch.Generator().manual_seed(0))[:1_000_000]]
+    threshold = float(torch.quantile(sample, quantile))
+    rest = steps <= threshold  # NaN (last frames) compares False: never a target
+    log.info("afford: %d of %d prior frames are rest frames (latent step <= %.3f, the %g quantile; median step %.3f)",
+             int(rest.sum()), len(rest), threshold, quantile, float(known.median()))
+    return rest
+
+
 def pair_nll_bits(policy, latents, rows: torch.Tensor, chunk: int = 256) -> float:
     """The PixelCNN's mean NLL of the codes of frames `rows` given their episode's first frame, in bits per code."""
     total = 0.0
@@ -88,6 +116,12 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     with distributed.main_first():  # under accelerate launch: rank 0 builds the latent cache, the others read it
         latents = prior_latents(run, art)
     train_rows, val_rows = split_episodes(latents, c.val_episodes, run.cfg.seed)
+    if c.targets == "rest":
+        rest = rest_frames(latents, c.rest_quantile)
+        train_rows, val_rows = train_rows[rest[train_rows]], val_rows[rest[val_rows]]
+        if not len(train_rows):
+            raise UserError(f"afford.targets=rest: none of the training frames is a rest frame "
+                            f"(afford.rest_quantile={c.rest_quantile}); raise the quantile")
     if c.val_episodes:
         log.info("afford: %d of %d prior frames train; %d frames of the last %d episodes validate",
                  len(train_rows), len(latents), len(val_rows), c.val_episodes)
