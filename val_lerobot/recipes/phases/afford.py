@@ -119,9 +119,9 @@ def phase_afford(run: Run, art: Artifacts) -> dict[str, Any]:
     if c.targets == "rest":
         rest = rest_frames(latents, c.rest_quantile)
         train_rows, val_rows = train_rows[rest[train_rows]], val_rows[rest[val_rows]]
-        if not len(train_rows):
-            raise UserError(f"afford.targets=rest: none of the training frames is a rest frame "
-                            f"(afford.rest_quantile={c.rest_quantile}); raise the quantile")
+        if not len(train_rows) or (c.val_episodes and not len(val_rows)):
+            raise UserError(f"afford.targets=rest: none of the {'held-out' if len(train_rows) else 'training'} "
+                            f"frames is a rest frame (afford.rest_quantile={c.rest_quantile}); raise the quantile")
     if c.val_episodes:
         log.info("afford: %d of %d prior frames train; %d frames of the last %d episodes validate",
                  len(train_rows), len(latents), len(val_rows), c.val_episodes)
